@@ -1,0 +1,178 @@
+"""Input checks shared by every layer, and the one error type that users see.
+
+Every check raises :class:`InputError` with ``where`` (what is at fault: a file and dataset,
+or a matrix name) and ``problem`` (one line saying what is wrong, with the offending number).
+The command line prints ``where: problem`` and exits non-zero; it never prints a traceback
+for an ``InputError``.
+
+Tolerances are relative, and their defaults are the module constants below. They are loose
+enough for matrices punched by Nastran at 8 significant digits and tight enough to catch a
+transposed block or a sign error.
+"""
+
+from __future__ import annotations
+
+from typing import Any, TypeAlias
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+
+SYMMETRY_RTOL = 1e-6
+"""Largest ``max|A - A^T| / max|A|`` accepted as symmetric."""
+
+DEFINITE_RTOL = 1e-8
+"""Largest ``-min(eig A) / max|eig A|`` accepted as positive semidefinite."""
+
+DENSE_LIMIT = 2000
+"""Above this order, definiteness is checked by a sparse LDL^T inertia count, not eigvalsh."""
+
+Matrix: TypeAlias = NDArray[np.float64] | sp.csr_array
+"""A dense 2-D array or a CSR sparse array (the two storage forms of FORMATS.md)."""
+
+
+class InputError(ValueError):
+    """Bad input: a user error, reported in one line without a traceback.
+
+    Parameters
+    ----------
+    where : str
+        What is at fault, e.g. ``"beam.h5:/K"`` or ``"changed component"``.
+    problem : str
+        One line saying what is wrong.
+    """
+
+    def __init__(self, where: str, problem: str) -> None:
+        super().__init__(f"{where}: {problem}")
+        self.where = where
+        self.problem = problem
+
+    def within(self, outer: str) -> InputError:
+        """The same error, located inside ``outer`` (for example a file name)."""
+        return InputError(f"{outer}:{self.where}" if self.where else outer, self.problem)
+
+
+def as_dense(A: Any) -> NDArray[np.float64]:
+    """``A`` as a dense float64 array (a copy only if it is sparse or of another type)."""
+    return np.asarray(A.toarray() if sp.issparse(A) else A, dtype=np.float64)
+
+
+def _max_abs(A: Any) -> float:
+    if sp.issparse(A):
+        return float(abs(A).max()) if A.nnz else 0.0
+    return float(np.max(np.abs(A))) if np.size(A) else 0.0
+
+
+def require_finite(A: Any, where: str) -> None:
+    """Raise unless every entry of the dense or sparse array ``A`` is finite."""
+    values = A.data if sp.issparse(A) else np.asarray(A)
+    if values.dtype.kind in "fc" and not np.all(np.isfinite(values)):
+        bad = int(np.count_nonzero(~np.isfinite(values)))
+        raise InputError(where, f"contains {bad} NaN or infinite value(s)")
+
+
+def require_shape(A: Any, shape: tuple[int | None, ...], where: str) -> None:
+    """Raise unless ``A.shape`` matches ``shape`` (``None`` matches any size)."""
+    actual = tuple(np.shape(A)) if not sp.issparse(A) else A.shape
+    ok = len(actual) == len(shape) and all(
+        s is None or s == a for s, a in zip(shape, actual, strict=True)
+    )
+    if not ok:
+        want = "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
+        raise InputError(where, f"has shape {actual}, expected {want}")
+
+
+def require_square(A: Any, where: str) -> int:
+    """Raise unless ``A`` is a square 2-D matrix; return its order."""
+    shape = A.shape if sp.issparse(A) else np.shape(A)
+    if len(shape) != 2 or shape[0] != shape[1]:
+        raise InputError(where, f"has shape {tuple(shape)}, expected a square matrix")
+    return int(shape[0])
+
+
+def require_symmetric(A: Any, where: str, rtol: float = SYMMETRY_RTOL) -> None:
+    """Raise unless ``max|A - A^T| <= rtol * max|A|``."""
+    scale = _max_abs(A)
+    gap = _max_abs(A - A.T)
+    if gap > rtol * scale:
+        raise InputError(
+            where, f"is not symmetric: max|A - A^T| = {gap:.3g} ({gap / scale:.2g} of max|A|)"
+        )
+
+
+def symmetric_part(A: Matrix) -> Matrix:
+    """``(A + A^T) / 2`` in the storage form of ``A`` (a new array)."""
+    S = (A + A.T) * 0.5
+    return sp.csr_array(S) if sp.issparse(A) else np.asarray(S, dtype=float)
+
+
+def negative_eigenvalue(A: Matrix, rtol: float = DEFINITE_RTOL) -> float | None:
+    """The most negative eigenvalue of the symmetric ``A`` beyond tolerance, or None.
+
+    Notes
+    -----
+    Dense matrices up to :data:`DENSE_LIMIT` use ``eigvalsh``. Larger ones shift ``A`` by
+    ``rtol * max|diag A|`` and count negative pivots of a symmetric-ordered LU without
+    pivoting, which by Sylvester's law of inertia equals the number of eigenvalues below
+    ``-rtol * max|diag A|``. The returned value is then a bound, not the eigenvalue.
+    """
+    n = A.shape[0]
+    if n == 0:
+        return None
+    if not sp.issparse(A) or n <= DENSE_LIMIT:
+        lam = np.linalg.eigvalsh(as_dense(A))
+        scale = max(abs(lam[0]), abs(lam[-1]))
+        return float(lam[0]) if lam[0] < -rtol * scale else None
+    import scipy.sparse.linalg as spla
+
+    shift = rtol * float(np.max(np.abs(A.diagonal())))
+    shifted = sp.csc_array(A + shift * sp.eye_array(n))
+    try:
+        lu = spla.splu(
+            shifted,
+            permc_spec="MMD_AT_PLUS_A",
+            diag_pivot_thresh=0.0,
+            options={"SymmetricMode": True},
+        )
+    except RuntimeError:
+        return -shift
+    negatives = np.count_nonzero(lu.U.diagonal() < 0)
+    return -shift if negatives else None
+
+
+def require_semidefinite(A: Matrix, where: str, rtol: float = DEFINITE_RTOL) -> None:
+    """Raise unless the symmetric ``A`` is positive semidefinite within ``rtol``."""
+    lam = negative_eigenvalue(A, rtol)
+    if lam is not None:
+        raise InputError(where, f"is indefinite: it has an eigenvalue {lam:.3g} < 0")
+
+
+def require_indices(index: NDArray[np.int64], size: int, where: str) -> None:
+    """Raise unless ``index`` holds distinct integers in ``[0, size)``."""
+    index = np.asarray(index)
+    if index.ndim != 1:
+        raise InputError(where, f"has shape {index.shape}, expected a 1-D index vector")
+    if index.dtype.kind not in "iu":
+        raise InputError(where, f"has dtype {index.dtype}, expected integers")
+    if index.size and (index.min() < 0 or index.max() >= size):
+        bad = index[(index < 0) | (index >= size)]
+        raise InputError(where, f"index {int(bad[0])} is out of range [0, {size})")
+    if np.unique(index).size != index.size:
+        raise InputError(where, "has repeated indices")
+
+
+def require_structural_pair(M: Matrix, K: Matrix, where: str) -> int:
+    """Check a mass/stiffness pair: square, same order, finite, symmetric, semidefinite.
+
+    Returns the order. ``where`` names the model; the matrices are reported as
+    ``where/M`` and ``where/K``.
+    """
+    n_M = require_square(M, f"{where}/M")
+    n_K = require_square(K, f"{where}/K")
+    if n_M != n_K:
+        raise InputError(where, f"M is {n_M} x {n_M} but K is {n_K} x {n_K}")
+    for name, A in (("M", M), ("K", K)):
+        require_finite(A, f"{where}/{name}")
+        require_symmetric(A, f"{where}/{name}")
+        require_semidefinite(A, f"{where}/{name}")
+    return n_M
