@@ -106,8 +106,13 @@ def symmetric_part(A: Matrix) -> Matrix:
     return sp.csr_array(S) if sp.issparse(A) else np.asarray(S, dtype=float)
 
 
-def negative_eigenvalue(A: Matrix, rtol: float = DEFINITE_RTOL) -> float | None:
+def negative_eigenvalue(
+    A: Matrix, rtol: float = DEFINITE_RTOL, scale: float | None = None
+) -> float | None:
     """The most negative eigenvalue of the symmetric ``A`` beyond tolerance, or None.
+
+    The tolerance is ``rtol * scale``, ``scale`` defaulting to the largest ``|eig A|``; pass
+    the scale of the enclosing matrix when ``A`` is a block that may be all rounding noise.
 
     Notes
     -----
@@ -121,11 +126,12 @@ def negative_eigenvalue(A: Matrix, rtol: float = DEFINITE_RTOL) -> float | None:
         return None
     if not sp.issparse(A) or n <= DENSE_LIMIT:
         lam = np.linalg.eigvalsh(as_dense(A))
-        scale = max(abs(lam[0]), abs(lam[-1]))
+        if scale is None:
+            scale = max(abs(lam[0]), abs(lam[-1]))
         return float(lam[0]) if lam[0] < -rtol * scale else None
     import scipy.sparse.linalg as spla
 
-    shift = rtol * float(np.max(np.abs(A.diagonal())))
+    shift = rtol * (float(np.max(np.abs(A.diagonal()))) if scale is None else scale)
     shifted = sp.csc_array(A + shift * sp.eye_array(n))
     try:
         lu = spla.splu(
@@ -140,9 +146,11 @@ def negative_eigenvalue(A: Matrix, rtol: float = DEFINITE_RTOL) -> float | None:
     return -shift if negatives else None
 
 
-def require_semidefinite(A: Matrix, where: str, rtol: float = DEFINITE_RTOL) -> None:
-    """Raise unless the symmetric ``A`` is positive semidefinite within ``rtol``."""
-    lam = negative_eigenvalue(A, rtol)
+def require_semidefinite(
+    A: Matrix, where: str, rtol: float = DEFINITE_RTOL, scale: float | None = None
+) -> None:
+    """Raise unless the symmetric ``A`` is positive semidefinite within ``rtol * scale``."""
+    lam = negative_eigenvalue(A, rtol, scale)
     if lam is not None:
         raise InputError(where, f"is indefinite: it has an eigenvalue {lam:.3g} < 0")
 
@@ -161,11 +169,12 @@ def require_indices(index: NDArray[np.int64], size: int, where: str) -> None:
         raise InputError(where, "has repeated indices")
 
 
-def require_structural_pair(M: Matrix, K: Matrix, where: str) -> int:
+def require_structural_pair(M: Matrix, K: Matrix, where: str, definite: bool = True) -> int:
     """Check a mass/stiffness pair: square, same order, finite, symmetric, semidefinite.
 
     Returns the order. ``where`` names the model; the matrices are reported as
-    ``where/M`` and ``where/K``.
+    ``where/M`` and ``where/K``. With ``definite=False`` the (costlier) semidefiniteness
+    check is left to the caller.
     """
     n_M = require_square(M, f"{where}/M")
     n_K = require_square(K, f"{where}/K")
@@ -174,5 +183,6 @@ def require_structural_pair(M: Matrix, K: Matrix, where: str) -> int:
     for name, A in (("M", M), ("K", K)):
         require_finite(A, f"{where}/{name}")
         require_symmetric(A, f"{where}/{name}")
-        require_semidefinite(A, f"{where}/{name}")
+        if definite:
+            require_semidefinite(A, f"{where}/{name}")
     return n_M
