@@ -1,0 +1,209 @@
+"""The coupled loads analysis (CLA), and the package it hands to the component's owner.
+
+The vendor couples the component to the main structure, solves the system modes, keeps the
+lowest ``n_j`` of them and integrates the modal equations (METHOD.md, Eq. 2-3)::
+
+    Q'' + c_j Q' + k_j Q = f_j,    f_j = phi^T F,    x = phi Q
+
+with ``k_j = diag(omega_j^2)`` and ``c_j = diag(2 zeta omega_j)``: the modal damping rule, one
+ratio ``zeta`` for every system mode. Keeping every mode (and the static modes of the massless
+directions) makes this the full, exact CLA: the reference for every reanalysis.
+
+Only the rows of phi at the component's coordinates, the modal data and the modal forces leave
+the vendor: that is the :class:`ClaPackage`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from recla.checks import InputError
+from recla.coupling import MainStructure, couple, loaded_rows
+from recla.craig_bampton import CraigBampton, check_craig_bampton
+from recla.integrate import Response, solve_modal, static_response
+from recla.modal import Modes, normal_modes
+from recla.recovery import CaseResponse, case_response
+
+
+@dataclass(frozen=True, eq=False)
+class ModalLoad:
+    """A load case in modal coordinates.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n_t,)
+        Sample times (s).
+    modal_force : ndarray, shape (n_j, n_t)
+        ``phi^T F``.
+    static_force : ndarray, shape (n_s, n_t)
+        ``Psi^T F`` on the static modes (``n_s = 0`` for a truncated CLA).
+    """
+
+    time: NDArray[np.float64]
+    modal_force: NDArray[np.float64]
+    static_force: NDArray[np.float64]
+
+    @property
+    def dt(self) -> float:
+        """The time step (s)."""
+        return float(self.time[1] - self.time[0])
+
+
+@dataclass(frozen=True, eq=False)
+class ClaPackage:
+    """What the vendor hands back: truncated system modes at the component, and the loads.
+
+    Attributes
+    ----------
+    frequency_hz : ndarray, shape (n_j,)
+        Retained system modes (Hz), ascending, rigid modes included.
+    zeta : ndarray, shape (n_j,)
+        Their damping ratios.
+    phi_component : ndarray, shape (n_c, n_j)
+        Mass-normalised system modes at the component's CB coordinates.
+    phi_outputs : ndarray, shape (n_o, n_j)
+        The same modes at the main-structure output DOFs.
+    outputs : ndarray of int, shape (n_o,)
+        The main-structure output DOFs.
+    loads : mapping of str to ModalLoad
+    component : CraigBampton
+        The component that was coupled.
+    responses : mapping of str to CaseResponse
+        The CLA's own responses.
+    static_component, static_outputs : ndarray, shapes (n_c, n_s), (n_o, n_s)
+        Static modes at the component and at the outputs; ``n_s = 0`` unless every mode was
+        kept.
+    """
+
+    frequency_hz: NDArray[np.float64]
+    zeta: NDArray[np.float64]
+    phi_component: NDArray[np.float64]
+    phi_outputs: NDArray[np.float64]
+    outputs: NDArray[np.int64]
+    loads: Mapping[str, ModalLoad]
+    component: CraigBampton
+    responses: Mapping[str, CaseResponse] = field(default_factory=dict)
+    static_component: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
+    static_outputs: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
+
+    @property
+    def omega(self) -> NDArray[np.float64]:
+        """Circular frequencies (rad/s)."""
+        return 2 * np.pi * self.frequency_hz
+
+    @property
+    def n_static(self) -> int:
+        """The number of static modes in the package."""
+        return int(self.static_component.shape[1]) if self.static_component.ndim == 2 else 0
+
+
+def superpose(
+    Q: Response, Q_s: Response, Phi: NDArray[np.float64], Psi: NDArray[np.float64]
+) -> Response:
+    """Physical response ``x = Phi Q + Psi Q_s`` (and its rates) from modal coordinates."""
+    return Response(
+        Phi @ Q.d + Psi @ Q_s.d, Phi @ Q.v + Psi @ Q_s.v, Phi @ Q.a + Psi @ Q_s.a
+    )
+
+
+def run_cla(
+    main: MainStructure,
+    component: CraigBampton,
+    *,
+    n_modes: int | None = None,
+    fmax: float | None = None,
+    static: bool = False,
+) -> ClaPackage:
+    """Run the CLA of ``component`` on ``main`` and package the result.
+
+    Parameters
+    ----------
+    main : MainStructure
+        The main structure with its load cases.
+    component : CraigBampton
+        The component in CB form.
+    n_modes, fmax : optional
+        Keep the lowest ``n_modes`` system modes, or every mode up to ``fmax`` Hz. With neither
+        option every mode is kept (with the static modes): the full, exact CLA.
+    static : bool
+        Keep the static modes of the massless directions with a truncated set too. They do
+        not change the CLA's own response to loads on massive DOFs, but they let a reanalysis
+        follow how a changed component changes the static coupling of massless coordinates
+        (beam rotations at the interface).
+
+    Returns
+    -------
+    ClaPackage
+    """
+    check_craig_bampton(component)
+    system = couple(component, main)
+    modes: Modes = normal_modes(system.M, system.K, n_modes=n_modes, fmax=fmax, static=static)
+    zeta = np.full(modes.omega.size, main.zeta)
+    n_c = system.n_c
+    out_rows = system.main_to_system[main.outputs]
+    phi_c, phi_o = modes.Phi[:n_c], modes.Phi[out_rows]
+    psi_c, psi_o = modes.Psi[:n_c], modes.Psi[out_rows]
+    loads: dict[str, ModalLoad] = {}
+    responses: dict[str, CaseResponse] = {}
+    for name, case in main.loads.items():
+        rows = loaded_rows(system, case)
+        load = ModalLoad(case.time, modes.Phi[rows].T @ case.force, modes.Psi[rows].T @ case.force)
+        Q = solve_modal(modes.omega, zeta, load.modal_force, load.dt)
+        Q_s = static_response(load.static_force, load.dt)
+        loads[name] = load
+        responses[name] = case_response(
+            component, case.time, superpose(Q, Q_s, phi_c, psi_c), superpose(Q, Q_s, phi_o, psi_o)
+        )
+    return ClaPackage(
+        modes.frequency_hz,
+        zeta,
+        phi_c,
+        phi_o,
+        np.asarray(main.outputs, dtype=np.int64),
+        loads,
+        component,
+        responses,
+        psi_c,
+        psi_o,
+    )
+
+
+def truncated(package: ClaPackage, n_modes: int, static: bool = False) -> ClaPackage:
+    """The package a CLA keeping only the lowest ``n_modes`` modes would hand back.
+
+    Parameters
+    ----------
+    package : ClaPackage
+        A package with at least ``n_modes`` modes (typically every mode).
+    n_modes : int
+        Modes to keep, rigid ones included.
+    static : bool
+        Keep the package's static modes.
+
+    Returns
+    -------
+    ClaPackage
+        Without responses (those of ``package`` belong to its own truncation).
+    """
+    if not 1 <= n_modes <= package.frequency_hz.size:
+        raise InputError("modes", f"cannot keep {n_modes} of {package.frequency_hz.size} modes")
+    n_s = package.n_static if static else 0
+    loads = {
+        name: ModalLoad(load.time, load.modal_force[:n_modes], load.static_force[:n_s])
+        for name, load in package.loads.items()
+    }
+    return replace(
+        package,
+        frequency_hz=package.frequency_hz[:n_modes],
+        zeta=package.zeta[:n_modes],
+        phi_component=package.phi_component[:, :n_modes],
+        phi_outputs=package.phi_outputs[:, :n_modes],
+        loads=loads,
+        responses={},
+        static_component=package.static_component[:, :n_s],
+        static_outputs=package.static_outputs[:, :n_s],
+    )
