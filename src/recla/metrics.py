@@ -70,6 +70,8 @@ class Deviation:
         Over every row of the group.
     row_max_dev : tuple of float
         ``max_dev`` of each row on its own.
+    at_row : int
+        The row where the group's largest deviation ``max|y - y_ref|`` occurs.
     """
 
     case: str
@@ -77,6 +79,7 @@ class Deviation:
     max_dev: float
     peak_err: float
     row_max_dev: tuple[float, ...]
+    at_row: int = 0
 
 
 def response_groups(response: CaseResponse) -> dict[str, NDArray[np.float64]]:
@@ -141,6 +144,7 @@ def compare(
                     max_dev(y, y_ref),
                     peak_err(y, y_ref),
                     tuple(float(v) for v in row_max_dev(y, y_ref)),
+                    int(np.argmax(np.max(np.abs(y - y_ref), axis=1))),
                 )
             )
     return rows
