@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
-from typing import TypeAlias, overload
+from typing import overload
 
 import numpy as np
 import scipy.sparse as sp
@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from recla.checks import (
     InputError,
+    Matrix,
     require_finite,
     require_indices,
     require_shape,
@@ -29,8 +30,6 @@ from recla.elements import BeamSection, MassKind, beam_element
 
 COMPONENTS = ("ux", "uy", "uz", "rx", "ry", "rz")
 """Names of a node's six DOFs, in their order."""
-
-_Matrix: TypeAlias = NDArray[np.float64] | sp.csr_array
 
 
 @dataclass(frozen=True, eq=False)
@@ -247,8 +246,8 @@ def remove_dofs(
     K: sp.csr_array, M: sp.csr_array, fixed: ArrayLike
 ) -> tuple[sp.csr_array, sp.csr_array, NDArray[np.int64]]: ...
 def remove_dofs(
-    K: _Matrix, M: _Matrix, fixed: ArrayLike
-) -> tuple[_Matrix, _Matrix, NDArray[np.int64]]:
+    K: Matrix, M: Matrix, fixed: ArrayLike
+) -> tuple[Matrix, Matrix, NDArray[np.int64]]:
     """Constrain DOFs to zero by deleting their rows and columns.
 
     Parameters

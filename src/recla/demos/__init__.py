@@ -1,0 +1,1 @@
+"""The paper's demonstrations, importable so that tests can check their numbers."""

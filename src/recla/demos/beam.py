@@ -1,0 +1,294 @@
+"""The paper's beam demonstration (Tables 1-2, Figs. 1-3).
+
+Two 0.45 m beams, four elements each, form a free-free 0.9 m beam (Fig. 1). Beam A (points
+1-5) is the spacecraft, a Craig-Bampton component with its boundary at point 5; beam B (points
+5-9) is the launch vehicle. Mass is lumped on the translations (m/2 at each end point, m inside,
+m = 13.2/4 kg); rotations are massless and torsion is constrained, so each point keeps five
+DOFs and the coupled beam has five rigid-body modes. The design change doubles beam A's
+stiffness. Point 9 is driven laterally (x) by Table 2's force for 1 s, and the response of the
+spacecraft tip (point 1, x) is predicted by mode projection and by conversion from an original
+CLA keeping 5 rigid + 2 and 5 rigid + 8 elastic modes.
+
+Calibration (METHOD.md): EI = 99.47 N m^2 and EA = 9.43e6 N reproduce the component column of
+Table 1; the printed "EI = 560" does not. The entire-structure column is the coupled beam with
+beam A at twice the stiffness of beam B, i.e. the system after the change. Both readings are
+reported, with the system frequencies before and after the change.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from recla.assembly import assemble, dofs_of, line_mesh, remove_dofs
+from recla.cla import ClaPackage, run_cla, truncated
+from recla.coupling import LoadCase, MainStructure
+from recla.craig_bampton import CraigBampton, FEComponent, craig_bampton
+from recla.elements import BeamSection
+from recla.metrics import frequency_error_pct, max_dev, peak_err
+from recla.reanalysis import reanalyze
+
+Progress = Callable[[str], None]
+
+LENGTH = 0.45
+"""Length of each beam (m)."""
+N_ELEMENTS = 4
+TOTAL_MASS = 13.2
+"""Mass of each beam (kg)."""
+EI = 99.47
+"""Bending stiffness (N m^2), calibrated to Table 1."""
+EA = 9.43e6
+"""Axial stiffness (N), calibrated to Table 1."""
+STIFFNESS_CHANGE = 2.0
+"""The design change: beam A's stiffness is doubled."""
+FORCE_HZ = (8.0, 20.0)
+FORCE_AMPLITUDE = (1.0, 1.0)
+DURATION = 1.0
+DT = 1e-4
+"""Time step (s); forces are piecewise linear between samples and the response is exact."""
+N_RIGID = 5
+ELASTIC_CASES = (2, 8)
+"""Elastic system modes kept in the original CLA (Figs. 2 and 3)."""
+
+PAPER_COMPONENT_HZ = (4.947, 4.947, 29.08, 29.08, 77.0, 77.0, 134.2, 134.2, 313.0, 891.4, 1334.0,
+                      1573.0)
+PAPER_SYSTEM_HZ = (0.0, 0.0, 0.0, 0.0, 0.0, 8.867, 8.867, 24.77, 24.77, 45.93, 45.93, 75.53, 75.53)
+
+DOF_NAMES = ("ux", "uy", "uz", "rx", "ry")
+"""The five DOFs kept at each point (torsion ``rz`` about the beam axis z is constrained)."""
+TIP_DISPLACEMENT = ("dtm", 0)
+TIP_ACCELERATION = ("atm", 0)
+"""Recovery matrix and row of the spacecraft tip, point 1, x."""
+
+
+def beam_matrices(stiffness: float = 1.0) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(M, K)`` of one beam along z, torsion removed: 5 points x 5 DOFs, point k at 5k."""
+    m = TOTAL_MASS / LENGTH
+    section = BeamSection(EA=EA, EIy=EI, EIz=EI, GJ=1.0, mass_per_length=m).scaled(stiffness)
+    model = line_mesh([0, 0, 0], [0, 0, LENGTH], N_ELEMENTS, section, mass="lumped")
+    K, M = assemble(model)
+    K_f, M_f, _ = remove_dofs(K, M, dofs_of(range(N_ELEMENTS + 1), "rz"))
+    return M_f.toarray(), K_f.toarray()
+
+
+def component_fe(stiffness: float = 1.0) -> FEComponent:
+    """Beam A, the spacecraft: points 1-5, boundary at point 5, outputs at the tip (point 1)."""
+    M, K = beam_matrices(stiffness)
+    n = len(DOF_NAMES)
+    return FEComponent(
+        M,
+        K,
+        boundary=np.arange(4 * n, 5 * n),
+        outputs=np.arange(n),
+        output_labels=tuple(f"point 1 {c}" for c in DOF_NAMES),
+    )
+
+
+def excitation(time: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Table 2: ``F(t) = A1 cos(w1 t) + A2 cos(w2 t)`` (N)."""
+    return sum(
+        (A * np.cos(2 * np.pi * f * time) for A, f in zip(FORCE_AMPLITUDE, FORCE_HZ, strict=True)),
+        start=np.zeros_like(time),
+    )
+
+
+def main_structure(dt: float = DT) -> MainStructure:
+    """Beam B, the launch vehicle: points 5-9, joined at point 5, driven at point 9 in x."""
+    M, K = beam_matrices()
+    n = len(DOF_NAMES)
+    time = np.arange(round(DURATION / dt) + 1, dtype=np.float64) * dt
+    lateral = LoadCase(time, np.array([4 * n]), excitation(time)[None, :])
+    return MainStructure(
+        M, K, boundary=np.arange(n), zeta=0.0, outputs=np.array([4 * n, 0]),
+        loads={"lateral": lateral},
+    )
+
+
+def _tip(package_or_result: Any, output: tuple[str, int]) -> NDArray[np.float64]:
+    name, row = output
+    return np.asarray(package_or_result.responses["lateral"].recovered[name][row])
+
+
+@dataclass(frozen=True, eq=False)
+class BeamStudy:
+    """Every number and history of the demonstration.
+
+    Attributes
+    ----------
+    component_hz, changed_component_hz : ndarray, shape (12,)
+        Fixed-interface modes of beam A before and after the change.
+    system_hz, changed_system_hz : ndarray
+        Every finite mode of the coupled beam before and after the change.
+    time : ndarray
+    reference : dict
+        Tip histories of the full re-run CLA: ``{"tip_displacement": y, "tip_acceleration": y}``.
+    truncations : dict
+        Per elastic-mode count: histories and metrics (see :func:`run`).
+    """
+
+    component_hz: NDArray[np.float64]
+    changed_component_hz: NDArray[np.float64]
+    system_hz: NDArray[np.float64]
+    changed_system_hz: NDArray[np.float64]
+    time: NDArray[np.float64]
+    reference: dict[str, NDArray[np.float64]]
+    truncations: dict[int, dict[str, Any]] = field(default_factory=dict)
+    sweep: dict[str, Any] = field(default_factory=dict)
+
+
+METHOD_NAMES = ("projection", "conversion")
+OUTPUTS = {"tip_displacement": TIP_DISPLACEMENT, "tip_acceleration": TIP_ACCELERATION}
+
+
+def _histories(package: Any) -> dict[str, NDArray[np.float64]]:
+    return {name: _tip(package, out) for name, out in OUTPUTS.items()}
+
+
+def truncation_study(
+    main: MainStructure,
+    original: CraigBampton,
+    changed: CraigBampton,
+    n_elastic: int,
+    reference: dict[str, NDArray[np.float64]],
+    original_all: dict[str, NDArray[np.float64]],
+    changed_hz: NDArray[np.float64],
+) -> dict[str, Any]:
+    """One truncation: MP and CONV against the all-mode and the same-truncation re-runs."""
+    n_j = N_RIGID + n_elastic
+    package = run_cla(main, original, n_modes=n_j)
+    same = _histories(run_cla(main, changed, n_modes=n_j))
+    histories: dict[str, dict[str, NDArray[np.float64]]] = {"same_truncation": same}
+    metrics: list[dict[str, Any]] = []
+    frequency_error: dict[str, list[float]] = {}
+    for method in METHOD_NAMES:
+        result = reanalyze(package, changed, method=method)
+        histories[method] = _histories(result)
+        frequency_error[method] = frequency_error_pct(result.frequency_hz, changed_hz)[
+            N_RIGID:
+        ].tolist()
+        for output in OUTPUTS:
+            for ref_name, ref in (("all_modes", reference), ("same_truncation", same)):
+                y = histories[method][output]
+                metrics.append(
+                    {
+                        "rigid_modes": N_RIGID,
+                        "elastic_modes": n_elastic,
+                        "method": method,
+                        "output": output,
+                        "reference": ref_name,
+                        "max_dev": max_dev(y, ref[output]),
+                        "peak_err": peak_err(y, ref[output]),
+                    }
+                )
+    floor = {o: max_dev(_histories(package)[o], original_all[o]) for o in OUTPUTS}
+    return {
+        "package": package,
+        "histories": histories,
+        "metrics": metrics,
+        "floor": floor,
+        "frequency_error_pct": frequency_error,
+    }
+
+
+def _sweep(
+    full: ClaPackage,
+    changed: CraigBampton,
+    reference: dict[str, NDArray[np.float64]],
+    progress: Progress,
+) -> dict[str, Any]:
+    """Tip ``max_dev`` against the number of elastic modes kept, with and without static modes."""
+    counts = np.arange(1, full.frequency_hz.size - N_RIGID + 1)
+    errors: dict[str, list[float]] = {
+        f"{method}{suffix}": [] for suffix in ("", "+static") for method in METHOD_NAMES
+    }
+    for n_elastic in counts:
+        progress(f"sweep: {n_elastic} of {counts[-1]} elastic modes")
+        for static, suffix in ((False, ""), (True, "+static")):
+            package = truncated(full, N_RIGID + int(n_elastic), static=static)
+            for method in METHOD_NAMES:
+                y = _tip(reanalyze(package, changed, method=method), TIP_DISPLACEMENT)
+                errors[f"{method}{suffix}"].append(max_dev(y, reference["tip_displacement"]))
+    return {
+        "elastic_modes": counts.tolist(),
+        "static_modes": full.n_static,
+        "tip_displacement_max_dev": errors,
+    }
+
+
+def run(dt: float = DT, sweep: bool = True, progress: Progress | None = None) -> BeamStudy:
+    """Run the whole demonstration in memory.
+
+    Parameters
+    ----------
+    dt : float
+        Time step (s).
+    sweep : bool
+        Also sweep the number of retained elastic modes (for the error figure).
+    progress : callable, optional
+        Called with a short message at each step (the command prints them).
+    """
+    progress = progress or (lambda message: None)
+    progress("reduce beam A before and after the change; full CLAs")
+    fe, fe_changed = component_fe(), component_fe(STIFFNESS_CHANGE)
+    original = craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs,
+                             output_labels=fe.output_labels)
+    changed = craig_bampton(fe_changed.M, fe_changed.K, fe_changed.boundary,
+                            outputs=fe_changed.outputs, output_labels=fe_changed.output_labels)
+    main = main_structure(dt)
+    original_full: ClaPackage = run_cla(main, original)
+    rerun_full: ClaPackage = run_cla(main, changed)
+    reference, original_all = _histories(rerun_full), _histories(original_full)
+    study = BeamStudy(
+        original.frequency_hz,
+        changed.frequency_hz,
+        original_full.frequency_hz,
+        rerun_full.frequency_hz,
+        main.loads["lateral"].time,
+        reference,
+    )
+    for n_elastic in ELASTIC_CASES:
+        progress(f"CLA with {N_RIGID} rigid + {n_elastic} elastic modes; MP and CONV")
+        study.truncations[n_elastic] = truncation_study(
+            main, original, changed, n_elastic, reference, original_all, rerun_full.frequency_hz
+        )
+    if sweep:
+        study.sweep.update(_sweep(original_full, changed, reference, progress))
+    return study
+
+
+def summary(study: BeamStudy) -> dict[str, Any]:
+    """The contents of ``summary.json``."""
+    return {
+        "table1": {
+            "component_hz": study.component_hz.tolist(),
+            "system_hz": study.changed_system_hz[:13].tolist(),
+            "system_before_change_hz": study.system_hz[:13].tolist(),
+            "paper_component_hz": list(PAPER_COMPONENT_HZ),
+            "paper_system_hz": list(PAPER_SYSTEM_HZ),
+        },
+        "cases": [row for n in ELASTIC_CASES for row in study.truncations[n]["metrics"]],
+        "truncation_floor": {
+            str(n): study.truncations[n]["floor"] for n in ELASTIC_CASES
+        },
+        "frequency_error_pct": {
+            str(n): study.truncations[n]["frequency_error_pct"] for n in ELASTIC_CASES
+        },
+        "sweep": study.sweep,
+    }
+
+
+def main(output: str | Path) -> None:
+    """``recla demo beam -o DIR``: run, then write the files, tables and figures to ``DIR``."""
+    import sys
+
+    from recla.demos.beam_report import write_outputs
+
+    def progress(message: str) -> None:
+        print(f"[beam] {message}", file=sys.stderr, flush=True)
+
+    write_outputs(run(progress=progress), Path(output))

@@ -1,0 +1,116 @@
+"""Tables and figures for people: text tables, overlaid time histories, error against modes.
+
+Figures are drawn on :class:`matplotlib.figure.Figure` objects (no pyplot, no global state) and
+saved atomically, like every other output.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+from numpy.typing import NDArray
+
+
+def _atomic_path(path: Path) -> tuple[Path, Path]:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    descriptor, temporary = tempfile.mkstemp(
+        prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent
+    )
+    os.close(descriptor)
+    return path, Path(temporary)
+
+
+def write_text(path: str | Path, text: str) -> None:
+    """Write a text file atomically."""
+    target, temporary = _atomic_path(Path(path))
+    try:
+        temporary.write_text(text)
+        os.replace(temporary, target)
+    finally:
+        temporary.unlink(missing_ok=True)
+
+
+def write_json(path: str | Path, data: Any) -> None:
+    """Write JSON atomically, indented for reading."""
+    write_text(path, json.dumps(data, indent=2) + "\n")
+
+
+def save_figure(fig: Figure, path: str | Path) -> None:
+    """Save a figure atomically (PNG at 130 dpi)."""
+    target, temporary = _atomic_path(Path(path))
+    try:
+        fig.savefig(temporary, dpi=130, format=target.suffix.lstrip(".") or "png")
+        os.replace(temporary, target)
+    finally:
+        temporary.unlink(missing_ok=True)
+
+
+def table(headers: Sequence[str], rows: Sequence[Sequence[Any]], floatfmt: str = ".4g") -> str:
+    """A Markdown table; floats formatted with ``floatfmt``."""
+
+    def cell(value: Any) -> str:
+        if isinstance(value, float | np.floating):
+            return format(float(value), floatfmt)
+        return str(value)
+
+    cells = [[cell(v) for v in row] for row in rows]
+    widths = [max(len(h), *(len(r[k]) for r in cells)) for k, h in enumerate(headers)]
+    line = "| " + " | ".join(h.ljust(w) for h, w in zip(headers, widths, strict=True)) + " |"
+    rule = "|" + "|".join("-" * (w + 2) for w in widths) + "|"
+    body = ["| " + " | ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) + " |"
+            for r in cells]
+    return "\n".join([line, rule, *body]) + "\n"
+
+
+_STYLES = {"reference": dict(color="black", lw=2.2), "default": dict(lw=1.2)}
+
+
+def history_figure(
+    time: NDArray[np.float64],
+    panels: Sequence[tuple[str, Mapping[str, NDArray[np.float64]]]],
+    title: str,
+) -> Figure:
+    """Overlaid time histories, one panel per ``(ylabel, {label: y})``.
+
+    The first series of each panel is the reference and is drawn thick and black.
+    """
+    fig = Figure(figsize=(9, 2.8 * len(panels)), layout="constrained")
+    axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, (ylabel, series) in zip(axes, panels, strict=True):
+        for k, (label, y) in enumerate(series.items()):
+            style = _STYLES["reference"] if k == 0 else _STYLES["default"]
+            ax.plot(time, y, label=label, **style)  # type: ignore[arg-type]
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper left", fontsize="small", ncols=len(series))
+    axes[-1].set_xlabel("time (s)")
+    fig.suptitle(title)
+    return fig
+
+
+def error_figure(
+    n_modes: NDArray[np.int64],
+    errors: Mapping[str, NDArray[np.float64]],
+    xlabel: str,
+    ylabel: str,
+    title: str,
+) -> Figure:
+    """Error against the number of retained modes, one line per method, log scale."""
+    fig = Figure(figsize=(7, 4), layout="constrained")
+    ax = fig.subplots()
+    for k, (label, e) in enumerate(errors.items()):
+        ax.semilogy(n_modes, np.maximum(e, 1e-16), marker="o", ms=4, label=label,
+                    color=f"C{k % 2}", ls="-" if k < 2 else "--")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    ax.set_title(title)
+    return fig
