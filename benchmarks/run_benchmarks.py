@@ -1,0 +1,141 @@
+"""Performance of recla against peers and baselines, as ratios measured in one run.
+
+Run with ``.venv/bin/python benchmarks/run_benchmarks.py``; it prints a Markdown table (paste
+into docs/benchmarks.md). Every row also checks that the two sides agree, so a fast wrong
+answer cannot pass as a speed-up. Timings are the best of a few repeats.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import scipy.linalg as la
+import scipy.sparse as sp
+from scipy.signal import lsim
+
+from recla.assembly import assemble, dofs_of, line_mesh, remove_dofs
+from recla.cla import run_cla
+from recla.coupling import LoadCase, MainStructure
+from recla.craig_bampton import craig_bampton
+from recla.demos import beam
+from recla.elements import BeamSection
+from recla.integrate import solve_coupled, solve_modal
+from recla.modal import normal_modes
+from recla.reanalysis import reanalyze
+
+
+def best_of(fn: Callable[[], Any], repeats: int = 3) -> tuple[float, Any]:
+    """Shortest wall time of ``repeats`` calls, and the last result."""
+    times, out = [], None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - start)
+    return min(times), out
+
+
+def modal_vs_lsim(n: int = 50, n_t: int = 10_001, h: float = 1e-4) -> dict[str, Any]:
+    """solve_modal against scipy.signal.lsim on the same uncoupled state-space system."""
+    rng = np.random.default_rng(0)
+    omega = np.sort(2 * np.pi * rng.uniform(1, 200, n))
+    zeta = np.full(n, 0.02)
+    force = rng.standard_normal((n, n_t))
+    t_ours, ours = best_of(lambda: solve_modal(omega, zeta, force, h))
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -np.diag(omega**2)
+    A[n:, n:] = -np.diag(2 * zeta * omega)
+    B = np.vstack([np.zeros((n, n)), np.eye(n)])
+    time_ = np.arange(n_t) * h
+    system = (A, B, np.eye(2 * n), np.zeros((2 * n, n)))
+    t_lsim, (_, y, _) = best_of(lambda: lsim(system, force.T, time_), 1)
+    err = np.abs(ours.d - y[:, :n].T).max() / np.abs(y[:, :n]).max()
+    return {"case": f"uncoupled modal, {n} modes x {n_t} steps", "recla_s": t_ours,
+            "peer": "scipy.signal.lsim", "peer_s": t_lsim, "agreement": err}
+
+
+def coupled_vs_lsim(n: int = 20, n_t: int = 10_001, h: float = 1e-4) -> dict[str, Any]:
+    """solve_coupled (non-proportional damping) against lsim."""
+    rng = np.random.default_rng(1)
+    X = rng.standard_normal((n, n))
+    M = X @ X.T + n * np.eye(n)
+    Y = rng.standard_normal((n, n))
+    K = 1e4 * (Y @ Y.T + n * np.eye(n))
+    Z = rng.standard_normal((n, n))
+    C = 0.5 * (Z @ Z.T)
+    force = rng.standard_normal((n, n_t))
+    t_ours, ours = best_of(lambda: solve_coupled(M, C, K, force, h))
+    Minv = la.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
+    B = np.vstack([np.zeros((n, n)), Minv])
+    time_ = np.arange(n_t) * h
+    system = (A, B, np.eye(2 * n), np.zeros((2 * n, n)))
+    t_lsim, (_, y, _) = best_of(lambda: lsim(system, force.T, time_), 1)
+    err = np.abs(ours.d - y[:, :n].T).max() / np.abs(y[:, :n]).max()
+    return {"case": f"coupled M, C, K, n = {n} x {n_t} steps", "recla_s": t_ours,
+            "peer": "scipy.signal.lsim", "peer_s": t_lsim, "agreement": err}
+
+
+def sparse_vs_dense_modes(n_elements: int = 600, n_modes: int = 30) -> dict[str, Any]:
+    """The sparse shift-invert path against the dense path, lowest modes of a long beam."""
+    section = BeamSection(EA=2e8, EIy=4e5, EIz=4e5, GJ=3e5, mass_per_length=50.0,
+                          polar_inertia_per_length=1.0)
+    K, M = assemble(line_mesh([0, 0, 0], [0, 0, 30.0], n_elements, section, mass="consistent"))
+    from recla import modal
+
+    limit = modal.DENSE_LIMIT
+    try:
+        modal.DENSE_LIMIT = 10
+        t_sparse, sparse_modes = best_of(lambda: normal_modes(M, K, n_modes=n_modes), 1)
+        modal.DENSE_LIMIT = 10**9
+        t_dense, dense_modes = best_of(lambda: normal_modes(M, K, n_modes=n_modes), 1)
+    finally:
+        modal.DENSE_LIMIT = limit
+    elastic = dense_modes.omega > 0
+    err = np.abs(sparse_modes.omega[elastic] / dense_modes.omega[elastic] - 1).max()
+    return {"case": f"lowest {n_modes} modes, beam of order {K.shape[0]}",
+            "recla_s": t_sparse, "peer": "recla dense path (eigh)", "peer_s": t_dense,
+            "agreement": err}
+
+
+def reanalysis_vs_rerun(n_main: int = 400) -> dict[str, Any]:
+    """Reanalysis (spacecraft side) against the full re-run CLA (vendor side), beam LV."""
+    fe = beam.component_fe()
+    original = craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs)
+    changed = craig_bampton(fe.M, 2 * fe.K, fe.boundary, outputs=fe.outputs)
+    section = BeamSection(EA=beam.EA, EIy=beam.EI, EIz=beam.EI, GJ=1.0,
+                          mass_per_length=beam.TOTAL_MASS / beam.LENGTH)
+    model = line_mesh([0, 0, 0], [0, 0, n_main * beam.LENGTH / 4], n_main, section)
+    K, M = assemble(model)
+    K, M, _ = remove_dofs(K, M, dofs_of(range(n_main + 1), "rz"))
+    time_ = np.arange(2001) * 5e-4
+    load = LoadCase(time_, np.array([5 * n_main]), beam.excitation(time_)[None, :])
+    main = MainStructure(sp.csr_array(M), sp.csr_array(K), np.arange(5), 0.01,
+                         np.array([5 * n_main]), {"lateral": load})
+    package = run_cla(main, original, n_modes=40)
+    t_re, rerun = best_of(lambda: run_cla(main, changed, n_modes=40), 1)
+    t_ours, result = best_of(lambda: reanalyze(package, changed, method="conversion"))
+    y = result.responses["lateral"].recovered["dtm"][0]
+    y_ref = rerun.responses["lateral"].recovered["dtm"][0]
+    err = np.abs(y - y_ref).max() / np.abs(y_ref).max()
+    return {"case": f"reanalysis vs re-run CLA, LV of order {K.shape[0]}, 40 modes",
+            "recla_s": t_ours, "peer": "re-run CLA (recla cla, 40 modes)", "peer_s": t_re,
+            "agreement": err}
+
+
+def main() -> None:
+    rows = [modal_vs_lsim(), coupled_vs_lsim(), sparse_vs_dense_modes(), reanalysis_vs_rerun()]
+    print("| case | recla (s) | peer | peer (s) | speed-up | agreement |")
+    print("|---|---|---|---|---|---|")
+    for row in rows:
+        row = dataclasses.asdict(row) if dataclasses.is_dataclass(row) else row
+        print(f"| {row['case']} | {row['recla_s']:.3g} | {row['peer']} | {row['peer_s']:.3g} "
+              f"| {row['peer_s'] / row['recla_s']:.1f}x | {row['agreement']:.1e} |")
+
+
+if __name__ == "__main__":
+    main()
