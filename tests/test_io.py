@@ -183,6 +183,22 @@ def test_package_round_trip(tmp_path, packages, which):
     _same_responses(read_responses(path), dict(package.responses))
 
 
+def test_package_copies_the_component_file_whole(tmp_path, packages, beam_components):
+    """FORMATS: /component is the coupled component file, copied whole (extras included)."""
+    source = tmp_path / "sc.h5"
+    write_component(source, beam_components[0])
+    with h5py.File(source, "r+") as f:
+        f["notes/owner"] = np.arange(3)
+        f.attrs["mission"] = "demo"
+    path = tmp_path / "cla.h5"
+    write_package(path, packages["truncated"], component_file=source)
+    with h5py.File(path, "r") as f:
+        np.testing.assert_array_equal(f["component/notes/owner"][()], np.arange(3))
+        assert f["component"].attrs["mission"] == "demo"
+        np.testing.assert_array_equal(f["component/M"][()], beam_components[0].M)
+    _same_cb(read_package(path).component, beam_components[0])
+
+
 def test_result_round_trip(tmp_path, packages, beam_components):
     package_path, changed_path = tmp_path / "cla.h5", tmp_path / "changed.h5"
     write_package(package_path, packages["truncated"])

@@ -112,6 +112,19 @@ def test_a_soft_elastic_mode_is_not_taken_for_rigid():
     assert modes.frequency_hz[0] == pytest.approx(0.01, rel=1e-3)
 
 
+def test_splitting_a_degenerate_pair_warns():
+    M, K = paper_system()
+    with pytest.warns(modal.TruncationWarning, match="degenerate cluster at 7.72"):
+        normal_modes(M, K, n_modes=6)
+    with pytest.warns(modal.TruncationWarning, match="at 0 Hz"):
+        normal_modes(M, K, n_modes=3)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        normal_modes(M, K, n_modes=7)
+
+
 def test_bad_requests_are_input_errors():
     M, K = paper_system()
     with pytest.raises(InputError, match="27 finite modes"):

@@ -25,7 +25,7 @@ from recla.checks import InputError
 from recla.coupling import MainStructure, couple, loaded_rows
 from recla.craig_bampton import CraigBampton, check_craig_bampton
 from recla.integrate import Response, solve_modal, static_response
-from recla.modal import Modes, normal_modes
+from recla.modal import Modes, normal_modes, warn_if_cluster_split
 from recla.recovery import CaseResponse, case_response
 
 
@@ -191,6 +191,7 @@ def truncated(package: ClaPackage, n_modes: int, static: bool = False) -> ClaPac
     """
     if not 1 <= n_modes <= package.frequency_hz.size:
         raise InputError("modes", f"cannot keep {n_modes} of {package.frequency_hz.size} modes")
+    warn_if_cluster_split(package.omega, n_modes)
     n_s = package.n_static if static else 0
     loads = {
         name: ModalLoad(load.time, load.modal_force[:n_modes], load.static_force[:n_s])

@@ -12,6 +12,7 @@ import json
 import math
 import os
 import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -99,7 +100,8 @@ def _cla(args: argparse.Namespace) -> None:
                           static=args.static)
     except InputError as error:
         raise _locate(error, f"{args.main} + {args.component}") from None
-    write_package(args.output, package, {"main": args.main, "component": args.component})
+    write_package(args.output, package, {"main": args.main, "component": args.component},
+                  component_file=args.component)
     f = package.frequency_hz
     print(f"{args.output}: {f.size} system modes ({int((f == 0).sum())} rigid) up to "
           f"{f.max():.4g} Hz, {package.n_static} static, {len(package.loads)} load case(s)")
@@ -207,8 +209,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message: Warning | str, category: type[Warning], *_: Any, **__: Any) -> None:
+    print(f"recla: warning: {message}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``recla`` command; return its exit status (also for bad arguments and --help)."""
+    warnings.showwarning = _show_warning
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as exit_:

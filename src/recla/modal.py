@@ -20,6 +20,7 @@ coordinates carry no inertia and follow the force, ``Q_s = Psi^T F``.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,6 +39,14 @@ DENSE_LIMIT = 3000
 
 FLOOR_FACTOR = 100.0
 """A mode whose eigenvalue is below this multiple of its rounding floor is rigid."""
+
+DEGENERATE_RTOL = 1e-6
+"""Modes this close in frequency (relative) form a degenerate cluster for truncation."""
+
+
+class TruncationWarning(UserWarning):
+    """A truncation keeps part of a degenerate cluster: the kept modes are an arbitrary mix."""
+
 
 SHIFT = -1.0
 """Shift ``sigma`` (rad^2/s^2) of the sparse solver; negative so that ``K - sigma M`` is
@@ -183,6 +192,27 @@ def _sparse_modes(
     return lam, V
 
 
+def splits_cluster(omega: NDArray[np.float64], keep: int) -> bool:
+    """Whether keeping the lowest ``keep`` of the ascending ``omega`` cuts a degenerate cluster."""
+    if not 0 < keep < omega.size:
+        return False
+    return bool(omega[keep] - omega[keep - 1] <= DEGENERATE_RTOL * omega[keep])
+
+
+def warn_if_cluster_split(omega: NDArray[np.float64], keep: int) -> None:
+    """Warn (:class:`TruncationWarning`) when keeping ``keep`` modes splits a cluster."""
+    if splits_cluster(omega, keep):
+        first_dropped = omega[keep]
+        hz = first_dropped / (2 * np.pi)
+        warnings.warn(
+            TruncationWarning(
+                f"keeping {keep} modes splits a degenerate cluster at {hz:.6g} Hz; the kept"
+                " modes are an arbitrary combination of it (keep the whole cluster)"
+            ),
+            stacklevel=3,
+        )
+
+
 def normal_modes(
     M: Matrix,
     K: Matrix,
@@ -254,4 +284,5 @@ def normal_modes(
         keep = int(np.count_nonzero(omega <= 2 * np.pi * fmax))  # type: ignore[operator]
         if keep == 0:
             raise InputError("fmax", f"no mode lies below {fmax} Hz")
+    warn_if_cluster_split(omega, keep)
     return Modes(omega[:keep], Phi[:, :keep], Psi if static else np.zeros((n, 0)))

@@ -31,6 +31,7 @@ from recla.coupling import LoadCase, MainStructure
 from recla.craig_bampton import CraigBampton, FEComponent, craig_bampton
 from recla.elements import BeamSection
 from recla.metrics import frequency_error_pct, max_dev, peak_err
+from recla.modal import splits_cluster
 from recla.reanalysis import reanalyze
 
 Progress = Callable[[str], None]
@@ -201,8 +202,12 @@ def _sweep(
     reference: dict[str, NDArray[np.float64]],
     progress: Progress,
 ) -> dict[str, Any]:
-    """Tip ``max_dev`` against the number of elastic modes kept, with and without static modes."""
-    counts = np.arange(1, full.frequency_hz.size - N_RIGID + 1)
+    """Tip ``max_dev`` against the number of elastic modes kept, with and without static modes.
+
+    Only whole clusters are kept: cutting a degenerate X/Y pair would keep an arbitrary mix.
+    """
+    counts = np.array([n for n in range(1, full.frequency_hz.size - N_RIGID + 1)
+                       if not splits_cluster(full.omega, N_RIGID + n)])
     errors: dict[str, list[float]] = {
         f"{method}{suffix}": [] for suffix in ("", "+static") for method in METHOD_NAMES
     }

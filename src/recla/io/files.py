@@ -257,8 +257,17 @@ def read_responses(path: str | Path) -> dict[str, CaseResponse]:
 # --------------------------------------------------------------------------- CLA package
 
 
-def write_package(path: str | Path, package: ClaPackage, inputs: Provenance | None = None) -> None:
-    """Write a CLA package (FORMATS.md), static modes and provenance included."""
+def write_package(
+    path: str | Path,
+    package: ClaPackage,
+    inputs: Provenance | None = None,
+    component_file: str | Path | None = None,
+) -> None:
+    """Write a CLA package (FORMATS.md), static modes and provenance included.
+
+    ``/component`` is ``component_file`` copied whole (every dataset and attribute, also
+    those recla does not read) when it is given, else written from ``package.component``.
+    """
     with atomic_output(path) as f:
         modes = f.create_group("modes")
         modes.create_dataset("frequency_hz", data=package.frequency_hz)
@@ -275,9 +284,21 @@ def write_package(path: str | Path, package: ClaPackage, inputs: Provenance | No
             group.create_dataset("modal_force", data=load.modal_force)
             if package.n_static:
                 group.create_dataset("static_force", data=load.static_force)
-        _write_cb(f.create_group("component"), package.component)
+        if component_file is None:
+            _write_cb(f.create_group("component"), package.component)
+        else:
+            _copy_whole(component_file, f.create_group("component"))
         _write_responses(f, package.responses)
         _stamp(f, inputs or {})
+
+
+def _copy_whole(source: str | Path, group: h5py.Group) -> None:
+    """Copy every object and root attribute of the HDF5 file ``source`` into ``group``."""
+    with h5py.File(source, "r") as src:
+        for name in src:
+            src.copy(src[name], group)
+        for key, value in src.attrs.items():
+            group.attrs[key] = value
 
 
 def read_package(path: str | Path) -> ClaPackage:
