@@ -7,7 +7,6 @@ answer cannot pass as a speed-up. Timings are the best of a few repeats.
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Callable
 from typing import Any
@@ -38,6 +37,23 @@ def best_of(fn: Callable[[], Any], repeats: int = 3) -> tuple[float, Any]:
     return min(times), out
 
 
+def _lsim(M: np.ndarray, C: np.ndarray, K: np.ndarray, force: np.ndarray, h: float):
+    """Time and displacement of ``M x'' + C x' + K x = f`` by scipy.signal.lsim."""
+    n = M.shape[0]
+    Minv = la.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
+    B = np.vstack([np.zeros((n, n)), Minv])
+    system = (A, B, np.eye(2 * n), np.zeros((2 * n, n)))
+    seconds, (_, y, _) = best_of(lambda: lsim(system, force.T, np.arange(force.shape[1]) * h), 1)
+    return seconds, y[:, :n].T
+
+
+def _row(case: str, ours_s: float, d: np.ndarray, peer_s: float, d_peer: np.ndarray):
+    err = np.abs(d - d_peer).max() / np.abs(d_peer).max()
+    return {"case": case, "recla_s": ours_s, "peer": "scipy.signal.lsim", "peer_s": peer_s,
+            "agreement": err}
+
+
 def modal_vs_lsim(n: int = 50, n_t: int = 10_001, h: float = 1e-4) -> dict[str, Any]:
     """solve_modal against scipy.signal.lsim on the same uncoupled state-space system."""
     rng = np.random.default_rng(0)
@@ -45,39 +61,21 @@ def modal_vs_lsim(n: int = 50, n_t: int = 10_001, h: float = 1e-4) -> dict[str, 
     zeta = np.full(n, 0.02)
     force = rng.standard_normal((n, n_t))
     t_ours, ours = best_of(lambda: solve_modal(omega, zeta, force, h))
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -np.diag(omega**2)
-    A[n:, n:] = -np.diag(2 * zeta * omega)
-    B = np.vstack([np.zeros((n, n)), np.eye(n)])
-    time_ = np.arange(n_t) * h
-    system = (A, B, np.eye(2 * n), np.zeros((2 * n, n)))
-    t_lsim, (_, y, _) = best_of(lambda: lsim(system, force.T, time_), 1)
-    err = np.abs(ours.d - y[:, :n].T).max() / np.abs(y[:, :n]).max()
-    return {"case": f"uncoupled modal, {n} modes x {n_t} steps", "recla_s": t_ours,
-            "peer": "scipy.signal.lsim", "peer_s": t_lsim, "agreement": err}
+    t_lsim, d = _lsim(np.eye(n), np.diag(2 * zeta * omega), np.diag(omega**2), force, h)
+    return _row(f"uncoupled modal, {n} modes x {n_t} steps", t_ours, ours.d, t_lsim, d)
 
 
 def coupled_vs_lsim(n: int = 20, n_t: int = 10_001, h: float = 1e-4) -> dict[str, Any]:
     """solve_coupled (non-proportional damping) against lsim."""
     rng = np.random.default_rng(1)
-    X = rng.standard_normal((n, n))
+    X, Y, Z = (rng.standard_normal((n, n)) for _ in range(3))
     M = X @ X.T + n * np.eye(n)
-    Y = rng.standard_normal((n, n))
     K = 1e4 * (Y @ Y.T + n * np.eye(n))
-    Z = rng.standard_normal((n, n))
     C = 0.5 * (Z @ Z.T)
     force = rng.standard_normal((n, n_t))
     t_ours, ours = best_of(lambda: solve_coupled(M, C, K, force, h))
-    Minv = la.inv(M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
-    B = np.vstack([np.zeros((n, n)), Minv])
-    time_ = np.arange(n_t) * h
-    system = (A, B, np.eye(2 * n), np.zeros((2 * n, n)))
-    t_lsim, (_, y, _) = best_of(lambda: lsim(system, force.T, time_), 1)
-    err = np.abs(ours.d - y[:, :n].T).max() / np.abs(y[:, :n]).max()
-    return {"case": f"coupled M, C, K, n = {n} x {n_t} steps", "recla_s": t_ours,
-            "peer": "scipy.signal.lsim", "peer_s": t_lsim, "agreement": err}
+    t_lsim, d = _lsim(M, C, K, force, h)
+    return _row(f"coupled M, C, K, n = {n} x {n_t} steps", t_ours, ours.d, t_lsim, d)
 
 
 def sparse_vs_dense_modes(n_elements: int = 600, n_modes: int = 30) -> dict[str, Any]:
@@ -132,7 +130,6 @@ def main() -> None:
     print("| case | recla (s) | peer | peer (s) | speed-up | agreement |")
     print("|---|---|---|---|---|---|")
     for row in rows:
-        row = dataclasses.asdict(row) if dataclasses.is_dataclass(row) else row
         print(f"| {row['case']} | {row['recla_s']:.3g} | {row['peer']} | {row['peer_s']:.3g} "
               f"| {row['peer_s'] / row['recla_s']:.1f}x | {row['agreement']:.1e} |")
 
