@@ -64,7 +64,7 @@ CHANGES = {
 def test_every_mode_kept_reproduces_the_rerun(change, method):
     make_original, make_changed, main = CHANGES[change]
     original, changed = make_original(), make_changed()
-    package = run_cla(main, original)
+    package = run_cla(main, original, residual=True)
     rerun = run_cla(main, changed)
     result = reanalyze(package, changed, method=method)
     rows = compare(result.responses, rerun.responses)

@@ -27,6 +27,7 @@ from recla.craig_bampton import CraigBampton, check_craig_bampton
 from recla.integrate import Response, solve_modal, static_response
 from recla.modal import Modes, normal_modes, warn_if_cluster_split
 from recla.recovery import CaseResponse, case_response
+from recla.residual import ResidualFlexibility, residual_flexibility, with_dropped_modes
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,6 +78,9 @@ class ClaPackage:
     static_component, static_outputs : ndarray, shapes (n_c, n_s), (n_o, n_s)
         Static modes at the component and at the outputs; ``n_s = 0`` unless every mode was
         kept.
+    residual : ResidualFlexibility or None
+        The residual vectors of the truncation at the component and the outputs
+        (:mod:`recla.residual`), if the vendor computed them.
     """
 
     frequency_hz: NDArray[np.float64]
@@ -89,6 +93,7 @@ class ClaPackage:
     responses: Mapping[str, CaseResponse] = field(default_factory=dict)
     static_component: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
     static_outputs: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
+    residual: ResidualFlexibility | None = None
 
     @property
     def omega(self) -> NDArray[np.float64]:
@@ -105,9 +110,7 @@ def superpose(
     Q: Response, Q_s: Response, Phi: NDArray[np.float64], Psi: NDArray[np.float64]
 ) -> Response:
     """Physical response ``x = Phi Q + Psi Q_s`` (and its rates) from modal coordinates."""
-    return Response(
-        Phi @ Q.d + Psi @ Q_s.d, Phi @ Q.v + Psi @ Q_s.v, Phi @ Q.a + Psi @ Q_s.a
-    )
+    return Response(Phi @ Q.d + Psi @ Q_s.d, Phi @ Q.v + Psi @ Q_s.v, Phi @ Q.a + Psi @ Q_s.a)
 
 
 def run_cla(
@@ -117,6 +120,7 @@ def run_cla(
     n_modes: int | None = None,
     fmax: float | None = None,
     static: bool = False,
+    residual: bool = False,
 ) -> ClaPackage:
     """Run the CLA of ``component`` on ``main`` and package the result.
 
@@ -134,6 +138,9 @@ def run_cla(
         not change the CLA's own response to loads on massive DOFs, but they let a reanalysis
         follow how a changed component changes the static coupling of massless coordinates
         (beam rotations at the interface).
+    residual : bool
+        Also compute the residual flexibility of the truncation at the component and the
+        outputs (:func:`recla.residual.residual_flexibility`), for the residual methods.
 
     Returns
     -------
@@ -158,6 +165,11 @@ def run_cla(
         responses[name] = case_response(
             component, case.time, superpose(Q, Q_s, phi_c, psi_c), superpose(Q, Q_s, phi_o, psi_o)
         )
+    flexibility = (
+        residual_flexibility(system.M, system.K, modes, np.arange(n_c), out_rows)
+        if residual
+        else None
+    )
     return ClaPackage(
         modes.frequency_hz,
         zeta,
@@ -169,10 +181,13 @@ def run_cla(
         responses,
         psi_c,
         psi_o,
+        flexibility,
     )
 
 
-def truncated(package: ClaPackage, n_modes: int, static: bool = False) -> ClaPackage:
+def truncated(
+    package: ClaPackage, n_modes: int, static: bool = False, residual: bool = False
+) -> ClaPackage:
     """The package a CLA keeping only the lowest ``n_modes`` modes would hand back.
 
     Parameters
@@ -183,6 +198,10 @@ def truncated(package: ClaPackage, n_modes: int, static: bool = False) -> ClaPac
         Modes to keep, rigid ones included.
     static : bool
         Keep the package's static modes.
+    residual : bool
+        Carry the package's residual flexibility over, with the dropped modes added to it
+        (:func:`recla.residual.with_dropped_modes`). A complete package with residual
+        flexibility (zero) so gives the exact residual of any truncation.
 
     Returns
     -------
@@ -197,6 +216,20 @@ def truncated(package: ClaPackage, n_modes: int, static: bool = False) -> ClaPac
         name: ModalLoad(load.time, load.modal_force[:n_modes], load.static_force[:n_s])
         for name, load in package.loads.items()
     }
+    flexibility = None
+    if residual:
+        if package.residual is None:
+            raise InputError("package/residual", "is missing: cannot add the dropped modes to it")
+        drop = slice(n_modes, None)
+        dropped_static = slice(n_s, None)
+        flexibility = with_dropped_modes(
+            package.residual,
+            package.phi_component[:, drop],
+            package.phi_outputs[:, drop],
+            package.omega[drop],
+            package.static_component.reshape(package.component.n_c, -1)[:, dropped_static],
+            package.static_outputs.reshape(package.outputs.size, -1)[:, dropped_static],
+        )
     return replace(
         package,
         frequency_hz=package.frequency_hz[:n_modes],
@@ -207,4 +240,5 @@ def truncated(package: ClaPackage, n_modes: int, static: bool = False) -> ClaPac
         responses={},
         static_component=package.static_component[:, :n_s],
         static_outputs=package.static_outputs[:, :n_s],
+        residual=flexibility,
     )

@@ -91,27 +91,167 @@ def conversion(original: CraigBampton, changed: CraigBampton) -> ChangedCoordina
     return ChangedCoordinates(T @ changed.M @ T, T @ changed.K @ T, T @ changed.C @ T, T)
 
 
-METHODS: Mapping[str, Callable[[CraigBampton, CraigBampton], ChangedCoordinates]] = {
+COORDINATES: Mapping[str, Callable[[CraigBampton, CraigBampton], ChangedCoordinates]] = {
     "projection": projection,
     "conversion": conversion,
 }
-"""Reanalysis methods by name: each writes the changed component in its own coordinates."""
+"""The component coordinates of the two paper methods: each writes the changed component in
+its own coordinates."""
+
+
+@dataclass(frozen=True, eq=False)
+class Galerkin:
+    """A method's Ritz basis for the changed system, and the rest of the system seen through it.
+
+    The reduced matrices are ``main_X + B^T X~_c B`` for ``X = M, K, C``: the main structure
+    (everything but the component) in the basis, plus the changed component in the method's
+    coordinates.
+
+    Attributes
+    ----------
+    B : ndarray, shape (n_c, n_r)
+        The basis at the component's coordinates ``p~``.
+    main_M, main_K, main_C : ndarray, shape (n_r, n_r)
+        The main structure in the basis.
+    to_outputs : ndarray, shape (n_o, n_r)
+        The basis at the main-structure outputs.
+    force : ndarray, shape (n_r, n_j + n_s)
+        Reduced force from the package's modal forces ``[f_j; f_s]``.
+    coords : ChangedCoordinates
+        The changed component in ``p~``.
+    condense : int
+        The trailing coordinates to eliminate by Guyan (static) condensation, 0 for none.
+    """
+
+    B: NDArray[np.float64]
+    main_M: NDArray[np.float64]
+    main_K: NDArray[np.float64]
+    main_C: NDArray[np.float64]
+    to_outputs: NDArray[np.float64]
+    force: NDArray[np.float64]
+    coords: ChangedCoordinates
+    condense: int = 0
+
+
+def _package_basis(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
+    """The package's modes ``[phi, Psi]`` at c and o, and the original system in them."""
+    n_c, n_s = package.component.n_c, package.n_static
+    B = np.hstack([package.phi_component, package.static_component.reshape(n_c, n_s)])
+    O = np.hstack([package.phi_outputs, package.static_outputs.reshape(package.outputs.size, n_s)])
+    n_j = package.frequency_hz.size
+    M0 = la.block_diag(np.eye(n_j), np.zeros((n_s, n_s)))
+    K0 = la.block_diag(np.diag(package.omega**2), np.eye(n_s))
+    C0 = la.block_diag(np.diag(2 * package.zeta * package.omega), np.zeros((n_s, n_s)))
+    return B, O, M0, K0, C0
+
+
+Triple = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+
+
+def _minus_component(package: ClaPackage, B: NDArray[np.float64], system: Triple) -> Triple:
+    """``X - B^T X_c B`` for the system's ``(M, K, C)`` in the basis: the main structure."""
+    c = package.component
+    M, K, C = system
+    return M - B.T @ c.M @ B, K - B.T @ c.K @ B, C - B.T @ c.C @ B
+
+
+def _paper_method(package: ClaPackage, changed: CraigBampton, name: str) -> Galerkin:
+    B, O, M0, K0, C0 = _package_basis(package)
+    coords = COORDINATES[name](package.component, changed)
+    main_M, main_K, main_C = _minus_component(package, B, (M0, K0, C0))
+    return Galerkin(B, main_M, main_K, main_C, O, np.eye(B.shape[1]), coords)
+
+
+def _residual_basis(
+    package: ClaPackage, changed: CraigBampton, residual_mass: bool, condense: bool
+) -> Galerkin:
+    """The package's modes plus the residual vectors (module notes, "Residual flexibility")."""
+    if package.residual is None:
+        raise InputError(
+            "package/residual",
+            "is missing: the residual methods need `recla cla --residual-flexibility`",
+        )
+    B, O, M0, K0, C0 = _package_basis(package)
+    G = package.residual.flexibility
+    g, U = la.eigh(G)
+    keep = g > RESIDUAL_RTOL * max(float(g.max(initial=0.0)), 1e-300)
+    V = U[:, keep] / np.sqrt(g[keep])
+    n_w = V.shape[1]
+    H = V.T @ package.residual.mass @ V if residual_mass else np.zeros((n_w, n_w))
+    B = np.hstack([B, G @ V])
+    M0, K0, C0 = la.block_diag(M0, H), la.block_diag(K0, np.eye(n_w)), la.block_diag(C0, 0 * H)
+    O = np.hstack([O, package.residual.outputs @ V])
+    n_m = B.shape[1] - n_w
+    force = np.vstack([np.eye(n_m), np.zeros((n_w, n_m))])
+    main_M, main_K, main_C = _minus_component(package, B, (M0, K0, C0))
+    return Galerkin(
+        B,
+        main_M,
+        main_K,
+        main_C,
+        O,
+        force,
+        projection(package.component, changed),
+        n_w if condense else 0,
+    )
+
+
+def _enriched_basis(package: ClaPackage, changed: CraigBampton) -> Galerkin:
+    """``[phi_hat, E]``: the modes with their q rows zeroed, plus unit vectors on q."""
+    B0, O, M0, K0, C0 = _package_basis(package)
+    n_i, n_r = changed.n_modes, B0.shape[1]
+    main_M, main_K, main_C = _minus_component(package, B0, (M0, K0, C0))
+    B = np.hstack([B0, np.vstack([np.eye(n_i), np.zeros((changed.n_b, n_i))])])
+    B[:n_i, :n_r] = 0.0
+    force = np.vstack([np.eye(n_r), np.zeros((n_i, n_r))])
+    zero = np.zeros((n_i, n_i))
+    return Galerkin(
+        B,
+        la.block_diag(main_M, zero),
+        la.block_diag(main_K, zero),
+        la.block_diag(main_C, zero),
+        np.hstack([O, np.zeros((O.shape[0], n_i))]),
+        force,
+        projection(package.component, changed),
+    )
+
+
+METHODS: Mapping[str, Callable[[ClaPackage, CraigBampton], Galerkin]] = {
+    "projection": lambda package, changed: _paper_method(package, changed, "projection"),
+    "conversion": lambda package, changed: _paper_method(package, changed, "conversion"),
+    "residual": lambda package, changed: _residual_basis(package, changed, False, False),
+    "residual-guyan": lambda package, changed: _residual_basis(package, changed, False, True),
+    "residual-vectors": lambda package, changed: _residual_basis(package, changed, True, False),
+    "enriched": _enriched_basis,
+}
+"""Reanalysis methods by name: each builds its Galerkin basis from the package (a hook)."""
+
+NEEDS_RESIDUAL = ("residual", "residual-guyan", "residual-vectors")
+"""Methods that need the vendor's residual flexibility in the package."""
+
+RESIDUAL_RTOL = 1e-12
+"""Residual-flexibility eigenvalues below this fraction of the largest are dropped."""
+
+DEPENDENT_RTOL = 1e-10
+"""Basis directions whose scaled ``M + K`` eigenvalue is below this are linearly dependent."""
 
 
 @dataclass(frozen=True, eq=False)
 class ReducedSystem:
-    """The changed system projected on the package's modes, and its own modes.
+    """The changed system projected on a method's basis, and its own modes.
 
     Attributes
     ----------
     M, C, K : ndarray, shape (n_r, n_r)
-        Reduced matrices in the coordinates ``[Q; Q_s]``, ``n_r = n_j + n_s``.
+        Reduced matrices, linearly dependent directions dropped.
     modes : Modes
         Modes of the reduced pencil ``(K, M)``, in the same coordinates.
     to_component : ndarray, shape (n_c, n_r)
-        ``T B``: reduced coordinates to the changed component's CB coordinates.
+        Reduced coordinates to the changed component's CB coordinates.
     to_outputs : ndarray, shape (n_o, n_r)
         Reduced coordinates to the main-structure outputs.
+    force : ndarray, shape (n_r, n_j + n_s)
+        Reduced force from the package's ``[f_j; f_s]``.
     """
 
     M: NDArray[np.float64]
@@ -120,6 +260,7 @@ class ReducedSystem:
     modes: Modes
     to_component: NDArray[np.float64]
     to_outputs: NDArray[np.float64]
+    force: NDArray[np.float64]
 
     @property
     def frequency_hz(self) -> NDArray[np.float64]:
@@ -162,10 +303,35 @@ def check_changed(package: ClaPackage, changed: CraigBampton, where: str = "chan
         )
 
 
+def independent_directions(M: NDArray[np.float64], K: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A basis of the directions in which ``M`` or ``K`` is not zero (n, n_k).
+
+    Notes
+    -----
+    A combination of basis vectors that is zero in the physical coordinates has zero mass and
+    zero stiffness. Scaling ``A = M / max|M| + K / max|K|`` to unit diagonal (Jacobi) makes
+    the test independent of each coordinate's units; eigenvalues below
+    :data:`DEPENDENT_RTOL` of the largest mark the dependent combinations.
+    """
+    A = M / max(np.abs(M).max(initial=0.0), 1e-300) + K / max(np.abs(K).max(initial=0.0), 1e-300)
+    d = np.sqrt(np.maximum(np.diag(A), 1e-300))
+    lam, U = la.eigh(A / np.outer(d, d))
+    keep = lam > DEPENDENT_RTOL * max(float(lam.max(initial=0.0)), 1e-300)
+    if keep.all():
+        return np.eye(M.shape[0])
+    return (U[:, keep].T / d).T
+
+
+def _guyan(K: NDArray[np.float64], n: int) -> NDArray[np.float64]:
+    """Static condensation of the trailing ``n`` coordinates: ``[I; -K_ww^-1 K_wq]``."""
+    m = K.shape[0] - n
+    return np.vstack([np.eye(m), -la.solve(K[m:, m:], K[m:, :m], assume_a="sym")])
+
+
 def reduce_changed_system(
     package: ClaPackage, changed: CraigBampton, method: str = "projection"
 ) -> ReducedSystem:
-    """Project the changed system on the package's modes with ``method``.
+    """Project the changed system on ``method``'s basis.
 
     Parameters
     ----------
@@ -173,7 +339,8 @@ def reduce_changed_system(
         The original CLA.
     changed : CraigBampton
         The changed component; its slot k replaces the original slot k.
-    method : {"projection", "conversion"}
+    method : str
+        One of :data:`METHODS`.
 
     Returns
     -------
@@ -182,19 +349,20 @@ def reduce_changed_system(
     if method not in METHODS:
         raise InputError("method", f"unknown method {method!r}; choose from {', '.join(METHODS)}")
     check_changed(package, changed)
-    original = package.component
-    coords = METHODS[method](original, changed)
-    n_j, n_s = package.frequency_hz.size, package.n_static
-    B = np.hstack([package.phi_component, package.static_component.reshape(original.n_c, n_s)])
-    M_r = la.block_diag(np.eye(n_j), np.zeros((n_s, n_s))) + B.T @ (coords.M - original.M) @ B
-    K_r = la.block_diag(np.diag(package.omega**2), np.eye(n_s)) + B.T @ (coords.K - original.K) @ B
-    c_j = np.diag(2 * package.zeta * package.omega)
-    C_r = la.block_diag(c_j, np.zeros((n_s, n_s))) + B.T @ (coords.C - original.C) @ B
-    M_r, K_r, C_r = ((A + A.T) / 2 for A in (M_r, K_r, C_r))
-    to_outputs = np.hstack(
-        [package.phi_outputs, package.static_outputs.reshape(package.outputs.size, n_s)]
+    g = METHODS[method](package, changed)
+    c = g.coords
+    M_r, K_r, C_r = (
+        main + g.B.T @ X @ g.B for main, X in ((g.main_M, c.M), (g.main_K, c.K), (g.main_C, c.C))
     )
-    return ReducedSystem(M_r, C_r, K_r, normal_modes(M_r, K_r), coords.T @ B, to_outputs)
+    T = _guyan(K_r, g.condense) if g.condense else np.eye(K_r.shape[0])
+    M_r, K_r, C_r = (T.T @ A @ T for A in (M_r, K_r, C_r))
+    T_k = independent_directions(M_r, K_r)
+    M_r, K_r, C_r = (T_k.T @ A @ T_k for A in (M_r, K_r, C_r))
+    T = T @ T_k
+    M_r, K_r, C_r = ((A + A.T) / 2 for A in (M_r, K_r, C_r))
+    return ReducedSystem(
+        M_r, C_r, K_r, normal_modes(M_r, K_r), c.T @ g.B @ T, g.to_outputs @ T, T.T @ g.force
+    )
 
 
 def nearest_damping(
@@ -261,7 +429,7 @@ def reanalyze(
     reduced = reduce_changed_system(package, changed, method)
     responses: dict[str, CaseResponse] = {}
     for name, load in package.loads.items():
-        force = np.vstack([load.modal_force, load.static_force])
+        force = reduced.force @ np.vstack([load.modal_force, load.static_force])
         x = _solve_reduced(reduced, package, force, load.dt, damping)
         responses[name] = case_response(
             changed, load.time, x.map(reduced.to_component), x.map(reduced.to_outputs)
