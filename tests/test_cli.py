@@ -27,6 +27,7 @@ from recla.demos import beam
 from recla.demos.beam_report import write_inputs
 from recla.io.files import read_component, write_fe_component, write_main
 from recla.io.hdf5 import sha256
+from recla.reanalysis import METHODS
 
 DT = 1e-2
 INPUTS = ("beam_b.h5", "beam_a.fe.h5", "beam_a_stiff.fe.h5", "beam_a.h5", "beam_a_stiff.h5")
@@ -71,12 +72,18 @@ def flow(demo_dir, tmp_path_factory) -> dict[str, object]:
         "cla_all.h5": run_ok(["cla", d / "beam_b.h5", d / "sc.h5", "-o", d / "cla_all.h5"]),
         "reference.h5": run_ok(["cla", d / "beam_b.h5", d / "sc_stiff.h5",
                                 "-o", d / "reference.h5"]),
+        "cla13r.h5": run_ok(["cla", d / "beam_b.h5", d / "sc.h5", "-o", d / "cla13r.h5",
+                             "--modes", "13", "--residual-flexibility"]),
     }
     for package in ("cla7", "cla_all"):
         for method in ("projection", "conversion"):
             name = f"{package}_{method}.h5"
             stdout[name] = run_ok(["reanalyze", d / f"{package}.h5", d / "sc_stiff.h5",
                                    "-o", d / name, "--method", method])
+    for method in METHODS:
+        name = f"cla13r_{method}.h5"
+        stdout[name] = run_ok(["reanalyze", d / "cla13r.h5", d / "sc_stiff.h5", "-o", d / name,
+                               "--method", method])
     return {"dir": d, "stdout": stdout}
 
 
@@ -91,7 +98,9 @@ def test_flow_writes_every_file_and_says_so(flow):
     d: Path = flow["dir"]
     for name, out in flow["stdout"].items():
         assert (d / name).is_file()
-        assert out.startswith(f"{d / name}: ") and out.count("\n") == 1
+        assert out.startswith(f"{d / name}: ")
+        lines = out.splitlines()
+        assert len(lines) == 1 or (len(lines) == 2 and lines[1].startswith("trust: "))
     assert "7 system modes (5 rigid)" in flow["stdout"]["cla7.h5"]
     assert "0 static" in flow["stdout"]["cla7.h5"]
     assert "conversion, damping modal, 7 reduced modes" in flow["stdout"]["cla7_conversion.h5"]
@@ -178,6 +187,51 @@ def test_every_mode_kept_reproduces_the_rerun(flow, method):
     assert {r["group"] for r in rows} == GROUPS
     worst = max(r["max_dev"] for r in rows)
     assert worst < 1e-8
+
+
+def test_residual_flexibility_flows_file_to_file(flow):
+    """cla --residual-flexibility stores /residual; every method reads it back, and at 5+8
+    modes enrichment and the residual vectors beat the paper's methods on the tip."""
+    d: Path = flow["dir"]
+    assert "residual flexibility" in flow["stdout"]["cla13r.h5"]
+    with h5py.File(d / "cla13r.h5") as f:
+        assert f["residual/flexibility"].shape == (17, 17)
+        assert f["residual/mass"].shape == (17, 17)
+        assert f["residual/outputs"].shape == (2, 17)
+    tip = {m: {r["group"]: r["max_dev"] for r in compare_json(d / f"cla13r_{m}.h5",
+                                                               d / "reference.h5")}["recovery/dtm"]
+           for m in METHODS}
+    assert tip["enriched"] < tip["residual-vectors"] < tip["conversion"] < tip["projection"]
+    assert tip["residual"] < tip["projection"]
+
+
+def test_reanalyze_prints_and_stores_the_trust_indicator(flow):
+    d: Path = flow["dir"]
+    out = flow["stdout"]["cla13r_conversion.h5"]
+    assert out.splitlines()[1].startswith("trust: poor: estimated error up to ")
+    with h5py.File(d / "cla13r_conversion.h5") as f:
+        trust = f["trust"]
+        assert trust.attrs["verdict"] == "poor"
+        assert trust.attrs["coarser_modes"] == 11
+        labels = [x.decode() for x in trust["labels"][()]]
+        assert "lateral/recovery/atm" in labels
+        estimate = trust["estimate"][()]
+        np.testing.assert_allclose(estimate, trust["spread"][()] + trust["truncation"][()])
+        assert trust.attrs["estimate"] == pytest.approx(
+            max(e for e, name in zip(estimate, labels, strict=True)
+                if "/component/" not in name))
+
+
+def test_pair_by_mac_records_the_pairing(flow, tmp_path):
+    d: Path = flow["dir"]
+    out = run_ok(["reanalyze", d / "cla7.h5", d / "sc_stiff.h5", "-o", tmp_path / "p.h5",
+                  "--method", "conversion", "--pair", "mac", "--no-trust"])
+    assert out.splitlines()[0].startswith("pairing by MAC on 'dtm': ")
+    with h5py.File(tmp_path / "p.h5") as f:
+        assert "trust" not in f
+        order = f["pairing/order"][()]
+        assert sorted(order) == list(range(12))
+        assert np.all(np.abs(f["pairing/sign"][()]) == 1)
 
 
 def test_result_records_its_inputs(flow):
@@ -308,6 +362,15 @@ def _package(d: Path, edit: Edit) -> list[str | Path]:
     return ["reanalyze", bad, d / "beam_a_stiff.h5", "-o", d / "out.h5", "--method", "conversion"]
 
 
+def _add_residual(change: Callable[[np.ndarray], np.ndarray]) -> Edit:
+    def edit(f: h5py.File) -> None:
+        n_c, n_o = f["modes/phi_component"].shape[0], f["modes/phi_outputs"].shape[0]
+        f["residual/flexibility"] = change(np.eye(n_c))
+        f["residual/mass"] = np.eye(n_c)
+        f["residual/outputs"] = np.zeros((n_o, n_c))
+    return edit
+
+
 def _fe(d: Path, edit: Edit) -> list[str | Path]:
     bad = _edit(d / "beam_a.fe.h5", d / "bad.fe.h5", edit)
     return ["reduce", bad, "-o", d / "out.h5"]
@@ -428,6 +491,18 @@ ERRORS: dict[str, tuple[Callable[[Path], list[str | Path]], tuple[str, ...]]] = 
         ("error: {d}/nodir/out.h5: output directory {d}/nodir does not exist",)),
     "output is a directory": (
         _output_is_directory, ("error: {d}/results: is a directory",)),
+    "residual method without residual flexibility": (
+        lambda d: _reanalyze(d, "--method", "residual"),
+        ("error: {d}/cla7.h5 + {d}/beam_a_stiff.h5:", "`recla cla --residual-flexibility`")),
+    "non-symmetric residual flexibility": (
+        lambda d: _package(d, _add_residual(lambda G: G + np.triu(np.ones_like(G), 1))),
+        ("error: {d}/bad_cla.h5:/residual/flexibility: is not symmetric",)),
+    "residual flexibility of the wrong size": (
+        lambda d: _package(d, _add_residual(lambda G: G[:-1])),
+        ("error: {d}/bad_cla.h5:/residual/flexibility: has shape (16, 17), expected (17, 17)",)),
+    "pairing on a recovery matrix the component lacks": (
+        lambda d: _reanalyze(d, "--method", "projection", "--pair", "mac", "--pair-basis", "ltm"),
+        ("recovery/ltm", "no recovery matrix 'ltm'")),
     "compare a file without responses": (
         lambda d: ["compare", d / "beam_a.h5", d / "cla7.h5"],
         ("error: {d}/beam_a.h5:/responses: is missing",)),

@@ -51,6 +51,7 @@ def packages(main_structure, beam_components):
         "full": run_cla(main_structure, original),
         "truncated": run_cla(main_structure, original, n_modes=7),
         "truncated+static": run_cla(main_structure, original, n_modes=7, static=True),
+        "truncated+residual": run_cla(main_structure, original, n_modes=9, residual=True),
     }
 
 
@@ -164,10 +165,10 @@ def test_main_structure_round_trip(tmp_path, main_structure, storage):
                                       getattr(main.loads["lateral"], field))
 
 
-@pytest.mark.parametrize("which", ["full", "truncated", "truncated+static"])
+@pytest.mark.parametrize("which", ["full", "truncated", "truncated+static", "truncated+residual"])
 def test_package_round_trip(tmp_path, packages, which):
     package: ClaPackage = packages[which]
-    assert (package.n_static > 0) == (which != "truncated")
+    assert (package.n_static > 0) == (which in ("full", "truncated+static"))
     path = tmp_path / "cla.h5"
     write_package(path, package)
     back = read_package(path)
@@ -181,6 +182,11 @@ def test_package_round_trip(tmp_path, packages, which):
             np.testing.assert_array_equal(getattr(back.loads[name], field), getattr(load, field))
     _same_cb(back.component, package.component)
     _same_responses(read_responses(path), dict(package.responses))
+    assert (back.residual is None) == (package.residual is None) == (which != "truncated+residual")
+    if package.residual is not None:
+        for field in ("flexibility", "mass", "outputs"):
+            np.testing.assert_array_equal(getattr(back.residual, field),
+                                          getattr(package.residual, field))
 
 
 def test_package_copies_the_component_file_whole(tmp_path, packages, beam_components):

@@ -97,19 +97,43 @@ def _cla(args: argparse.Namespace) -> None:
         )
     try:
         package = run_cla(main, component, n_modes=args.modes, fmax=args.fmax,
-                          static=args.static)
+                          static=args.static, residual=args.residual_flexibility)
     except InputError as error:
         raise _locate(error, f"{args.main} + {args.component}") from None
     write_package(args.output, package, {"main": args.main, "component": args.component},
                   component_file=args.component)
     f = package.frequency_hz
     print(f"{args.output}: {f.size} system modes ({int((f == 0).sum())} rigid) up to "
-          f"{f.max():.4g} Hz, {package.n_static} static, {len(package.loads)} load case(s)")
+          f"{f.max():.4g} Hz, {package.n_static} static, {len(package.loads)} load case(s)"
+          + (", residual flexibility" if package.residual is not None else ""))
+
+
+def _pair(args: argparse.Namespace, package: Any, changed: Any) -> Any:
+    """``--pair mac``: the pairing, printed, with weak pairs warned about (else None)."""
+    from recla.pairing import pair_modes
+
+    if args.pair == "slot":
+        return None
+    try:
+        pairing = pair_modes(package.component, changed, basis=args.pair_basis)
+    except InputError as error:
+        raise _locate(error, f"{args.package} + {args.changed}") from None
+    moved = [k for k in range(pairing.n_modes) if pairing.order[k] != k or pairing.sign[k] < 0]
+    print(f"pairing by MAC on {args.pair_basis!r}: "
+          + ("every mode stays in its slot" if not moved else
+             ", ".join(f"slot {k + 1} <- {'-' if pairing.sign[k] < 0 else ''}mode "
+                       f"{pairing.order[k] + 1}" for k in moved)))
+    for k in pairing.weak:
+        warnings.warn(f"weak pair: slot {k + 1} <- mode {pairing.order[k] + 1}, MAC "
+                      f"{pairing.mac[k]:.2f} < {pairing.threshold}", stacklevel=1)
+    return pairing
 
 
 def _reanalyze(args: argparse.Namespace) -> None:
     from recla.io.files import read_component, read_package, write_result
+    from recla.pairing import paired
     from recla.reanalysis import check_changed, reanalyze
+    from recla.trust import assess
 
     _not_an_input(args.output, args.package, args.changed)
     package, changed = read_package(args.package), read_component(args.changed)
@@ -119,13 +143,20 @@ def _reanalyze(args: argparse.Namespace) -> None:
         raise InputError(error.where, f"{error.problem} (in {args.package})").within(
             str(args.changed)
         ) from None
+    pairing = _pair(args, package, changed)
+    if pairing is not None:
+        changed = paired(changed, pairing)
     try:
         result = reanalyze(package, changed, method=args.method, damping=args.damping)
+        trust = None if args.no_trust else assess(package, changed, result)
     except InputError as error:
         raise _locate(error, f"{args.package} + {args.changed}") from None
-    write_result(args.output, result, {"package": args.package, "changed": args.changed})
+    write_result(args.output, result, {"package": args.package, "changed": args.changed},
+                 trust=trust, pairing=pairing)
     print(f"{args.output}: {args.method}, damping {args.damping}, "
           f"{result.frequency_hz.size} reduced modes")
+    if trust is not None:
+        print(f"trust: {trust.explain()}")
 
 
 def _compare(args: argparse.Namespace) -> None:
@@ -185,6 +216,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_truncation(p, "system")
     p.add_argument("--static", action="store_true",
                    help="with --modes/--fmax, also keep the static modes of massless DOFs")
+    p.add_argument("--residual-flexibility", action="store_true",
+                   help="store the truncation's residual flexibility, for --method residual*")
     p.set_defaults(run=_cla)
 
     p = sub.add_parser("reanalyze", help="response of a changed component from a CLA package")
@@ -193,6 +226,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.h5")
     p.add_argument("--method", required=True, choices=list(METHODS))
     p.add_argument("--damping", default="modal", choices=list(DAMPING_RULES))
+    p.add_argument("--pair", default="slot", choices=["slot", "mac"],
+                   help="slot: changed mode k replaces slot k (default); mac: pair by MAC, "
+                        "with sign alignment")
+    p.add_argument("--pair-basis", default="dtm", metavar="NAME",
+                   help="recovery matrix whose shapes the MAC compares, or 'mass' (default dtm)")
+    p.add_argument("--no-trust", action="store_true",
+                   help="skip the trust indicator (two more reduced solves)")
     p.set_defaults(run=_reanalyze)
 
     p = sub.add_parser("compare", help="max_dev and peak_err of a result against a reference")

@@ -14,7 +14,9 @@ Readers validate everything they return (the model checks of the numerical modul
 the open file, so their errors name it). Writers are atomic. Extensions to the contract, all
 optional: ``/output_labels`` in the FE file; ``/modes/static_component``,
 ``/modes/static_outputs`` and ``/loads/<case>/static_force`` (static modes, written when every
-mode is kept); ``/responses/<case>/time``; provenance attributes on ``/``.
+mode is kept); ``/residual/{flexibility,mass,outputs}`` (the truncation's residual vectors,
+:mod:`recla.residual`); ``/responses/<case>/time``; provenance attributes on ``/``; and in a
+result, ``/trust`` (:mod:`recla.trust`) and ``/pairing`` (:mod:`recla.pairing`).
 """
 
 from __future__ import annotations
@@ -53,8 +55,11 @@ from recla.io.hdf5 import (
     write_labels,
     write_matrix,
 )
+from recla.pairing import Pairing
 from recla.reanalysis import Reanalysis
 from recla.recovery import CaseResponse
+from recla.residual import ResidualFlexibility
+from recla.trust import Trust
 
 Provenance = Mapping[str, str | Path]
 """Input files by role, e.g. ``{"main": "lv.h5", "component": "sc.h5"}``."""
@@ -288,8 +293,37 @@ def write_package(
             _write_cb(f.create_group("component"), package.component)
         else:
             _copy_whole(component_file, f.create_group("component"))
+        if package.residual is not None:
+            residual = f.create_group("residual")
+            residual.create_dataset("flexibility", data=package.residual.flexibility)
+            residual.create_dataset("mass", data=package.residual.mass)
+            residual.create_dataset("outputs", data=package.residual.outputs)
         _write_responses(f, package.responses)
         _stamp(f, inputs or {})
+
+
+def _read_residual(f: h5py.File, n_c: int, n_o: int) -> ResidualFlexibility | None:
+    """``/residual``, checked: square symmetric semidefinite blocks of the right sizes."""
+    if "residual" not in f:
+        return None
+    group = require_group(f, "residual")
+    blocks = []
+    for name, shape in (("flexibility", (n_c, n_c)), ("mass", (n_c, n_c)), ("outputs", (n_o, n_c))):
+        A = read_array(group, name, 2)
+        require_shape(A, shape, f"/residual/{name}")
+        blocks.append(A)
+    for name, A in zip(("flexibility", "mass"), blocks, strict=False):
+        require_semidefinite_block(A, f"/residual/{name}")
+    return ResidualFlexibility(*blocks)
+
+
+def require_semidefinite_block(A: NDArray[np.float64], where: str) -> None:
+    """Raise InputError unless ``A`` is symmetric positive semidefinite (to roundoff)."""
+    scale = max(float(np.abs(A).max(initial=0.0)), 1e-300)
+    if np.abs(A - A.T).max(initial=0.0) > 1e-9 * scale:
+        raise InputError(where, "is not symmetric")
+    if A.size and np.linalg.eigvalsh((A + A.T) / 2).min() < -1e-9 * scale:
+        raise InputError(where, "is not positive semidefinite")
 
 
 def _copy_whole(source: str | Path, group: h5py.Group) -> None:
@@ -339,19 +373,60 @@ def read_package(path: str | Path) -> ClaPackage:
             static = np.zeros((n_s, time.size)) if static is None else static
             require_shape(static, (n_s, time.size), f"{where}/static_force")
             loads[name] = ModalLoad(time, force, static)
+        residual = _read_residual(f, n_c, outputs.size)
         return ClaPackage(
-            frequency, zeta, phi_c, phi_o, outputs, loads, component, {}, static_c, static_o
+            frequency,
+            zeta,
+            phi_c,
+            phi_o,
+            outputs,
+            loads,
+            component,
+            {},
+            static_c,
+            static_o,
+            residual,
         )
 
 
 # --------------------------------------------------------------------------- result
 
 
-def write_result(path: str | Path, result: Reanalysis, inputs: Provenance | None = None) -> None:
-    """Write a reanalysis result: reduced frequencies, responses, method and provenance."""
+def write_result(
+    path: str | Path,
+    result: Reanalysis,
+    inputs: Provenance | None = None,
+    trust: Trust | None = None,
+    pairing: Pairing | None = None,
+) -> None:
+    """Write a reanalysis result: reduced frequencies, responses, method and provenance.
+
+    With ``trust``, ``/trust`` holds the indicator: attributes ``verdict``, ``estimate``,
+    ``explanation`` and ``coarser_modes``, and per case and group (``labels``,
+    ``"case/group"``) the datasets ``spread``, ``truncation`` and ``estimate``. With
+    ``pairing``, ``/pairing`` holds ``order``, ``sign`` and ``mac`` (slot k holds the changed
+    mode ``order[k]`` times ``sign[k]``) and the attribute ``threshold``.
+    """
     with atomic_output(path) as f:
         f.create_dataset("modes/frequency_hz", data=result.frequency_hz)
         _write_responses(f, result.responses)
         f.attrs["method"] = result.method
         f.attrs["damping"] = result.damping
+        if trust is not None:
+            group = f.create_group("trust")
+            group.attrs["verdict"] = trust.verdict
+            group.attrs["estimate"] = trust.estimate
+            group.attrs["explanation"] = trust.explain()
+            group.attrs["coarser_modes"] = trust.coarser_modes
+            write_labels(group, "labels", tuple(f"{r.case}/{r.group}" for r in trust.rows))
+            for name in ("spread", "truncation", "estimate"):
+                group.create_dataset(
+                    name, data=np.array([getattr(r, name) for r in trust.rows], dtype=float)
+                )
+        if pairing is not None:
+            group = f.create_group("pairing")
+            group.create_dataset("order", data=pairing.order)
+            group.create_dataset("sign", data=pairing.sign.astype(float))
+            group.create_dataset("mac", data=pairing.mac)
+            group.attrs["threshold"] = pairing.threshold
         _stamp(f, inputs or {})

@@ -1,0 +1,188 @@
+"""How far to trust a reanalysis, from the spacecraft side's data alone.
+
+The true error of a reanalysis is its deviation from the re-run CLA, which needs the launch
+vehicle. The indicator here needs only the package and the changed component. It adds two
+estimates, group by group, both measured in ``max_dev`` against the enriched reanalysis
+(the most complete basis the package allows, :data:`recla.reanalysis.METHODS`):
+
+* **method spread** ``|y_method - y_enriched|``: what the method's own basis misses beyond
+  the enriched one. Zero for the enriched method itself.
+* **truncation** ``|y_enriched(n_j) - y_enriched(n_j')|``: how much the enriched answer still
+  moves when the package is cut back to the next coarser truncation ``n_j'`` (one cluster of
+  modes fewer, every rigid-body mode kept). It stands in for what the modes the vendor did
+  not keep would change, including the original CLA's own truncation error.
+
+``estimate = spread + truncation``. On both demonstrations it is larger than the true error
+at every truncation but one (docs/trust.md), so it errs on the safe side; the verdict reads
+it against :data:`GOOD` and :data:`FAIR`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from recla.cla import ClaPackage, truncated
+from recla.craig_bampton import CraigBampton
+from recla.metrics import compare
+from recla.modal import splits_cluster
+from recla.reanalysis import Reanalysis, reanalyze
+
+GOOD = 0.05
+"""An estimate up to this fraction of the peak response reads "good"."""
+
+FAIR = 0.20
+"""An estimate up to this fraction of the peak response reads "fair"; above it, "poor"."""
+
+COMPANION = "enriched"
+"""The method every other method is measured against."""
+
+
+@dataclass(frozen=True)
+class TrustRow:
+    """The indicator for one case and response group (fractions of the peak response)."""
+
+    case: str
+    group: str
+    spread: float
+    truncation: float
+
+    @property
+    def estimate(self) -> float:
+        """``spread + truncation``."""
+        return self.spread + self.truncation
+
+
+@dataclass(frozen=True)
+class Trust:
+    """The trust indicator of a reanalysis.
+
+    Attributes
+    ----------
+    method : str
+        The method assessed.
+    coarser_modes : int
+        The coarser truncation ``n_j'`` of the truncation estimate (0: none exists).
+    rows : tuple of TrustRow
+    """
+
+    method: str
+    coarser_modes: int
+    rows: tuple[TrustRow, ...]
+
+    @property
+    def verdict_rows(self) -> tuple[TrustRow, ...]:
+        """The rows the verdict reads: the physical groups (main-structure outputs and
+        recovered outputs), or every group if there are none; CB coordinates mix units."""
+        physical = tuple(row for row in self.rows if is_physical(row.group))
+        return physical or self.rows
+
+    @property
+    def worst(self) -> TrustRow | None:
+        """The verdict row with the largest finite estimate."""
+        finite = [row for row in self.verdict_rows if np.isfinite(row.estimate)]
+        return max(finite, key=lambda row: row.estimate) if finite else None
+
+    @property
+    def estimate(self) -> float:
+        """The largest estimate of the verdict rows (NaN if none can be formed)."""
+        worst = self.worst
+        return worst.estimate if worst is not None and self.coarser_modes else float("nan")
+
+    @property
+    def verdict(self) -> str:
+        """``"good"``, ``"fair"``, ``"poor"`` or ``"unknown"``."""
+        e = self.estimate
+        if not np.isfinite(e):
+            return "unknown"
+        return "good" if e <= GOOD else "fair" if e <= FAIR else "poor"
+
+    def explain(self) -> str:
+        """The verdict in plain words, one line."""
+        worst = self.worst
+        if self.verdict == "unknown" or worst is None:
+            return (
+                "unknown: the package keeps no elastic mode, so the truncation error cannot "
+                "be estimated; ask the vendor for more modes"
+            )
+        where = f"{worst.group} of case {worst.case!r}"
+        pct = f"{100 * self.estimate:.3g} %"
+        if self.verdict == "good":
+            return (
+                f"good: estimated error up to {pct} of the peak ({where}); the reanalysis can "
+                "stand in for a re-run CLA at this level"
+            )
+        if self.verdict == "fair":
+            return (
+                f"fair: estimated error up to {pct} of the peak ({where}); use it for trends "
+                "and design choices, and confirm the final loads with a re-run CLA"
+            )
+        return (
+            f"poor: estimated error up to {pct} of the peak ({where}); do not use these "
+            "loads; ask the vendor for more modes, residual flexibility or a re-run CLA"
+        )
+
+
+def is_physical(group: str) -> bool:
+    """Whether a response group is physical (outputs, recovery), not CB coordinates."""
+    return not group.startswith("component/")
+
+
+def coarser_truncation(package: ClaPackage) -> int:
+    """The largest ``n' < n_j`` that keeps every rigid mode and splits no cluster (0: none)."""
+    omega = package.omega
+    n_rigid = int(np.count_nonzero(omega == 0.0))
+    for n in range(omega.size - 1, max(n_rigid, 1) - 1, -1):
+        if not splits_cluster(omega, n):
+            return n
+    return 0
+
+
+def assess(
+    package: ClaPackage,
+    changed: CraigBampton,
+    result: Reanalysis,
+    window: tuple[float, float] | None = None,
+) -> Trust:
+    """The trust indicator of ``result``, a reanalysis of ``changed`` from ``package``.
+
+    Parameters
+    ----------
+    package : ClaPackage
+        The package the result came from.
+    changed : CraigBampton
+        The changed component, as given to :func:`recla.reanalysis.reanalyze`.
+    result : Reanalysis
+        The reanalysis to assess.
+    window : (t0, t1), optional
+        Time window of the metrics (s).
+
+    Returns
+    -------
+    Trust
+        Uses two (one for the enriched method) more reanalyses, with the result's damping
+        rule.
+    """
+    damping = result.damping
+    if result.method == COMPANION:
+        best = result
+    else:
+        best = reanalyze(package, changed, method=COMPANION, damping=damping)
+    spread = {(r.case, r.group): r.max_dev for r in compare(result.responses, best.responses,
+                                                             window)}
+    n_coarse = coarser_truncation(package)
+    if n_coarse:
+        coarse = reanalyze(
+            truncated(package, n_coarse, static=True), changed, method=COMPANION,
+            damping=damping,
+        )
+        moved = {(r.case, r.group): r.max_dev for r in compare(coarse.responses,
+                                                                best.responses, window)}
+    else:
+        moved = {}
+    rows = tuple(
+        TrustRow(case, group, 0.0 if best is result else value, moved.get((case, group), np.nan))
+        for (case, group), value in spread.items()
+    )
+    return Trust(result.method, n_coarse, rows)

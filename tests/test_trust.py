@@ -1,0 +1,81 @@
+"""The trust indicator: its parts, its verdicts, and that it bounds the true error on the beam."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from recla.cla import run_cla, truncated
+from recla.craig_bampton import craig_bampton
+from recla.demos import beam
+from recla.metrics import compare
+from recla.reanalysis import reanalyze
+from recla.trust import FAIR, GOOD, Trust, TrustRow, assess, coarser_truncation, is_physical
+
+DT = 1e-3
+
+
+def _component(stiffness: float):
+    fe = beam.component_fe(stiffness)
+    return craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs)
+
+
+@pytest.fixture(scope="module")
+def beams():
+    main = beam.main_structure(DT)
+    original, changed = _component(1.0), _component(beam.STIFFNESS_CHANGE)
+    return run_cla(main, original, residual=True), changed, run_cla(main, changed)
+
+
+def test_coarser_truncation_keeps_clusters_and_rigid_modes(beams):
+    complete, _, _ = beams
+    assert coarser_truncation(truncated(complete, 13)) == 11  # drops the 4th X/Y pair
+    assert coarser_truncation(truncated(complete, 7)) == 5  # rigid modes only
+    assert coarser_truncation(truncated(complete, 5)) == 0
+
+
+def test_enriched_has_no_spread_and_others_are_measured_against_it(beams):
+    complete, changed, _ = beams
+    package = truncated(complete, 11)
+    enriched = reanalyze(package, changed, method="enriched")
+    conversion = reanalyze(package, changed, method="conversion")
+    own = assess(package, changed, enriched)
+    assert all(row.spread == 0.0 for row in own.rows)
+    other = assess(package, changed, conversion)
+    spread = {(r.case, r.group): r.max_dev for r in compare(conversion.responses,
+                                                             enriched.responses)}
+    for row in other.rows:
+        assert row.spread == spread[(row.case, row.group)]
+        assert row.truncation == own.rows[other.rows.index(row)].truncation
+
+
+@pytest.mark.parametrize("n_modes", [9, 11, 13, 15])
+@pytest.mark.parametrize("method", ["projection", "conversion", "residual", "enriched"])
+def test_estimate_is_not_below_the_true_error(beams, n_modes, method):
+    """On the beam the indicator errs on the safe side at every truncation (docs/trust.md)."""
+    complete, changed, rerun = beams
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        package = truncated(complete, n_modes, residual=True)
+    result = reanalyze(package, changed, method=method)
+    true = max(r.max_dev for r in compare(result.responses, rerun.responses)
+               if is_physical(r.group))
+    assert assess(package, changed, result).estimate >= true
+
+
+def _trust(*estimates: float, coarser: int = 7) -> Trust:
+    rows = tuple(TrustRow("c", f"recovery/g{k}", e, 0.0) for k, e in enumerate(estimates))
+    return Trust("conversion", coarser, (*rows, TrustRow("c", "component/d", 9.0, 9.0)))
+
+
+def test_verdicts_read_the_physical_groups():
+    assert _trust(0.01, GOOD).verdict == "good"
+    assert _trust(0.01, FAIR).verdict == "fair"
+    poor = _trust(0.01, 0.3)
+    assert poor.verdict == "poor" and poor.estimate == 0.3
+    assert poor.explain().startswith("poor: estimated error up to 30 % of the peak "
+                                     "(recovery/g1 of case 'c')")
+    assert _trust(0.01, coarser=0).verdict == "unknown"
+    assert np.isnan(_trust(0.01, coarser=0).estimate)
