@@ -8,10 +8,14 @@ import numpy as np
 import pytest
 
 from recla.demos import beam
+from recla.demos.study import Study
+from recla.reanalysis import METHODS
+
+N_CASES = len(beam.ELASTIC_CASES) * len(METHODS) * 2 * 2  # outputs x references
 
 
 @pytest.fixture(scope="module")
-def study() -> beam.BeamStudy:
+def study() -> Study:
     return beam.run(sweep=False)
 
 
@@ -35,7 +39,8 @@ def test_summary_schema(study):
     json.dumps(summary)  # serialisable
     assert len(summary["table1"]["component_hz"]) == 12
     assert len(summary["table1"]["system_hz"]) == 13
-    assert len(summary["cases"]) == 16
+    assert len(summary["cases"]) == N_CASES
+    assert {c["method"] for c in summary["cases"]} >= {"residual", "enriched"}
     keys = {"rigid_modes", "elastic_modes", "method", "output", "reference", "max_dev",
             "peak_err"}
     assert all(set(c) == keys for c in summary["cases"])
@@ -50,6 +55,24 @@ def test_conversion_beats_projection(study, n_elastic, output):
         mp = _case(summary, n_elastic, "projection", output, reference)
         conv = _case(summary, n_elastic, "conversion", output, reference)
         assert conv["max_dev"] < mp["max_dev"]
+
+
+@pytest.mark.parametrize("output", ["tip_displacement", "tip_acceleration"])
+def test_beyond_the_paper_at_five_plus_eight(study, output):
+    """Residual vectors and enrichment beat conversion; enrichment is exact on this beam
+    (its basis spans the changed response: 13 modes at b, e plus 12 unit vectors on q)."""
+    summary = beam.summary(study)
+    err = {m: _case(summary, 8, m, output, "all_modes")["max_dev"] for m in METHODS}
+    assert err["enriched"] < 1e-6
+    assert err["residual-vectors"] < err["residual"] < err["conversion"] < err["projection"]
+    assert err["residual"] == pytest.approx(err["residual-guyan"], rel=1e-9)  # dM = 0
+
+
+def test_trust_estimates_bound_the_true_errors(study):
+    for n in beam.ELASTIC_CASES:
+        truncation = study.truncations[n]
+        for method in METHODS:
+            assert truncation["trust"][method]["estimate"] >= truncation["true_error"][method]
 
 
 def test_reduced_frequencies_converge_on_the_rerun(study):
@@ -68,14 +91,15 @@ def test_truncation_floor_shrinks_with_modes(study):
 def test_demo_writes_its_outputs(tmp_path):
     beam.main(tmp_path)
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert len(summary["cases"]) == 16
+    assert len(summary["cases"]) == N_CASES
     for name in ("fig2_two_elastic.png", "fig3_eight_elastic.png", "error_vs_modes.png",
+                 "trust.png", "beyond_eight_elastic.png",
                  "table1.md", "accuracy.md", "beam_b.h5", "beam_a.h5", "beam_a_stiff.h5",
                  "beam_a.fe.h5", "beam_a_stiff.fe.h5"):
         assert (tmp_path / name).stat().st_size > 0
     sweep = summary["sweep"]["tip_displacement_max_dev"]
-    # With every finite mode and the static modes, both methods are exact.
-    assert sweep["projection+static"][-1] < 1e-8 and sweep["conversion+static"][-1] < 1e-8
+    # With every finite mode and the static modes, every method is exact.
+    assert all(sweep[f"{m}+static"][-1] < 1e-8 for m in METHODS)
     # Without the static modes they are not: the interface rotations' slaving changed.
     assert sweep["projection"][-1] > 0.1 and sweep["conversion"][-1] > 0.01
     assert not list(tmp_path.glob(".*tmp*"))

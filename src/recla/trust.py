@@ -139,11 +139,24 @@ def coarser_truncation(package: ClaPackage) -> int:
     return 0
 
 
+def companion_results(
+    package: ClaPackage, changed: CraigBampton, damping: str = "modal"
+) -> tuple[Reanalysis, Reanalysis | None]:
+    """The enriched reanalysis at the package's truncation and at the next coarser one."""
+    best = reanalyze(package, changed, method=COMPANION, damping=damping)
+    n_coarse = coarser_truncation(package)
+    if not n_coarse:
+        return best, None
+    coarse_package = truncated(package, n_coarse, static=True)
+    return best, reanalyze(coarse_package, changed, method=COMPANION, damping=damping)
+
+
 def assess(
     package: ClaPackage,
     changed: CraigBampton,
     result: Reanalysis,
     window: tuple[float, float] | None = None,
+    companions: tuple[Reanalysis, Reanalysis | None] | None = None,
 ) -> Trust:
     """The trust indicator of ``result``, a reanalysis of ``changed`` from ``package``.
 
@@ -157,6 +170,10 @@ def assess(
         The reanalysis to assess.
     window : (t0, t1), optional
         Time window of the metrics (s).
+    companions : (enriched, coarse enriched), optional
+        The two companion reanalyses, if already computed (a study assessing several
+        methods of one package computes them once); ``coarse`` is None when
+        :func:`coarser_truncation` finds none.
 
     Returns
     -------
@@ -164,23 +181,16 @@ def assess(
         Uses two (one for the enriched method) more reanalyses, with the result's damping
         rule.
     """
-    damping = result.damping
+    best, coarse = companions or companion_results(package, changed, result.damping)
     if result.method == COMPANION:
         best = result
-    else:
-        best = reanalyze(package, changed, method=COMPANION, damping=damping)
     spread = {(r.case, r.group): r.max_dev for r in compare(result.responses, best.responses,
                                                              window)}
     n_coarse = coarser_truncation(package)
-    if n_coarse:
-        coarse = reanalyze(
-            truncated(package, n_coarse, static=True), changed, method=COMPANION,
-            damping=damping,
-        )
+    moved = {}
+    if coarse is not None:
         moved = {(r.case, r.group): r.max_dev for r in compare(coarse.responses,
                                                                 best.responses, window)}
-    else:
-        moved = {}
     rows = tuple(
         TrustRow(case, group, 0.0 if best is result else value, moved.get((case, group), np.nan))
         for (case, group), value in spread.items()

@@ -6,8 +6,9 @@ Two 0.45 m beams, four elements each, form a free-free 0.9 m beam (Fig. 1). Beam
 m = 13.2/4 kg); rotations are massless and torsion is constrained, so each point keeps five
 DOFs and the coupled beam has five rigid-body modes. The design change doubles beam A's
 stiffness. Point 9 is driven laterally (x) by Table 2's force for 1 s, and the response of the
-spacecraft tip (point 1, x) is predicted by mode projection and by conversion from an original
-CLA keeping 5 rigid + 2 and 5 rigid + 8 elastic modes.
+spacecraft tip (point 1, x) is predicted by every reanalysis method (the paper's projection and
+conversion, and the residual-flexibility and enrichment methods beyond it) from an original CLA
+keeping 5 rigid + 2 and 5 rigid + 8 elastic modes.
 
 Calibration (METHOD.md): EI = 99.47 N m^2 and EA = 9.43e6 N reproduce the component column of
 Table 1; the printed "EI = 560" does not. The entire-structure column is the coupled beam with
@@ -17,8 +18,6 @@ reported, with the system frequencies before and after the change.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -26,15 +25,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from recla.assembly import assemble, dofs_of, line_mesh, remove_dofs
-from recla.cla import ClaPackage, run_cla, truncated
 from recla.coupling import LoadCase, MainStructure
 from recla.craig_bampton import CraigBampton, FEComponent, craig_bampton
+from recla.demos.study import Output, Progress, Scenario, Study, cases, run_study
 from recla.elements import BeamSection
-from recla.metrics import frequency_error_pct, max_dev, peak_err
-from recla.modal import splits_cluster
-from recla.reanalysis import reanalyze
-
-Progress = Callable[[str], None]
 
 LENGTH = 0.45
 """Length of each beam (m)."""
@@ -110,122 +104,30 @@ def main_structure(dt: float = DT) -> MainStructure:
     )
 
 
-def _tip(package_or_result: Any, output: tuple[str, int]) -> NDArray[np.float64]:
-    name, row = output
-    return np.asarray(package_or_result.responses["lateral"].recovered[name][row])
+OUTPUTS: dict[str, Output] = {
+    "tip_displacement": ("lateral", *TIP_DISPLACEMENT),
+    "tip_acceleration": ("lateral", *TIP_ACCELERATION),
+}
+"""The histories the tables and figures show: the spacecraft tip, x."""
 
 
-@dataclass(frozen=True, eq=False)
-class BeamStudy:
-    """Every number and history of the demonstration.
-
-    Attributes
-    ----------
-    component_hz, changed_component_hz : ndarray, shape (12,)
-        Fixed-interface modes of beam A before and after the change.
-    system_hz, changed_system_hz : ndarray
-        Every finite mode of the coupled beam before and after the change.
-    time : ndarray
-    reference : dict
-        Tip histories of the full re-run CLA: ``{"tip_displacement": y, "tip_acceleration": y}``.
-    truncations : dict
-        Per elastic-mode count: histories and metrics (see :func:`run`).
-    """
-
-    component_hz: NDArray[np.float64]
-    changed_component_hz: NDArray[np.float64]
-    system_hz: NDArray[np.float64]
-    changed_system_hz: NDArray[np.float64]
-    time: NDArray[np.float64]
-    reference: dict[str, NDArray[np.float64]]
-    truncations: dict[int, dict[str, Any]] = field(default_factory=dict)
-    sweep: dict[str, Any] = field(default_factory=dict)
+def components() -> tuple[CraigBampton, CraigBampton]:
+    """Beam A before and after the change, as CB models keeping every mode."""
+    out = []
+    for stiffness in (1.0, STIFFNESS_CHANGE):
+        fe = component_fe(stiffness)
+        out.append(craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs,
+                                 output_labels=fe.output_labels))
+    return out[0], out[1]
 
 
-METHOD_NAMES = ("projection", "conversion")
-OUTPUTS = {"tip_displacement": TIP_DISPLACEMENT, "tip_acceleration": TIP_ACCELERATION}
+def scenario(dt: float = DT) -> Scenario:
+    """The demonstration as a :class:`~recla.demos.study.Scenario`."""
+    original, changed = components()
+    return Scenario(main_structure(dt), original, changed, N_RIGID, ELASTIC_CASES, OUTPUTS)
 
 
-def _histories(package: Any) -> dict[str, NDArray[np.float64]]:
-    return {name: _tip(package, out) for name, out in OUTPUTS.items()}
-
-
-def truncation_study(
-    main: MainStructure,
-    original: CraigBampton,
-    changed: CraigBampton,
-    n_elastic: int,
-    reference: dict[str, NDArray[np.float64]],
-    original_all: dict[str, NDArray[np.float64]],
-    changed_hz: NDArray[np.float64],
-) -> dict[str, Any]:
-    """One truncation: MP and CONV against the all-mode and the same-truncation re-runs."""
-    n_j = N_RIGID + n_elastic
-    package = run_cla(main, original, n_modes=n_j)
-    same = _histories(run_cla(main, changed, n_modes=n_j))
-    histories: dict[str, dict[str, NDArray[np.float64]]] = {"same_truncation": same}
-    metrics: list[dict[str, Any]] = []
-    frequency_error: dict[str, list[float]] = {}
-    for method in METHOD_NAMES:
-        result = reanalyze(package, changed, method=method)
-        histories[method] = _histories(result)
-        frequency_error[method] = frequency_error_pct(result.frequency_hz, changed_hz)[
-            N_RIGID:
-        ].tolist()
-        for output in OUTPUTS:
-            for ref_name, ref in (("all_modes", reference), ("same_truncation", same)):
-                y = histories[method][output]
-                metrics.append(
-                    {
-                        "rigid_modes": N_RIGID,
-                        "elastic_modes": n_elastic,
-                        "method": method,
-                        "output": output,
-                        "reference": ref_name,
-                        "max_dev": max_dev(y, ref[output]),
-                        "peak_err": peak_err(y, ref[output]),
-                    }
-                )
-    floor = {o: max_dev(_histories(package)[o], original_all[o]) for o in OUTPUTS}
-    return {
-        "package": package,
-        "histories": histories,
-        "metrics": metrics,
-        "floor": floor,
-        "frequency_error_pct": frequency_error,
-    }
-
-
-def _sweep(
-    full: ClaPackage,
-    changed: CraigBampton,
-    reference: dict[str, NDArray[np.float64]],
-    progress: Progress,
-) -> dict[str, Any]:
-    """Tip ``max_dev`` against the number of elastic modes kept, with and without static modes.
-
-    Only whole clusters are kept: cutting a degenerate X/Y pair would keep an arbitrary mix.
-    """
-    counts = np.array([n for n in range(1, full.frequency_hz.size - N_RIGID + 1)
-                       if not splits_cluster(full.omega, N_RIGID + n)])
-    errors: dict[str, list[float]] = {
-        f"{method}{suffix}": [] for suffix in ("", "+static") for method in METHOD_NAMES
-    }
-    for n_elastic in counts:
-        progress(f"sweep: {n_elastic} of {counts[-1]} elastic modes")
-        for static, suffix in ((False, ""), (True, "+static")):
-            package = truncated(full, N_RIGID + int(n_elastic), static=static)
-            for method in METHOD_NAMES:
-                y = _tip(reanalyze(package, changed, method=method), TIP_DISPLACEMENT)
-                errors[f"{method}{suffix}"].append(max_dev(y, reference["tip_displacement"]))
-    return {
-        "elastic_modes": counts.tolist(),
-        "static_modes": full.n_static,
-        "tip_displacement_max_dev": errors,
-    }
-
-
-def run(dt: float = DT, sweep: bool = True, progress: Progress | None = None) -> BeamStudy:
+def run(dt: float = DT, sweep: bool = True, progress: Progress | None = None) -> Study:
     """Run the whole demonstration in memory.
 
     Parameters
@@ -233,40 +135,14 @@ def run(dt: float = DT, sweep: bool = True, progress: Progress | None = None) ->
     dt : float
         Time step (s).
     sweep : bool
-        Also sweep the number of retained elastic modes (for the error figure).
+        Also sweep the number of retained elastic modes (for the error and trust figures).
     progress : callable, optional
         Called with a short message at each step (the command prints them).
     """
-    progress = progress or (lambda message: None)
-    progress("reduce beam A before and after the change; full CLAs")
-    fe, fe_changed = component_fe(), component_fe(STIFFNESS_CHANGE)
-    original = craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs,
-                             output_labels=fe.output_labels)
-    changed = craig_bampton(fe_changed.M, fe_changed.K, fe_changed.boundary,
-                            outputs=fe_changed.outputs, output_labels=fe_changed.output_labels)
-    main = main_structure(dt)
-    original_full: ClaPackage = run_cla(main, original)
-    rerun_full: ClaPackage = run_cla(main, changed)
-    reference, original_all = _histories(rerun_full), _histories(original_full)
-    study = BeamStudy(
-        original.frequency_hz,
-        changed.frequency_hz,
-        original_full.frequency_hz,
-        rerun_full.frequency_hz,
-        main.loads["lateral"].time,
-        reference,
-    )
-    for n_elastic in ELASTIC_CASES:
-        progress(f"CLA with {N_RIGID} rigid + {n_elastic} elastic modes; MP and CONV")
-        study.truncations[n_elastic] = truncation_study(
-            main, original, changed, n_elastic, reference, original_all, rerun_full.frequency_hz
-        )
-    if sweep:
-        study.sweep.update(_sweep(original_full, changed, reference, progress))
-    return study
+    return run_study(scenario(dt), sweep, progress)
 
 
-def summary(study: BeamStudy) -> dict[str, Any]:
+def summary(study: Study) -> dict[str, Any]:
     """The contents of ``summary.json``."""
     return {
         "table1": {
@@ -276,13 +152,14 @@ def summary(study: BeamStudy) -> dict[str, Any]:
             "paper_component_hz": list(PAPER_COMPONENT_HZ),
             "paper_system_hz": list(PAPER_SYSTEM_HZ),
         },
-        "cases": [row for n in ELASTIC_CASES for row in study.truncations[n]["metrics"]],
+        "cases": cases(study, ELASTIC_CASES),
         "truncation_floor": {
             str(n): study.truncations[n]["floor"] for n in ELASTIC_CASES
         },
         "frequency_error_pct": {
             str(n): study.truncations[n]["frequency_error_pct"] for n in ELASTIC_CASES
         },
+        "trust": {str(n): study.truncations[n]["trust"] for n in ELASTIC_CASES},
         "sweep": study.sweep,
     }
 

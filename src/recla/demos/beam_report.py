@@ -8,36 +8,32 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from recla.craig_bampton import craig_bampton
 from recla.demos.beam import (
-    ELASTIC_CASES,
-    N_RIGID,
     PAPER_COMPONENT_HZ,
     PAPER_SYSTEM_HZ,
     STIFFNESS_CHANGE,
-    BeamStudy,
     component_fe,
     main_structure,
+    scenario,
     summary,
 )
+from recla.demos.study import Study
+from recla.demos.study_report import (
+    accuracy_table,
+    frequency_table,
+    history_figures,
+    sweep_figures,
+)
 from recla.io.files import write_component, write_fe_component, write_main
-from recla.report import error_figure, history_figure, save_figure, table, write_json, write_text
-
-LABELS = {
-    "reference": "CLA, re-run, all modes",
-    "same_truncation": "CLA, re-run, same modes",
-    "projection": "M.P. (Eq. 12)",
-    "conversion": "New: conversion (Eq. 33)",
-}
+from recla.report import table, write_json, write_text
 
 
 def _pct(value: float, paper: float) -> str:
     return "-" if paper == 0 else f"{100 * (value - paper) / paper:+.3f}"
 
 
-def table1(study: BeamStudy) -> str:
+def table1(study: Study) -> str:
     """Table 1 beside the paper, with the difference in %."""
     rows: list[list[Any]] = []
     for k in range(13):
@@ -51,67 +47,18 @@ def table1(study: BeamStudy) -> str:
     return table(headers, rows, ".4f")
 
 
-def accuracy_table(study: BeamStudy) -> str:
-    """max_dev and peak_err per truncation, method and output, against both references."""
-    rows = []
-    for n in ELASTIC_CASES:
-        metrics = study.truncations[n]["metrics"]
-        for method in ("projection", "conversion"):
-            for output in ("tip_displacement", "tip_acceleration"):
-                pick = {m["reference"]: m for m in metrics
-                        if m["method"] == method and m["output"] == output}
-                rows.append([f"{N_RIGID}+{n}", method, output,
-                             pick["all_modes"]["max_dev"], pick["all_modes"]["peak_err"],
-                             pick["same_truncation"]["max_dev"],
-                             pick["same_truncation"]["peak_err"],
-                             study.truncations[n]["floor"][output]])
-    headers = ["modes", "method", "output", "max_dev (all)", "peak_err (all)",
-               "max_dev (same)", "peak_err (same)", "floor"]
-    return table(headers, rows, ".4f")
-
-
-def frequency_table(study: BeamStudy) -> str:
-    """Elastic frequencies of each reduced changed system against the re-run system's."""
-    rows = []
-    for n in ELASTIC_CASES:
-        errors = study.truncations[n]["frequency_error_pct"]
-        for k in range(n):
-            rows.append([f"{N_RIGID}+{n}", N_RIGID + k + 1,
-                         float(study.changed_system_hz[N_RIGID + k]),
-                         errors["projection"][k], errors["conversion"][k]])
-    return table(["modes", "mode", "re-run Hz", "M.P. error %", "conversion error %"], rows, ".3f")
-
-
-def _figures(study: BeamStudy, out: Path) -> list[Path]:
-    written = []
-    for n, name in zip(ELASTIC_CASES, ("fig2_two_elastic", "fig3_eight_elastic"), strict=True):
-        h = study.truncations[n]["histories"]
-        panels = []
-        for output, ylabel in (("tip_displacement", "tip x displacement (m)"),
-                               ("tip_acceleration", "tip x acceleration (m/s²)")):
-            series = {LABELS["reference"]: study.reference[output]}
-            for key in ("projection", "conversion", "same_truncation"):
-                series[LABELS[key]] = h[key][output]
-            panels.append((ylabel, series))
-        title = f"Beam, point 1 response: {N_RIGID} rigid + {n} elastic system modes"
-        path = out / f"{name}.png"
-        save_figure(history_figure(study.time, panels, title), path)
-        written.append(path)
-    if study.sweep:
-        errors = {}
-        for key, e in study.sweep["tip_displacement_max_dev"].items():
-            method, _, static = key.partition("+")
-            label = LABELS[method] + (f" + {study.sweep['static_modes']} static modes"
-                                      if static else "")
-            errors[label] = np.asarray(e)
-        fig = error_figure(np.asarray(study.sweep["elastic_modes"]), errors,
-                           "elastic system modes kept in the original CLA",
-                           "tip displacement max_dev vs full re-run",
-                           "Truncation error of the reanalysis")
-        path = out / "error_vs_modes.png"
-        save_figure(fig, path)
-        written.append(path)
-    return written
+def _figures(study: Study, out: Path) -> list[Path]:
+    s = scenario()
+    ylabels = {"tip_displacement": "tip x displacement (m)",
+               "tip_acceleration": "tip x acceleration (m/s²)"}
+    paper = history_figures(study, s, out, ("fig2_two_elastic", "fig3_eight_elastic"), ylabels,
+                            "Beam, point 1 response", methods=("projection", "conversion"))
+    beyond = history_figures(study, s, out, ("beyond_two_elastic", "beyond_eight_elastic"),
+                             ylabels, "Beam, point 1 response, beyond the paper",
+                             methods=("conversion", "residual-vectors", "enriched"))
+    sweep = sweep_figures(study, s, out, "tip_displacement", "tip displacement",
+                          "Beam: truncation error of the reanalysis")
+    return [*paper, *beyond, *sweep]
 
 
 def write_inputs(out: Path) -> list[Path]:
@@ -130,15 +77,16 @@ def write_inputs(out: Path) -> list[Path]:
     return written
 
 
-def write_outputs(study: BeamStudy, out: Path) -> None:
+def write_outputs(study: Study, out: Path) -> None:
     """Write everything to ``out`` and print the tables."""
     out.mkdir(parents=True, exist_ok=True)
     texts = {
         "table1.md": "# Table 1: resonance frequencies (Hz)\n\n" + table1(study),
         "accuracy.md": "# Tip response accuracy against the full re-run CLA\n\n"
-        + accuracy_table(study)
-        + "\n# Elastic frequencies of the reduced changed system\n\n"
-        + frequency_table(study),
+        + accuracy_table(study, scenario())
+        + "\n# Elastic frequencies of the reduced changed system: error against the re-run, %"
+        "\n\n"
+        + frequency_table(study, scenario()),
     }
     for name, text in texts.items():
         write_text(out / name, text)

@@ -1,0 +1,113 @@
+"""Tables and figures of a reanalysis study (:mod:`recla.demos.study`), shared by the demos."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from recla.demos.study import Scenario, Study
+from recla.report import error_figure, history_figure, save_figure, table, trust_figure
+
+LABELS = {
+    "reference": "CLA, re-run, all modes",
+    "same_truncation": "CLA, re-run, same modes",
+    "projection": "M.P. (Eq. 12)",
+    "conversion": "conversion (Eq. 33)",
+    "residual": "residual flexibility (Eq. 8)",
+    "residual-guyan": "residual flexibility, Guyan (Eq. 34)",
+    "residual-vectors": "residual vectors (Eq. 8 + residual mass)",
+    "enriched": "enriched (component modes)",
+}
+"""Legend labels of the histories and methods."""
+
+
+def accuracy_table(study: Study, scenario: Scenario) -> str:
+    """max_dev and peak_err per truncation, method and output, against both references, with
+    the truncation floor and the trust estimate and verdict."""
+    rows = []
+    for n in scenario.elastic_cases:
+        truncation = study.truncations[n]
+        for method in scenario.methods:
+            trust = truncation["trust"][method]
+            for output in scenario.outputs:
+                pick = {m["reference"]: m for m in truncation["metrics"]
+                        if m["method"] == method and m["output"] == output}
+                rows.append([f"{scenario.n_rigid}+{n}", method, output,
+                             pick["all_modes"]["max_dev"], pick["all_modes"]["peak_err"],
+                             pick["same_truncation"]["max_dev"],
+                             truncation["floor"][output],
+                             trust["estimate"], trust["verdict"]])
+    headers = ["modes", "method", "output", "max_dev (all)", "peak_err (all)",
+               "max_dev (same)", "floor", "trust estimate", "verdict"]
+    return table(headers, rows, ".4f")
+
+
+def frequency_table(study: Study, scenario: Scenario) -> str:
+    """Elastic frequencies of each reduced changed system: error against the re-run's, %."""
+    rows = []
+    for n in scenario.elastic_cases:
+        errors = study.truncations[n]["frequency_error_pct"]
+        for k in range(n):
+            rows.append([f"{scenario.n_rigid}+{n}", scenario.n_rigid + k + 1,
+                         float(study.changed_system_hz[scenario.n_rigid + k]),
+                         *(errors[m][k] for m in scenario.methods)])
+    headers = ["modes", "mode", "re-run Hz", *(f"{m} %" for m in scenario.methods)]
+    return table(headers, rows, ".3f")
+
+
+def history_figures(
+    study: Study,
+    scenario: Scenario,
+    out: Path,
+    names: Sequence[str],
+    ylabels: Mapping[str, str],
+    title: str,
+    methods: Sequence[str] | None = None,
+) -> list[Path]:
+    """One figure per truncation: the methods' histories overlaid on the re-run's."""
+    written = []
+    for n, name in zip(scenario.elastic_cases, names, strict=True):
+        h = study.truncations[n]["histories"]
+        panels = []
+        for output, ylabel in ylabels.items():
+            series = {LABELS["reference"]: study.reference[output]}
+            for key in (*(methods or scenario.methods), "same_truncation"):
+                series[LABELS[key]] = h[key][output]
+            panels.append((ylabel, series))
+        path = out / f"{name}.png"
+        save_figure(history_figure(study.time, panels,
+                                   f"{title}: {scenario.n_rigid} rigid + {n} elastic modes"),
+                    path)
+        written.append(path)
+    return written
+
+
+def sweep_figures(study: Study, scenario: Scenario, out: Path, output: str, what: str,
+                  title: str) -> list[Path]:
+    """Error against retained modes (``error_vs_modes.png``) and the trust indicator against
+    the true error (``trust.png``)."""
+    if not study.sweep:
+        return []
+    errors: dict[str, Any] = {}
+    dashed = []
+    for method in scenario.methods:
+        for suffix in ("", "+static"):
+            label = LABELS[method] + (f" + {study.sweep['static_modes']} static modes"
+                                      if suffix else "")
+            if suffix and not study.sweep["static_modes"]:
+                continue
+            errors[label] = np.asarray(study.sweep[f"{output}_max_dev"][f"{method}{suffix}"])
+            if suffix:
+                dashed.append(label)
+    fig = error_figure(np.asarray(study.sweep["elastic_modes"]), errors,
+                       "elastic system modes kept in the original CLA",
+                       f"{what} max_dev vs full re-run", title, dashed)
+    paths = [out / "error_vs_modes.png", out / "trust.png"]
+    save_figure(fig, paths[0])
+    points = {LABELS[m]: (np.asarray(v["true_error"]), np.asarray(v["estimate"]))
+              for m, v in study.sweep["trust"].items()}
+    save_figure(trust_figure(points, f"{title}: trust indicator"), paths[1])
+    return paths
