@@ -212,14 +212,14 @@ def test_reanalyze_prints_and_stores_the_trust_indicator(flow):
     with h5py.File(d / "cla13r_conversion.h5") as f:
         trust = f["trust"]
         assert trust.attrs["verdict"] == "poor"
-        assert trust.attrs["coarser_modes"] == 11
+        assert trust.attrs["coarser_modes"] == 9
         labels = [x.decode() for x in trust["labels"][()]]
         assert "lateral/recovery/atm" in labels
         estimate = trust["estimate"][()]
         np.testing.assert_allclose(estimate, trust["spread"][()] + trust["truncation"][()])
         assert trust.attrs["estimate"] == pytest.approx(
             max(e for e, name in zip(estimate, labels, strict=True)
-                if "/component/" not in name))
+                if "/recovery/" in name))
 
 
 def test_pair_by_mac_records_the_pairing(flow, tmp_path):

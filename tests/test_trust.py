@@ -12,7 +12,15 @@ from recla.craig_bampton import craig_bampton
 from recla.demos import beam
 from recla.metrics import compare
 from recla.reanalysis import reanalyze
-from recla.trust import FAIR, GOOD, Trust, TrustRow, assess, coarser_truncation, is_physical
+from recla.trust import (
+    FAIR,
+    GOOD,
+    Trust,
+    TrustRow,
+    assess,
+    coarser_truncation,
+    judged_groups,
+)
 
 DT = 1e-3
 
@@ -31,7 +39,8 @@ def beams():
 
 def test_coarser_truncation_keeps_clusters_and_rigid_modes(beams):
     complete, _, _ = beams
-    assert coarser_truncation(truncated(complete, 13)) == 11  # drops the 4th X/Y pair
+    assert coarser_truncation(truncated(complete, 13)) == 9  # half the elastic modes
+    assert coarser_truncation(truncated(complete, 15)) == 9  # 10 would split a pair
     assert coarser_truncation(truncated(complete, 7)) == 5  # rigid modes only
     assert coarser_truncation(truncated(complete, 5)) == 0
 
@@ -60,14 +69,22 @@ def test_estimate_is_not_below_the_true_error(beams, n_modes, method):
         warnings.simplefilter("error")
         package = truncated(complete, n_modes, residual=True)
     result = reanalyze(package, changed, method=method)
-    true = max(r.max_dev for r in compare(result.responses, rerun.responses)
-               if is_physical(r.group))
+    rows = compare(result.responses, rerun.responses)
+    judged = judged_groups(r.group for r in rows)
+    assert judged == {"recovery/dtm", "recovery/atm"}
+    true = max(r.max_dev for r in rows if r.group in judged)
     assert assess(package, changed, result).estimate >= true
 
 
 def _trust(*estimates: float, coarser: int = 7) -> Trust:
     rows = tuple(TrustRow("c", f"recovery/g{k}", e, 0.0) for k, e in enumerate(estimates))
     return Trust("conversion", coarser, (*rows, TrustRow("c", "component/d", 9.0, 9.0)))
+
+
+def test_verdicts_read_the_spacecraft_outputs_first():
+    assert judged_groups(["component/d", "outputs/a", "recovery/atm"]) == {"recovery/atm"}
+    assert judged_groups(["component/d", "outputs/a"]) == {"outputs/a"}
+    assert judged_groups(["component/d"]) == {"component/d"}
 
 
 def test_verdicts_read_the_physical_groups():

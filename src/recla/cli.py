@@ -190,9 +190,14 @@ def _finite(value: Any) -> Any:
 
 
 def _demo(args: argparse.Namespace) -> None:
-    from recla.demos import beam
+    if args.name == "beam":
+        from recla.demos import beam
 
-    beam.main(args.output)
+        beam.main(args.output)
+    else:
+        from recla.demos import sclv
+
+        sclv.main(args.output, size=args.size)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -243,7 +248,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_compare)
 
     p = sub.add_parser("demo", help="the paper's demonstrations")
-    p.add_argument("name", choices=["beam"])
+    p.add_argument("name", choices=["beam", "sclv"])
+    p.add_argument("--size", default="full", choices=["full", "small"],
+                   help="sclv: the paper's model size, or a coarse one for a quick look")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR")
     p.set_defaults(run=_demo)
     return parser

@@ -81,7 +81,7 @@ def history_figure(
 
     The first series of each panel is the reference and is drawn thick and black.
     """
-    fig = Figure(figsize=(9, 2.8 * len(panels)), layout="constrained")
+    fig = Figure(figsize=(9, 2.8 * len(panels) + 0.6), layout="constrained")
     axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
     for ax, (ylabel, series) in zip(axes, panels, strict=True):
         for k, (label, y) in enumerate(series.items()):
@@ -89,7 +89,9 @@ def history_figure(
             ax.plot(time, y, label=label, **style)  # type: ignore[arg-type]
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper left", fontsize="small", ncols=len(series))
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", fontsize="small",
+               ncols=min(3, len(labels)))
     axes[-1].set_xlabel("time (s)")
     fig.suptitle(title)
     return fig

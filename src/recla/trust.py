@@ -7,18 +7,21 @@ estimates, group by group, both measured in ``max_dev`` against the enriched rea
 
 * **method spread** ``|y_method - y_enriched|``: what the method's own basis misses beyond
   the enriched one. Zero for the enriched method itself.
-* **truncation** ``|y_enriched(n_j) - y_enriched(n_j')|``: how much the enriched answer still
-  moves when the package is cut back to the next coarser truncation ``n_j'`` (one cluster of
-  modes fewer, every rigid-body mode kept). It stands in for what the modes the vendor did
-  not keep would change, including the original CLA's own truncation error.
+* **truncation** ``|y_enriched(n_j) - y_enriched(n_j')|``: how much the enriched answer
+  moves when the package is cut back to about half its elastic modes, ``n_j'`` (whole clusters,
+  every rigid-body mode kept). It stands in for what the modes the vendor did not keep would
+  change, including the original CLA's own truncation error, on the assumption that the
+  response converges at least as fast over the modes beyond ``n_j`` as over the last half of
+  those kept.
 
-``estimate = spread + truncation``. On both demonstrations it is larger than the true error
-at every truncation but one (docs/trust.md), so it errs on the safe side; the verdict reads
-it against :data:`GOOD` and :data:`FAIR`.
+``estimate = spread + truncation``, in ``max_dev`` units (a fraction of the peak). The verdict
+reads it on the spacecraft's recovered outputs (:func:`judged_groups`) against :data:`GOOD` and
+:data:`FAIR`. How well it tracks the true error on both demonstrations is in docs/trust.md.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +40,9 @@ FAIR = 0.20
 
 COMPANION = "enriched"
 """The method every other method is measured against."""
+
+COARSER_FRACTION = 0.5
+"""The coarser truncation keeps this fraction of the package's elastic modes."""
 
 
 @dataclass(frozen=True)
@@ -73,10 +79,9 @@ class Trust:
 
     @property
     def verdict_rows(self) -> tuple[TrustRow, ...]:
-        """The rows the verdict reads: the physical groups (main-structure outputs and
-        recovered outputs), or every group if there are none; CB coordinates mix units."""
-        physical = tuple(row for row in self.rows if is_physical(row.group))
-        return physical or self.rows
+        """The rows the verdict reads, those of :func:`judged_groups`."""
+        judged = judged_groups(row.group for row in self.rows)
+        return tuple(row for row in self.rows if row.group in judged)
 
     @property
     def worst(self) -> TrustRow | None:
@@ -124,16 +129,28 @@ class Trust:
         )
 
 
-def is_physical(group: str) -> bool:
-    """Whether a response group is physical (outputs, recovery), not CB coordinates."""
-    return not group.startswith("component/")
+def judged_groups(groups: Iterable[str]) -> set[str]:
+    """The response groups a verdict reads: the spacecraft's recovered outputs (``recovery/``)
+    if there are any, else the main-structure outputs, else every group.
+
+    The spacecraft's loads are what its owner must trust. CB coordinates mix units, and a
+    launch-vehicle output at the loaded point converges slowest of all, in any CLA.
+    """
+    groups = set(groups)
+    for prefix in ("recovery/", "outputs/"):
+        chosen = {g for g in groups if g.startswith(prefix)}
+        if chosen:
+            return chosen
+    return groups
 
 
 def coarser_truncation(package: ClaPackage) -> int:
-    """The largest ``n' < n_j`` that keeps every rigid mode and splits no cluster (0: none)."""
+    """The coarser truncation of the estimate: every rigid mode and about half the elastic
+    ones (:data:`COARSER_FRACTION`), whole clusters only, fewer than ``n_j`` (0: none)."""
     omega = package.omega
     n_rigid = int(np.count_nonzero(omega == 0.0))
-    for n in range(omega.size - 1, max(n_rigid, 1) - 1, -1):
+    start = min(omega.size - 1, n_rigid + int(COARSER_FRACTION * (omega.size - n_rigid)))
+    for n in range(start, max(n_rigid, 1) - 1, -1):
         if not splits_cluster(omega, n):
             return n
     return 0

@@ -32,7 +32,7 @@ from recla.craig_bampton import CraigBampton
 from recla.metrics import compare, frequency_error_pct, max_dev, peak_err
 from recla.modal import splits_cluster
 from recla.reanalysis import METHODS, Reanalysis, reanalyze
-from recla.trust import assess, companion_results, is_physical
+from recla.trust import assess, companion_results, judged_groups
 
 Progress = Callable[[str], None]
 
@@ -117,9 +117,10 @@ def _histories(result: Any, outputs: Mapping[str, Output]) -> dict[str, NDArray[
 
 
 def true_error(result: Reanalysis, reference: ClaPackage) -> float:
-    """Largest ``max_dev`` over the physical response groups (what the trust verdict reads)."""
+    """Largest ``max_dev`` over the groups the trust verdict reads (:func:`judged_groups`)."""
     rows = compare(result.responses, reference.responses)
-    return max((r.max_dev for r in rows if is_physical(r.group)), default=float("nan"))
+    judged = judged_groups(r.group for r in rows)
+    return max((r.max_dev for r in rows if r.group in judged), default=float("nan"))
 
 
 def _assess_all(

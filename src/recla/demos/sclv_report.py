@@ -1,0 +1,109 @@
+"""Writing the spacecraft-launch-vehicle demonstration: files, ``summary.json``, tables, figures.
+
+Kept apart from :mod:`recla.demos.sclv`, which computes and does no I/O.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from recla.demos import sclv_model as model
+from recla.demos.sclv import SclvStudy, summary
+from recla.demos.study_report import (
+    accuracy_table,
+    frequency_table,
+    history_figures,
+    sweep_figures,
+)
+from recla.io.files import write_component, write_fe_component, write_main
+from recla.report import table, write_json, write_text
+
+
+def _pct(value: float, paper: float) -> str:
+    return "-" if paper == 0 else f"{100 * (value - paper) / paper:+.1f}"
+
+
+def table3_text(result: SclvStudy) -> str:
+    """Table 3 beside the paper's, with the MAC pairing of the changed modes."""
+    parts = result.parts
+    before, after = parts.original.frequency_hz, parts.changed.frequency_hz
+    rows: list[list[Any]] = []
+    for k in range(parts.original.n_modes):
+        j = int(parts.pairing.order[k])
+        rows.append([k + 1, float(before[k]), model.PAPER_TABLE3[0][k], float(after[k]),
+                     model.PAPER_TABLE3[1][k], j + 1, float(after[j]),
+                     float(parts.pairing.mac[k]),
+                     "weak" if parts.pairing.mac[k] < parts.pairing.threshold else ""])
+    headers = ["mode", "before Hz", "paper", "after Hz", "paper", "paired mode", "its Hz",
+               "MAC", ""]
+    return table(headers, rows, ".3f")
+
+
+def table4_text(result: SclvStudy) -> str:
+    """Table 4 beside the paper's, with each method's prediction from 5 + 8 modes."""
+    study = result.study
+    n = model.N_RIGID + model.N_ELASTIC
+    methods = list(result.predicted_hz)
+    rows = []
+    for k in range(n):
+        rows.append([k + 1, float(study.system_hz[k]), model.PAPER_TABLE4[0][k],
+                     float(study.changed_system_hz[k]), model.PAPER_TABLE4[1][k],
+                     *(float(result.predicted_hz[m][k]) for m in methods)])
+    headers = ["mode", "before Hz", "paper", "after Hz", "paper", *methods]
+    return table(headers, rows, ".3f")
+
+
+def _figures(result: SclvStudy, out: Path) -> list[Path]:
+    s, study = result.scenario, result.study
+    paths = []
+    figures = {
+        "fig5_shock_direction": {"shock_acceleration": "z (shock), ignition: m/s²",
+                                 "meco_shock_acceleration": "z (shock), MECO: m/s²"},
+        "fig6_normal_direction": {"normal_acceleration": "x (normal), ignition: m/s²",
+                                  "normal_displacement": "x (normal), ignition: m"},
+    }
+    for name, ylabels in figures.items():
+        paths += history_figures(study, s, out, (name,), ylabels,
+                                 "Spacecraft platform corner, acceleration",
+                                 methods=("projection", "conversion", "enriched"))
+    paths += sweep_figures(study, s, out, "shock_acceleration", "shock-direction acceleration",
+                           "SC-LV: truncation error of the reanalysis")
+    return paths
+
+
+def write_inputs(out: Path, size: model.Size = "full") -> list[Path]:
+    """The demonstration's model files, for a file-to-file run with the ``recla`` command."""
+    main = model.main_structure(size=size)
+    write_main(out / "lv.h5", main)
+    written = [out / "lv.h5"]
+    for stem, change in (("sc", model.NO_CHANGE), ("sc_changed", model.DESIGN_CHANGE)):
+        fe = model.spacecraft_fe(change, size)
+        write_fe_component(out / f"{stem}.fe.h5", fe)
+        write_component(out / f"{stem}.h5", model.spacecraft_cb(change, size))
+        written += [out / f"{stem}.fe.h5", out / f"{stem}.h5"]
+    return written
+
+
+def write_outputs(result: SclvStudy, out: Path, size: model.Size = "full") -> None:
+    """Write everything to ``out`` and print the tables."""
+    out.mkdir(parents=True, exist_ok=True)
+    s = result.scenario
+    texts = {
+        "table3.md": "# Table 3: component resonance frequencies (Hz)\n\n"
+        + table3_text(result),
+        "table4.md": "# Table 4: resonance frequencies of the entire structure (Hz)\n\n"
+        + table4_text(result),
+        "accuracy.md": "# Spacecraft response accuracy against the full re-run CLA\n\n"
+        + accuracy_table(result.study, s)
+        + "\n# Elastic frequencies of the reduced changed system: error against the re-run, %"
+        "\n\n"
+        + frequency_table(result.study, s),
+    }
+    for name, text in texts.items():
+        write_text(out / name, text)
+        print(text)
+    write_json(out / "summary.json", summary(result))
+    written = [out / "summary.json", *(out / n for n in texts), *_figures(result, out),
+               *write_inputs(out, size)]
+    print("wrote " + ", ".join(str(p) for p in written))
