@@ -19,6 +19,7 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 
 demo: $(VENV)/.installed
 	$(BIN)/recla demo beam -o $(DEMO_DIR)/beam
+	$(BIN)/recla demo sclv -o $(DEMO_DIR)/sclv
 
 test: $(VENV)/.installed-test
 	$(BIN)/ruff check src tests benchmarks

@@ -23,8 +23,8 @@ def result() -> sclv.SclvStudy:
     return sclv.run("small", sweep=False)
 
 
-def _max_dev(result, method, output, reference="all_modes"):
-    (row,) = [c for c in result.study.truncations[model.N_ELASTIC]["metrics"]
+def _max_dev(result, method, output, reference="all_modes", n_elastic=model.N_ELASTIC):
+    (row,) = [c for c in result.study.truncations[n_elastic]["metrics"]
               if c["method"] == method and c["output"] == output
               and c["reference"] == reference]
     return row["max_dev"]
@@ -35,7 +35,7 @@ def test_summary_schema(result):
     json.dumps(summary)
     assert summary["model"]["component_modes"] == 13
     assert summary["model"]["n_dof"] == result.parts.original.n_modes + 5 * 49
-    assert {c["elastic_modes"] for c in summary["cases"]} == {8}
+    assert {c["elastic_modes"] for c in summary["cases"]} == set(sclv.ELASTIC_CASES)
     assert {c["method"] for c in summary["cases"]} == set(METHODS)
     assert len(summary["table3"]["before_hz"]) == len(summary["table3"]["after_hz"]) == 13
     assert len(summary["table4"]["before_hz"]) == N_J
@@ -77,6 +77,17 @@ def test_the_floor_dominates_at_five_plus_eight(result):
     assert floor > 0.3
     for method in METHODS:
         assert _max_dev(result, method, "meco_shock_acceleration") > 0.8 * floor
+
+
+def test_more_modes_leave_the_floor(result):
+    """At 5 + 40 modes the floor has dropped and the methods separate: conversion beats
+    projection against the all-mode re-run too."""
+    floor8 = result.study.truncations[8]["floor"]["shock_acceleration"]
+    floor40 = result.study.truncations[40]["floor"]["shock_acceleration"]
+    assert floor40 < 0.5 * floor8
+    conv, mp = (_max_dev(result, m, "shock_acceleration", n_elastic=40)
+                for m in ("conversion", "projection"))
+    assert conv < mp
 
 
 def test_file_to_file(result, tmp_path: Path, capsys):

@@ -26,8 +26,9 @@ from recla.demos.study import Output, Progress, Scenario, Study, cases, run_stud
 from recla.pairing import Pairing, pair_modes, paired, pairing_table
 from recla.reanalysis import reduce_changed_system
 
-ELASTIC_CASES = (model.N_ELASTIC,)
-"""Elastic system modes kept in the original CLA (the paper's 5 rigid + 8 elastic)."""
+ELASTIC_CASES = (model.N_ELASTIC, 40)
+"""Elastic system modes kept in the original CLA: the paper's 5 rigid + 8 elastic, and a
+truncation at about 45 Hz that resolves the spacecraft's axial modes."""
 SWEEP_MODES = (8, 60)
 """The sweep's range of retained system modes, rigid ones included."""
 

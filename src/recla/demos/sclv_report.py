@@ -64,7 +64,9 @@ def _figures(result: SclvStudy, out: Path) -> list[Path]:
                                   "normal_displacement": "x (normal), ignition: m"},
     }
     for name, ylabels in figures.items():
-        paths += history_figures(study, s, out, (name,), ylabels,
+        names = tuple(name if n == model.N_ELASTIC else f"{name}_{n}_elastic"
+                      for n in s.elastic_cases)
+        paths += history_figures(study, s, out, names, ylabels,
                                  "Spacecraft platform corner, acceleration",
                                  methods=("projection", "conversion", "enriched"))
     paths += sweep_figures(study, s, out, "shock_acceleration", "shock-direction acceleration",
