@@ -125,8 +125,53 @@ def reanalysis_vs_rerun(n_main: int = 400) -> dict[str, Any]:
             "agreement": err}
 
 
+def residual_vs_modal_sum() -> dict[str, Any]:
+    """The vendor's residual flexibility (support + one sparse LU) against summing every
+    dropped mode of an all-mode eigen-solution, on the SC-LV system (order 1363)."""
+    from recla.coupling import couple
+    from recla.demos import sclv_model
+    from recla.residual import residual_flexibility
+
+    cb, main = sclv_model.spacecraft_cb(), sclv_model.main_structure()
+    system = couple(cb, main)
+    n_j = sclv_model.N_RIGID + sclv_model.N_ELASTIC
+    modes = normal_modes(system.M, system.K, n_modes=n_j)
+    rows_c, rows_o = np.arange(system.n_c), system.main_to_system[main.outputs]
+    t_ours, ours = best_of(lambda: residual_flexibility(system.M, system.K, modes, rows_c,
+                                                        rows_o))
+
+    def modal_sum() -> np.ndarray:
+        every = normal_modes(system.M, system.K)
+        phi, w = every.Phi[rows_c, n_j:], every.omega[n_j:]
+        return (phi / w**2) @ phi.T
+
+    t_peer, G = best_of(modal_sum, 1)
+    err = np.abs(ours.flexibility - G).max() / np.abs(G).max()
+    return {"case": f"residual flexibility, SC-LV of order {system.K.shape[0]}, 13 modes",
+            "recla_s": t_ours, "peer": "sum over all dropped modes (dense eigh)",
+            "peer_s": t_peer, "agreement": err}
+
+
+def methods_vs_rerun() -> list[dict[str, Any]]:
+    """Each reanalysis method against a re-run 13-mode CLA of the changed SC-LV system."""
+    from recla.demos import sclv
+
+    s = sclv.scenario()
+    n_j = s.n_rigid + s.elastic_cases[0]
+    package = run_cla(s.main, s.original, n_modes=n_j, residual=True)
+    t_re, _ = best_of(lambda: run_cla(s.main, s.changed, n_modes=n_j), 1)
+    rows = []
+    for method in ("projection", "conversion", "residual-vectors", "enriched"):
+        t, _ = best_of(lambda m=method: reanalyze(package, s.changed, method=m))  # type: ignore[misc]
+        rows.append({"case": f"{method}, SC-LV (order 1363, 13 modes, 2 cases x 2001 steps)",
+                     "recla_s": t, "peer": "re-run CLA (recla cla, 13 modes)", "peer_s": t_re,
+                     "agreement": float("nan")})
+    return rows
+
+
 def main() -> None:
-    rows = [modal_vs_lsim(), coupled_vs_lsim(), sparse_vs_dense_modes(), reanalysis_vs_rerun()]
+    rows = [modal_vs_lsim(), coupled_vs_lsim(), sparse_vs_dense_modes(), reanalysis_vs_rerun(),
+            residual_vs_modal_sum(), *methods_vs_rerun()]
     print("| case | recla (s) | peer | peer (s) | speed-up | agreement |")
     print("|---|---|---|---|---|---|")
     for row in rows:
