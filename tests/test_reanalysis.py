@@ -132,3 +132,17 @@ def test_incompatible_changed_component():
         reanalyze(package, _lumped(2.0), method="guess")
     with pytest.raises(InputError, match="unknown rule"):
         reanalyze(package, _lumped(2.0), damping="rayleigh")
+
+
+def test_projected_damping_of_the_enriched_basis_is_checked():
+    """Enrichment subtracts the original component's damping through the modes. Seen through a
+    truncated package that is indefinite when the component loses its damping (the modes
+    cannot hold all of it), and the error says what to do. Adding damping is fine."""
+    package = run_cla(_main(0.0, consistent=True), _consistent(1.0, zeta=0.05), n_modes=9)
+    with pytest.raises(InputError, match=r"indefinite.*use --damping modal"):
+        reanalyze(package, _consistent(1.5, 1.1, zeta=0.0), method="enriched",
+                  damping="projected")
+    package = run_cla(_main(0.0, consistent=True), _consistent(1.0, zeta=0.0), n_modes=9)
+    result = reanalyze(package, _consistent(1.5, 1.1, zeta=0.05), method="enriched",
+                       damping="projected")
+    assert all(np.isfinite(r.component.d).all() for r in result.responses.values())

@@ -9,6 +9,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 import scipy.linalg as la
@@ -21,7 +23,12 @@ from recla.craig_bampton import craig_bampton
 from recla.demos import beam
 from recla.metrics import compare
 from recla.modal import normal_modes
-from recla.reanalysis import independent_directions, reanalyze, reduce_changed_system
+from recla.reanalysis import (
+    IndefiniteMassWarning,
+    independent_directions,
+    reanalyze,
+    reduce_changed_system,
+)
 from recla.residual import elastic_flexibility, residual_flexibility
 
 N_MODES = 13  # 5 rigid + 8 elastic: the paper's Fig. 3 truncation
@@ -172,3 +179,17 @@ def test_truncating_a_package_without_residual_cannot_invent_one():
     package = run_cla(main, _component(1.0), n_modes=N_MODES)
     with pytest.raises(InputError, match="residual"):
         truncated(package, 7, residual=True)
+
+
+def test_eq8_warns_when_a_mass_reduction_makes_its_mass_indefinite(study):
+    """Eq. 8 gives the residual coordinates only dM; halving the mass makes it negative there.
+    The residual vectors keep their own inertia, so their reduced mass stays definite."""
+    _, _, complete = study
+    lighter = _component(1.0, mass=0.5)
+    package = truncated(complete, 7, residual=True)
+    with pytest.warns(IndefiniteMassWarning, match="residual: the reduced mass has"):
+        reduce_changed_system(package, lighter, "residual")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        reduced = reduce_changed_system(package, lighter, "residual-vectors")
+    assert la.eigvalsh(reduced.M).min() > 0

@@ -26,6 +26,7 @@ reproduce the re-run CLA to roundoff.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
@@ -235,6 +236,22 @@ RESIDUAL_RTOL = 1e-12
 DEPENDENT_RTOL = 1e-10
 """Basis directions whose scaled ``M + K`` eigenvalue is below this are linearly dependent."""
 
+NEGATIVE_RTOL = 1e-9
+"""Reduced mass or damping eigenvalues below ``-NEGATIVE_RTOL`` times the largest are negative."""
+
+
+class IndefiniteMassWarning(UserWarning):
+    """A method's reduced mass has negative directions (Eq. 8 with a mass reduction)."""
+
+
+def _negative_directions(A: NDArray[np.float64]) -> tuple[int, float]:
+    """How many eigenvalues of ``A`` are negative beyond roundoff, and the most negative one
+    relative to the largest."""
+    lam = la.eigvalsh(A)
+    scale = max(float(np.abs(lam).max(initial=0.0)), 1e-300)
+    negative = lam < -NEGATIVE_RTOL * scale
+    return int(negative.sum()), float(lam.min(initial=0.0) / scale)
+
 
 @dataclass(frozen=True, eq=False)
 class ReducedSystem:
@@ -360,6 +377,16 @@ def reduce_changed_system(
     M_r, K_r, C_r = (T_k.T @ A @ T_k for A in (M_r, K_r, C_r))
     T = T @ T_k
     M_r, K_r, C_r = ((A + A.T) / 2 for A in (M_r, K_r, C_r))
+    n_negative, worst = _negative_directions(M_r)
+    if n_negative:
+        warnings.warn(
+            f"{method}: the reduced mass has {n_negative} negative direction(s) (down to "
+            f"{worst:.2g} of the largest), treated as massless: Eq. 8 gives the residual "
+            "coordinates only the mass change, and this change removes mass; "
+            "residual-vectors keeps their inertia and stays positive definite",
+            IndefiniteMassWarning,
+            stacklevel=2,
+        )
     return ReducedSystem(
         M_r, C_r, K_r, normal_modes(M_r, K_r), c.T @ g.B @ T, g.to_outputs @ T, T.T @ g.force
     )
@@ -386,6 +413,12 @@ def _solve_reduced(
         Q = solve_modal(modes.omega, zeta, Phi.T @ force, h)
     else:
         C = Phi.T @ reduced.C @ Phi
+        if _negative_directions(C)[0]:
+            raise InputError(
+                "damping",
+                "the projected damping of this basis is indefinite (the original component's "
+                "damping subtracted through the modes); use --damping modal",
+            )
         on_static = np.abs(reduced.C @ Psi).max(initial=0.0)
         if on_static > 1e-12 * max(np.abs(reduced.C).max(initial=0.0), 1e-300):
             raise InputError(
