@@ -17,6 +17,10 @@ from recla.reanalysis import METHODS
 
 N_J = model.N_RIGID + model.N_ELASTIC
 
+# The change lightens the tanks and the antenna, so Eq. 8's reduced mass has negative
+# directions; recla warns (tests/test_residual.py checks the warning itself).
+pytestmark = pytest.mark.filterwarnings("ignore::recla.reanalysis.IndefiniteMassWarning")
+
 
 @pytest.fixture(scope="module")
 def result() -> sclv.SclvStudy:
