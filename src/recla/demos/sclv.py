@@ -179,10 +179,22 @@ def summary(result: SclvStudy) -> dict[str, Any]:
 def main(output: str | Path, size: model.Size = "full") -> None:
     """``recla demo sclv -o DIR``: run, then write the files, tables and figures to ``DIR``."""
     import sys
+    import warnings
 
     from recla.demos.sclv_report import write_outputs
+    from recla.reanalysis import IndefiniteMassWarning
 
     def progress(message: str) -> None:
         print(f"[sclv] {message}", file=sys.stderr, flush=True)
 
-    write_outputs(run(size, progress=progress), Path(output))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = run(size, progress=progress)
+    indefinite = [w for w in caught if issubclass(w.category, IndefiniteMassWarning)]
+    for w in caught:
+        if w not in indefinite:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    if indefinite:
+        progress(f"Eq. 8 (residual) had an indefinite reduced mass in {len(indefinite)} "
+                 "reanalyses: the change removes mass (docs/sclv-demo.md)")
+    write_outputs(result, Path(output))
