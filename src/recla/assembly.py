@@ -224,17 +224,36 @@ def assemble(model: BeamModel) -> tuple[sp.csr_array, sp.csr_array]:
             )
         except InputError as error:
             raise error.within(f"element {e}") from None
-    element_dofs = (6 * np.asarray(model.elements)[:, :, None] + np.arange(6)).reshape(n_el, 12)
-    rows = np.broadcast_to(element_dofs[:, :, None], (n_el, 12, 12)).ravel()
-    cols = np.broadcast_to(element_dofs[:, None, :], (n_el, 12, 12)).ravel()
-    matrices = []
-    for A_e in (K_e, M_e):
-        A = sp.coo_array((A_e.ravel(), (rows, cols)), shape=(n_dof, n_dof)).tocsr()
-        A.sum_duplicates()
-        A.eliminate_zeros()
-        matrices.append(A)
-    K, M = matrices
-    return K, M
+    return scatter(K_e, model.elements, n_dof), scatter(M_e, model.elements, n_dof)
+
+
+def scatter(A_e: NDArray[np.float64], connectivity: ArrayLike, n_dof: int) -> sp.csr_array:
+    """Sum element matrices into a global sparse matrix (6 DOFs per node).
+
+    Parameters
+    ----------
+    A_e : ndarray, shape (n_el, 6 k, 6 k)
+        Element matrices, node by node in the order of ``connectivity``.
+    connectivity : array_like of int, shape (n_el, k)
+        The k node indices of each element.
+    n_dof : int
+        Size of the global matrix.
+
+    Returns
+    -------
+    scipy.sparse.csr_array, shape (n_dof, n_dof)
+        One COO triplet per element entry, duplicates summed, exact zeros dropped (so a
+        lumped mass stays diagonal).
+    """
+    nodes = np.asarray(connectivity, dtype=np.int64)
+    n_el, size = len(nodes), 6 * nodes.shape[1]
+    element_dofs = (6 * nodes[:, :, None] + np.arange(6)).reshape(n_el, size)
+    rows = np.broadcast_to(element_dofs[:, :, None], (n_el, size, size)).ravel()
+    cols = np.broadcast_to(element_dofs[:, None, :], (n_el, size, size)).ravel()
+    A = sp.coo_array((A_e.ravel(), (rows, cols)), shape=(n_dof, n_dof)).tocsr()
+    A.sum_duplicates()
+    A.eliminate_zeros()
+    return A
 
 
 @overload

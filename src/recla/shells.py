@@ -20,6 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
+from recla.assembly import scatter
 from recla.checks import InputError, require_finite, require_shape
 
 SHEAR_CORRECTION = 5.0 / 6.0
@@ -386,17 +387,7 @@ def assemble_shells(
             K_e[e], M_e[e] = shell_element(section, model.nodes[quad])
         except InputError as error:
             raise error.within(f"quad {e}") from None
-    element_dofs = (6 * quads[:, :, None] + np.arange(6)).reshape(n_el, 24)
-    rows = np.broadcast_to(element_dofs[:, :, None], (n_el, 24, 24)).ravel()
-    cols = np.broadcast_to(element_dofs[:, None, :], (n_el, 24, 24)).ravel()
-    matrices = []
-    for A_e in (K_e, M_e):
-        A = sp.coo_array((A_e.ravel(), (rows, cols)), shape=(n_dof, n_dof)).tocsr()
-        A.sum_duplicates()
-        A.eliminate_zeros()
-        matrices.append(A)
-    K, M = matrices
-    return K, M
+    return scatter(K_e, quads, n_dof), scatter(M_e, quads, n_dof)
 
 
 def _require_count(n: int, where: str, least: int) -> None:
