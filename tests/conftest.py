@@ -11,6 +11,19 @@ from recla.demos import beam
 from recla.elements import BeamSection
 
 
+def rigid_modes(nodes: np.ndarray) -> np.ndarray:
+    """(6 n_nodes, 6): unit translations, then unit small rotations about the centroid."""
+    r = nodes - nodes.mean(axis=0)
+    R = np.zeros((6 * len(nodes), 6))
+    for k in range(3):
+        e = np.eye(3)[k]
+        R[k::6, k] = 1.0
+        R[3 + k :: 6, 3 + k] = 1.0
+        for c in range(3):
+            R[c::6, 3 + k] = np.cross(e, r)[:, c]
+    return R
+
+
 def free_beam(n_elements: int, mass: str = "consistent", length: float = 1.0):
     """A free-free beam along z (torsion kept): dense ``(M, K)``."""
     section = BeamSection(EA=2e7, EIy=3e3, EIz=5e3, GJ=1e3, mass_per_length=2.0,

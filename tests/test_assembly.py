@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sl
 import scipy.sparse as sp
+from conftest import rigid_modes
 
 from recla.assembly import (
     COMPONENTS,
@@ -24,19 +25,6 @@ from recla.elements import BeamSection, MassKind
 SECTION = BeamSection(
     EA=4.0e6, EIy=600.0, EIz=150.0, GJ=900.0, mass_per_length=3.0, polar_inertia_per_length=0.01
 )
-
-
-def rigid_modes(nodes: np.ndarray) -> np.ndarray:
-    """(6 n_nodes, 6): unit translations, then unit small rotations about the centroid."""
-    r = nodes - nodes.mean(axis=0)
-    R = np.zeros((6 * len(nodes), 6))
-    for k in range(3):
-        e = np.eye(3)[k]
-        R[k::6, k] = 1.0
-        R[3 + k :: 6, 3 + k] = 1.0
-        for c in range(3):
-            R[c::6, 3 + k] = np.cross(e, r)[:, c]
-    return R
 
 
 def modes(model: BeamModel, fixed: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

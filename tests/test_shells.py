@@ -7,6 +7,7 @@ import pytest
 import scipy.linalg as sl
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from conftest import rigid_modes
 
 from recla import shells
 from recla.assembly import COMPONENTS, BeamModel, assemble, dofs_of, remove_dofs
@@ -30,19 +31,6 @@ def rotation(seed: int) -> np.ndarray:
     """A random proper rotation matrix."""
     Q, _ = np.linalg.qr(np.random.default_rng(seed).normal(size=(3, 3)))
     return Q if np.linalg.det(Q) > 0 else -Q
-
-
-def rigid_modes(nodes: np.ndarray) -> np.ndarray:
-    """(6 n_nodes, 6): unit translations, then unit small rotations about the centroid."""
-    r = nodes - nodes.mean(axis=0)
-    R = np.zeros((6 * len(nodes), 6))
-    for k in range(3):
-        e = np.eye(3)[k]
-        R[k::6, k] = 1.0
-        R[3 + k :: 6, 3 + k] = 1.0
-        for c in range(3):
-            R[c::6, 3 + k] = np.cross(e, r)[:, c]
-    return R
 
 
 def solve(K: sp.csr_array, fixed: np.ndarray, F: np.ndarray) -> np.ndarray:
