@@ -37,6 +37,7 @@ def _max_dev(result, method, output, reference="all_modes", n_elastic=model.N_EL
 def test_summary_schema(result):
     summary = sclv.summary(result)
     json.dumps(summary)
+    assert summary["model"].keys() == {"n_dof", "component_modes"}
     assert summary["model"]["component_modes"] == 13
     assert summary["model"]["n_dof"] == result.parts.original.n_modes + 5 * 49
     assert {c["elastic_modes"] for c in summary["cases"]} == set(sclv.ELASTIC_CASES)

@@ -161,8 +161,8 @@ def summary(result: SclvStudy) -> dict[str, Any]:
     """The contents of ``summary.json``."""
     study = result.study
     return {
-        "model": {"n_dof": result.n_dof, "component_modes": result.parts.original.n_modes,
-                  "paper_n_dof": model.PAPER_N_DOF},
+        "model": {"n_dof": result.n_dof, "component_modes": result.parts.original.n_modes},
+        "paper_model": {"n_dof": model.PAPER_N_DOF, "component_modes": 13},
         "table3": table3(result),
         "table4": table4(result),
         "cases": cases(study, ELASTIC_CASES),
