@@ -69,10 +69,11 @@ def test_beyond_the_paper_at_five_plus_eight(study, output):
 
 
 def test_trust_estimates_bound_the_true_errors(study):
-    for n in beam.ELASTIC_CASES:
-        truncation = study.truncations[n]
-        for method in METHODS:
-            assert truncation["trust"][method]["estimate"] >= truncation["true_error"][method]
+    """At 5+2 the verdict is "unknown" (too few elastic modes); at 5+8 the estimate bounds."""
+    assert all(v["verdict"] == "unknown" for v in study.truncations[2]["trust"].values())
+    truncation = study.truncations[8]
+    for method in METHODS:
+        assert truncation["trust"][method]["estimate"] >= truncation["true_error"][method]
 
 
 def test_reduced_frequencies_converge_on_the_rerun(study):

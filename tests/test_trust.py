@@ -41,7 +41,8 @@ def test_coarser_truncation_keeps_clusters_and_rigid_modes(beams):
     complete, _, _ = beams
     assert coarser_truncation(truncated(complete, 13)) == 9  # half the elastic modes
     assert coarser_truncation(truncated(complete, 15)) == 9  # 10 would split a pair
-    assert coarser_truncation(truncated(complete, 7)) == 5  # rigid modes only
+    assert coarser_truncation(truncated(complete, 9)) == 7  # 4 elastic: the fewest judged
+    assert coarser_truncation(truncated(complete, 7)) == 0  # 2 elastic: too few
     assert coarser_truncation(truncated(complete, 5)) == 0
 
 

@@ -44,6 +44,11 @@ COMPANION = "enriched"
 COARSER_FRACTION = 0.5
 """The coarser truncation keeps this fraction of the package's elastic modes."""
 
+MIN_ELASTIC = 4
+"""Fewer elastic modes than this are too few to judge convergence: the verdict is "unknown".
+With 3 elastic modes on the SC-LV model, the enriched answer moved by 0.06 when cut to 1,
+while its true error was 1.04."""
+
 
 @dataclass(frozen=True)
 class TrustRow:
@@ -108,8 +113,8 @@ class Trust:
         worst = self.worst
         if self.verdict == "unknown" or worst is None:
             return (
-                "unknown: the package keeps no elastic mode, so the truncation error cannot "
-                "be estimated; ask the vendor for more modes"
+                f"unknown: the package keeps fewer than {MIN_ELASTIC} elastic modes, too few "
+                "to judge convergence; ask the vendor for more modes"
             )
         where = f"{worst.group} of case {worst.case!r}"
         pct = f"{100 * self.estimate:.3g} %"
@@ -146,9 +151,12 @@ def judged_groups(groups: Iterable[str]) -> set[str]:
 
 def coarser_truncation(package: ClaPackage) -> int:
     """The coarser truncation of the estimate: every rigid mode and about half the elastic
-    ones (:data:`COARSER_FRACTION`), whole clusters only, fewer than ``n_j`` (0: none)."""
+    ones (:data:`COARSER_FRACTION`), whole clusters only, fewer than ``n_j``. 0 (none) when
+    the package keeps fewer than :data:`MIN_ELASTIC` elastic modes."""
     omega = package.omega
     n_rigid = int(np.count_nonzero(omega == 0.0))
+    if omega.size - n_rigid < MIN_ELASTIC:
+        return 0
     start = min(omega.size - 1, n_rigid + int(COARSER_FRACTION * (omega.size - n_rigid)))
     for n in range(start, max(n_rigid, 1) - 1, -1):
         if not splits_cluster(omega, n):
