@@ -1,27 +1,32 @@
 """Reanalysis: the coupled response of a changed component from the original CLA package.
 
-Every method here is a Galerkin projection of the changed system onto the original system's
-modes, after writing the changed component in coordinates of the method's choosing (a small
-hook, :data:`METHODS`)::
+Every method is a Galerkin projection of the changed system on a basis that a small hook
+(:data:`METHODS`) builds from the package. The hook returns a :class:`Galerkin`: the basis at
+the component's coordinates ``B`` (in the method's coordinates ``p = T p~``), the main
+structure seen through the basis, and the basis at the outputs. Then always::
 
-    p = T p~                       (the method's coordinates p~ for the changed component)
-    M_r = diag(I, 0) + B^T (M~_c - M_c) B
-    K_r = diag(k_j, I) + B^T (K~_c - K_c) B
-    C_r = diag(c_j, 0) + B^T (C~_c - C_c) B          (damping "projected")
-    M_r Q'' + C_r Q' + K_r Q = [f_j; f_s],    p = T B Q
+    M_r = main_M + B^T M~_c B,   K_r = main_K + B^T K~_c B,   C_r = main_C + B^T C~_c B
+    M_r z'' + C_r z' + K_r z = force [f_j; f_s],    p = T B z
 
-with ``B = [phi_c, Psi_c]`` the package's system modes (and static modes, if it has them) at
-the component's coordinates. The first terms are the original system in its own modes; the
-projected differences swap the original component for the changed one.
+``main_X`` is the original system in the basis minus the original component, so the sum swaps
+the original component for the changed one.
 
-* **projection** (MP, Eq. 12): ``T = I``, so ``M~_c = M_c'`` and so on.
-* **conversion** (CONV, Eq. 23 and 28-33): ``q = S eta`` with ``S = diag(sqrt(k_i / k_i'))``.
-  Since ``S k_i' S = k_i`` the modal stiffness is unchanged and the change of each component
-  mode's stiffness becomes a change of its mass, which the truncated basis represents far
-  better. For a pure stiffness change this is the paper's Eq. 32 exactly.
+* **projection** (MP, Eq. 12): ``B = [phi_c, Psi_c]``, ``T = I``.
+* **conversion** (CONV, Eq. 23 and 28-33): the same basis, with ``q = S eta`` and
+  ``S = diag(sqrt(k_i / k_i'))``. Since ``S k_i' S = k_i``, each component mode's stiffness
+  change becomes a mass change, which the truncated basis represents far better. For a pure
+  stiffness change this is the paper's Eq. 32 exactly.
+* **residual** (Eq. 8): the package's modes plus the residual-flexibility vectors ``G V`` at
+  the component (unit stiffness, no inertia of their own), which need the vendor's
+  :class:`~recla.residual.ResidualFlexibility`; **residual-guyan** (Eq. 34) condenses them
+  statically; **residual-vectors** adds their residual mass (Engels), a true Galerkin
+  projection on ``[Phi, X]``.
+* **enriched**: the modes with their q rows zeroed plus unit vectors on q (METHOD.md,
+  "Extensions"), from the package alone.
 
-With every system mode kept (and the static modes), ``B`` is a complete basis and both methods
-reproduce the re-run CLA to roundoff.
+Linearly dependent directions are dropped (:func:`independent_directions`). With every system
+mode kept (and the static modes) the basis is complete and every method reproduces the re-run
+CLA to roundoff.
 """
 
 from __future__ import annotations
