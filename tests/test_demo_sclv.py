@@ -114,3 +114,8 @@ def test_file_to_file(result, tmp_path: Path, capsys):
         (atm,) = [r for r in rows if r["case"] == "ignition" and r["group"] == "recovery/atm"]
         row = atm["row_max_dev"][model.SHOCK_ROW]
         assert row == pytest.approx(_max_dev(result, method, "shock_acceleration"), rel=1e-6)
+    # Slot by slot, the command notices the reordered modes and says what to do.
+    assert recla(["reanalyze", str(d / "cla.h5"), str(d / "sc_changed.h5"), "-o",
+                  str(d / "slot.h5"), "--method", "conversion", "--no-trust"]) == 0
+    err = capsys.readouterr().err
+    assert "do not resemble the original in their slot" in err and "--pair mac" in err

@@ -109,10 +109,27 @@ def _cla(args: argparse.Namespace) -> None:
 
 
 def _pair(args: argparse.Namespace, package: Any, changed: Any) -> Any:
-    """``--pair mac``: the pairing, printed, with weak pairs warned about (else None)."""
+    """``--pair mac``: the pairing, printed, with weak pairs warned about (else None).
+
+    With ``--pair slot`` (the default) nothing is reordered, but if both components carry the
+    pairing basis and MAC would move a mode whose own slot it no longer resembles, a warning
+    suggests ``--pair mac``.
+    """
+    import numpy as np
+
     from recla.pairing import pair_modes
 
     if args.pair == "slot":
+        if args.pair_basis in package.component.recovery and args.pair_basis in changed.recovery:
+            pairing = pair_modes(package.component, changed, basis=args.pair_basis)
+            diagonal = np.diag(pairing.full_mac)
+            moved = [k for k in range(pairing.n_modes)
+                     if pairing.order[k] != k and diagonal[k] < pairing.threshold]
+            if moved:
+                warnings.warn(
+                    f"slot by slot, {len(moved)} changed mode(s) do not resemble the original "
+                    f"in their slot (slot {moved[0] + 1}: MAC {diagonal[moved[0]]:.2f}) and MAC "
+                    "pairs them elsewhere; consider --pair mac", stacklevel=1)
         return None
     try:
         pairing = pair_modes(package.component, changed, basis=args.pair_basis)
