@@ -165,10 +165,14 @@ def coarser_truncation(package: ClaPackage) -> int:
 
 
 def companion_results(
-    package: ClaPackage, changed: CraigBampton, damping: str = "modal"
+    package: ClaPackage,
+    changed: CraigBampton,
+    damping: str = "modal",
+    best: Reanalysis | None = None,
 ) -> tuple[Reanalysis, Reanalysis | None]:
-    """The enriched reanalysis at the package's truncation and at the next coarser one."""
-    best = reanalyze(package, changed, method=COMPANION, damping=damping)
+    """The enriched reanalysis at the package's truncation (``best``, if already computed)
+    and at the next coarser one."""
+    best = best or reanalyze(package, changed, method=COMPANION, damping=damping)
     n_coarse = coarser_truncation(package)
     if not n_coarse:
         return best, None
@@ -206,9 +210,10 @@ def assess(
         Uses two (one for the enriched method) more reanalyses, with the result's damping
         rule.
     """
-    best, coarse = companions or companion_results(package, changed, result.damping)
-    if result.method == COMPANION:
-        best = result
+    own = result if result.method == COMPANION else None
+    best, coarse = companions or companion_results(package, changed, result.damping, own)
+    if own is not None:
+        best = own
     spread = {(r.case, r.group): r.max_dev for r in compare(result.responses, best.responses,
                                                              window)}
     n_coarse = coarser_truncation(package)

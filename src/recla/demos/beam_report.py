@@ -23,14 +23,11 @@ from recla.demos.study_report import (
     accuracy_table,
     frequency_table,
     history_figures,
+    pct_diff,
     sweep_figures,
 )
 from recla.io.files import write_component, write_fe_component, write_main
 from recla.report import table, write_json, write_text
-
-
-def _pct(value: float, paper: float) -> str:
-    return "-" if paper == 0 else f"{100 * (value - paper) / paper:+.3f}"
 
 
 def table1(study: Study) -> str:
@@ -38,9 +35,9 @@ def table1(study: Study) -> str:
     rows: list[list[Any]] = []
     for k in range(13):
         comp = [float(study.component_hz[k]), PAPER_COMPONENT_HZ[k],
-                _pct(study.component_hz[k], PAPER_COMPONENT_HZ[k])] if k < 12 else ["", "", ""]
+                pct_diff(study.component_hz[k], PAPER_COMPONENT_HZ[k])] if k < 12 else ["", "", ""]
         after = float(study.changed_system_hz[k])
-        rows.append([k + 1, *comp, after, PAPER_SYSTEM_HZ[k], _pct(after, PAPER_SYSTEM_HZ[k]),
+        rows.append([k + 1, *comp, after, PAPER_SYSTEM_HZ[k], pct_diff(after, PAPER_SYSTEM_HZ[k]),
                      float(study.system_hz[k])])
     headers = ["mode", "component Hz", "paper", "diff %", "system after change Hz", "paper",
                "diff %", "system before change Hz"]

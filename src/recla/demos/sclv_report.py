@@ -20,10 +20,6 @@ from recla.io.files import write_component, write_fe_component, write_main
 from recla.report import table, write_json, write_text
 
 
-def _pct(value: float, paper: float) -> str:
-    return "-" if paper == 0 else f"{100 * (value - paper) / paper:+.1f}"
-
-
 def table3_text(result: SclvStudy) -> str:
     """Table 3 beside the paper's, with the MAC pairing of the changed modes."""
     parts = result.parts

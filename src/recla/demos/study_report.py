@@ -24,6 +24,11 @@ LABELS = {
 """Legend labels of the histories and methods."""
 
 
+def pct_diff(value: float, paper: float, digits: int = 3) -> str:
+    """``100 (value - paper) / paper`` with a sign, or "-" where the paper's value is 0."""
+    return "-" if paper == 0 else f"{100 * (value - paper) / paper:+.{digits}f}"
+
+
 def accuracy_table(study: Study, scenario: Scenario) -> str:
     """max_dev and peak_err per truncation, method and output, against both references, with
     the truncation floor and the trust estimate and verdict."""
