@@ -16,15 +16,15 @@ import scipy.linalg as la
 import scipy.sparse as sp
 from scipy.signal import lsim
 
-from recla.assembly import assemble, dofs_of, line_mesh, remove_dofs
-from recla.cla import run_cla
-from recla.coupling import LoadCase, MainStructure
-from recla.craig_bampton import craig_bampton
+from recla.cla.coupling import LoadCase, MainStructure
+from recla.cla.package import run_cla
+from recla.cms.craig_bampton import craig_bampton
 from recla.demos import beam
-from recla.elements import BeamSection
-from recla.integrate import solve_coupled, solve_modal
-from recla.modal import normal_modes
-from recla.reanalysis import reanalyze
+from recla.dynamics.integrate import solve_coupled, solve_modal
+from recla.dynamics.modal import normal_modes
+from recla.fe.assembly import assemble, dofs_of, line_mesh, remove_dofs
+from recla.fe.elements import BeamSection
+from recla.reanalysis.solve import reanalyze
 
 
 def best_of(fn: Callable[[], Any], repeats: int = 3) -> tuple[float, Any]:
@@ -111,9 +111,10 @@ def reanalysis_vs_rerun(n_main: int = 400) -> dict[str, Any]:
     K, M = assemble(model)
     K, M, _ = remove_dofs(K, M, dofs_of(range(n_main + 1), "rz"))
     time_ = np.arange(2001) * 5e-4
-    load = LoadCase(time_, np.array([5 * n_main]), beam.excitation(time_)[None, :])
-    main = MainStructure(sp.csr_array(M), sp.csr_array(K), np.arange(5), 0.01,
-                         np.array([5 * n_main]), {"lateral": load})
+    load = LoadCase(time=time_, dofs=np.array([5 * n_main]),
+                    force=beam.excitation(time_)[None, :])
+    main = MainStructure(M=sp.csr_array(M), K=sp.csr_array(K), boundary=np.arange(5), zeta=0.01,
+                         outputs=np.array([5 * n_main]), loads={"lateral": load})
     package = run_cla(main, original, n_modes=40)
     t_re, rerun = best_of(lambda: run_cla(main, changed, n_modes=40), 1)
     t_ours, result = best_of(lambda: reanalyze(package, changed, method="conversion"))
@@ -128,9 +129,9 @@ def reanalysis_vs_rerun(n_main: int = 400) -> dict[str, Any]:
 def residual_vs_modal_sum() -> dict[str, Any]:
     """The vendor's residual flexibility (support + one sparse LU) against summing every
     dropped mode of an all-mode eigen-solution, on the SC-LV system (order 1363)."""
-    from recla.coupling import couple
+    from recla.cla.coupling import couple
+    from recla.cla.residual import residual_flexibility
     from recla.demos import sclv_model
-    from recla.residual import residual_flexibility
 
     cb, main = sclv_model.spacecraft_cb(), sclv_model.main_structure()
     system = couple(cb, main)

@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from recla.assembly import assemble, dofs_of, line_mesh, remove_dofs
-from recla.craig_bampton import CraigBampton, craig_bampton
+from recla.cms.component import CraigBampton
+from recla.cms.craig_bampton import craig_bampton
 from recla.demos import beam
-from recla.elements import BeamSection
+from recla.fe.assembly import assemble, dofs_of, line_mesh, remove_dofs
+from recla.fe.elements import BeamSection
 
 
 def rigid_modes(nodes: np.ndarray) -> np.ndarray:

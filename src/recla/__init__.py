@@ -3,12 +3,23 @@
 A launch-vehicle (LV) vendor runs a coupled loads analysis (CLA) of a spacecraft (SC) on the
 LV and hands back a few system modes. When the SC changes, recla predicts the coupled response
 of the changed structure from those truncated modes and the changed component's Craig-Bampton
-(CB) model, without the LV model.
+(CB) model, without the LV model, and says how far to trust the answer::
 
-The pipeline, one module per step::
+    import recla
 
-    elements -> assembly -> condensation -> craig_bampton -> coupling -> modal
-             -> integrate -> cla -> reanalysis -> recovery -> metrics -> io -> report -> cli
+    main = recla.read_main("lv.h5")
+    fe = recla.read_fe_component("sc.fe.h5")
+    original = recla.craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs)
+    changed = recla.craig_bampton(fe.M, 2 * fe.K, fe.boundary, outputs=fe.outputs)
+    package = recla.run_cla(main, original, n_modes=13, residual=True)   # the vendor
+    prediction = recla.predict(package, changed, method="conversion")    # the spacecraft
+    prediction.trust.verdict
+
+The package is a stack of subpackages along the pipeline; each imports only from those
+before it (docs/architecture.md)::
+
+    errors, tolerances, checks, values -> fe -> dynamics -> cms -> cla -> results
+        -> reanalysis -> studies -> io -> report -> cli, demos
 
 Sets and coordinates
 --------------------
@@ -23,13 +34,79 @@ letter meaning
 ``c``  the component's CB coordinates ``p = [q; u_b]`` (n_c = n_i + n_b), modal first
 ``j``  retained system modes, rigid and elastic, ``Q`` (n_j)
 ``s``  static (massless, infinite-frequency) system modes, kept only when every mode is
-       kept (n_s); see :mod:`recla.modal`
+       kept (n_s); see :mod:`recla.dynamics.modal`
 ====== =====================================================================================
 
-System coordinates are ``x = [q; u_b; u_e]``. Units are SI throughout.
+System coordinates are ``x = [q; u_b; u_e]``. The maths is unit-free: any consistent set of
+units works, and files may say which they hold.
 """
 
-from recla.checks import InputError
+from recla.cla.coupling import LoadCase, MainStructure
+from recla.cla.package import ClaPackage, run_cla, truncated
+from recla.cms.component import CraigBampton, FEComponent, Recovery
+from recla.cms.craig_bampton import craig_bampton
+from recla.dynamics.integrate import Response, solve_coupled, solve_modal
+from recla.dynamics.modal import Modes, normal_modes
+from recla.errors import InputError, NumericalError, ReclaError
+from recla.io.models import (
+    read_component,
+    read_fe_component,
+    read_main,
+    write_component,
+    write_fe_component,
+    write_main,
+)
+from recla.io.results import read_package, read_responses, write_package, write_result
+from recla.reanalysis.methods import METHODS, Method
+from recla.reanalysis.pairing import Pairing, pair_modes, paired
+from recla.reanalysis.predict import Prediction, predict
+from recla.reanalysis.solve import DampingRule, Reanalysis, reanalyze
+from recla.reanalysis.trust import Trust, Verdict, assess
+from recla.results.compare import Deviation, compare
+from recla.version import __version__
 
-__all__ = ["InputError"]
-__version__ = "0.1.0"
+__all__ = [
+    "METHODS",
+    "ClaPackage",
+    "CraigBampton",
+    "DampingRule",
+    "Deviation",
+    "FEComponent",
+    "InputError",
+    "LoadCase",
+    "MainStructure",
+    "Method",
+    "Modes",
+    "NumericalError",
+    "Pairing",
+    "Prediction",
+    "Reanalysis",
+    "ReclaError",
+    "Recovery",
+    "Response",
+    "Trust",
+    "Verdict",
+    "__version__",
+    "assess",
+    "compare",
+    "craig_bampton",
+    "normal_modes",
+    "pair_modes",
+    "paired",
+    "predict",
+    "read_component",
+    "read_fe_component",
+    "read_main",
+    "read_package",
+    "read_responses",
+    "reanalyze",
+    "run_cla",
+    "solve_coupled",
+    "solve_modal",
+    "truncated",
+    "write_component",
+    "write_fe_component",
+    "write_main",
+    "write_package",
+    "write_result",
+]

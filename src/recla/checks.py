@@ -1,13 +1,9 @@
-"""Input checks shared by every layer, and the one error type that users see.
+"""Input checks shared by every layer.
 
-Every check raises :class:`InputError` with ``where`` (what is at fault: a file and dataset,
-or a matrix name) and ``problem`` (one line saying what is wrong, with the offending number).
-The command line prints ``where: problem`` and exits non-zero; it never prints a traceback
-for an ``InputError``.
-
-Tolerances are relative, and their defaults are the module constants below. They are loose
-enough for matrices punched by Nastran at 8 significant digits and tight enough to catch a
-transposed block or a sign error.
+Every check takes the array and ``dataset``, the name of what it checks (a dataset path such
+as ``"/K"``, or a parameter's name), and raises :class:`~recla.errors.InputError` naming it,
+with one line saying what is wrong and the offending number. A model-level check names its
+model with :func:`recla.errors.within`. Tolerances come from :mod:`recla.tolerances`.
 """
 
 from __future__ import annotations
@@ -18,38 +14,18 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-SYMMETRY_RTOL = 1e-6
-"""Largest ``max|A - A^T| / max|A|`` accepted as symmetric."""
-
-DEFINITE_RTOL = 1e-8
-"""Largest ``-min(eig A) / max|eig A|`` accepted as positive semidefinite."""
-
-DENSE_LIMIT = 2000
-"""Above this order, definiteness is checked by a sparse LDL^T inertia count, not eigvalsh."""
+from recla.errors import InputError
+from recla.tolerances import DENSE_LIMIT, SEMIDEFINITE_RTOL, SYMMETRY_RTOL
 
 Matrix: TypeAlias = NDArray[np.float64] | sp.csr_array
 """A dense 2-D array or a CSR sparse array (the two storage forms of FORMATS.md)."""
 
 
-class InputError(ValueError):
-    """Bad input: a user error, reported in one line without a traceback.
-
-    Parameters
-    ----------
-    where : str
-        What is at fault, e.g. ``"beam.h5:/K"`` or ``"changed component"``.
-    problem : str
-        One line saying what is wrong.
-    """
-
-    def __init__(self, where: str, problem: str) -> None:
-        super().__init__(f"{where}: {problem}")
-        self.where = where
-        self.problem = problem
-
-    def within(self, outer: str) -> InputError:
-        """The same error, located inside ``outer`` (for example a file name)."""
-        return InputError(f"{outer}:{self.where}" if self.where else outer, self.problem)
+def fault(where: str, problem: str) -> InputError:
+    """An InputError at ``where``: a dataset if it starts with ``/``, else a parameter."""
+    if where.startswith("/"):
+        return InputError(problem, dataset=where)
+    return InputError(problem, parameter=where)
 
 
 def as_dense(A: Any) -> NDArray[np.float64]:
@@ -68,7 +44,7 @@ def require_finite(A: Any, where: str) -> None:
     values = A.data if sp.issparse(A) else np.asarray(A)
     if values.dtype.kind in "fc" and not np.all(np.isfinite(values)):
         bad = int(np.count_nonzero(~np.isfinite(values)))
-        raise InputError(where, f"contains {bad} NaN or infinite value(s)")
+        raise fault(where, f"contains {bad} NaN or infinite value(s)")
 
 
 def require_shape(A: Any, shape: tuple[int | None, ...], where: str) -> None:
@@ -79,14 +55,14 @@ def require_shape(A: Any, shape: tuple[int | None, ...], where: str) -> None:
     )
     if not ok:
         want = "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
-        raise InputError(where, f"has shape {actual}, expected {want}")
+        raise fault(where, f"has shape {actual}, expected {want}")
 
 
 def require_square(A: Any, where: str) -> int:
     """Raise unless ``A`` is a square 2-D matrix; return its order."""
     shape = A.shape if sp.issparse(A) else np.shape(A)
     if len(shape) != 2 or shape[0] != shape[1]:
-        raise InputError(where, f"has shape {tuple(shape)}, expected a square matrix")
+        raise fault(where, f"has shape {tuple(shape)}, expected a square matrix")
     return int(shape[0])
 
 
@@ -95,7 +71,7 @@ def require_symmetric(A: Any, where: str, rtol: float = SYMMETRY_RTOL) -> None:
     scale = _max_abs(A)
     gap = _max_abs(A - A.T)
     if gap > rtol * scale:
-        raise InputError(
+        raise fault(
             where, f"is not symmetric: max|A - A^T| = {gap:.3g} ({gap / scale:.2g} of max|A|)"
         )
 
@@ -107,7 +83,7 @@ def symmetric_part(A: Matrix) -> Matrix:
 
 
 def negative_eigenvalue(
-    A: Matrix, rtol: float = DEFINITE_RTOL, scale: float | None = None
+    A: Matrix, rtol: float = SEMIDEFINITE_RTOL, scale: float | None = None
 ) -> float | None:
     """The most negative eigenvalue of the symmetric ``A`` beyond tolerance, or None.
 
@@ -147,42 +123,42 @@ def negative_eigenvalue(
 
 
 def require_semidefinite(
-    A: Matrix, where: str, rtol: float = DEFINITE_RTOL, scale: float | None = None
+    A: Matrix, where: str, rtol: float = SEMIDEFINITE_RTOL, scale: float | None = None
 ) -> None:
     """Raise unless the symmetric ``A`` is positive semidefinite within ``rtol * scale``."""
     lam = negative_eigenvalue(A, rtol, scale)
     if lam is not None:
-        raise InputError(where, f"is indefinite: it has an eigenvalue {lam:.3g} < 0")
+        raise fault(where, f"is indefinite: it has an eigenvalue {lam:.3g} < 0")
 
 
 def require_indices(index: NDArray[np.int64], size: int, where: str) -> None:
     """Raise unless ``index`` holds distinct integers in ``[0, size)``."""
     index = np.asarray(index)
     if index.ndim != 1:
-        raise InputError(where, f"has shape {index.shape}, expected a 1-D index vector")
+        raise fault(where, f"has shape {index.shape}, expected a 1-D index vector")
     if index.dtype.kind not in "iu":
-        raise InputError(where, f"has dtype {index.dtype}, expected integers")
+        raise fault(where, f"has dtype {index.dtype}, expected integers")
     if index.size and (index.min() < 0 or index.max() >= size):
         bad = index[(index < 0) | (index >= size)]
-        raise InputError(where, f"index {int(bad[0])} is out of range [0, {size})")
+        raise fault(where, f"index {int(bad[0])} is out of range [0, {size})")
     if np.unique(index).size != index.size:
-        raise InputError(where, "has repeated indices")
+        raise fault(where, "has repeated indices")
 
 
-def require_structural_pair(M: Matrix, K: Matrix, where: str, definite: bool = True) -> int:
+def require_structural_pair(M: Matrix, K: Matrix, definite: bool = True) -> int:
     """Check a mass/stiffness pair: square, same order, finite, symmetric, semidefinite.
 
-    Returns the order. ``where`` names the model; the matrices are reported as
-    ``where/M`` and ``where/K``. With ``definite=False`` the (costlier) semidefiniteness
-    check is left to the caller.
+    Returns the order. The matrices are reported as the datasets ``/M`` and ``/K`` (name the
+    model with :func:`recla.errors.within`). With ``definite=False`` the (costlier)
+    semidefiniteness check is left to the caller.
     """
-    n_M = require_square(M, f"{where}/M")
-    n_K = require_square(K, f"{where}/K")
+    n_M = require_square(M, "/M")
+    n_K = require_square(K, "/K")
     if n_M != n_K:
-        raise InputError(where, f"M is {n_M} x {n_M} but K is {n_K} x {n_K}")
-    for name, A in (("M", M), ("K", K)):
-        require_finite(A, f"{where}/{name}")
-        require_symmetric(A, f"{where}/{name}")
+        raise fault("/K", f"is {n_K} x {n_K} but M is {n_M} x {n_M}")
+    for name, A in (("/M", M), ("/K", K)):
+        require_finite(A, name)
+        require_symmetric(A, name)
         if definite:
-            require_semidefinite(A, f"{where}/{name}")
+            require_semidefinite(A, name)
     return n_M

@@ -18,17 +18,17 @@ reported, with the system frequencies before and after the change.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from recla.assembly import assemble, dofs_of, line_mesh, remove_dofs
-from recla.coupling import LoadCase, MainStructure
-from recla.craig_bampton import CraigBampton, FEComponent, craig_bampton
-from recla.demos.study import Output, Progress, Scenario, Study, cases, run_study
-from recla.elements import BeamSection
+from recla.cla.coupling import LoadCase, MainStructure
+from recla.cms.component import CraigBampton, FEComponent
+from recla.cms.craig_bampton import craig_bampton
+from recla.fe.assembly import assemble, dofs_of, line_mesh, remove_dofs
+from recla.fe.elements import BeamSection
+from recla.studies.study import Output, Progress, Scenario, Study, run_study
 
 LENGTH = 0.45
 """Length of each beam (m)."""
@@ -76,8 +76,8 @@ def component_fe(stiffness: float = 1.0) -> FEComponent:
     M, K = beam_matrices(stiffness)
     n = len(DOF_NAMES)
     return FEComponent(
-        M,
-        K,
+        M=M,
+        K=K,
         boundary=np.arange(4 * n, 5 * n),
         outputs=np.arange(n),
         output_labels=tuple(f"point 1 {c}" for c in DOF_NAMES),
@@ -97,9 +97,9 @@ def main_structure(dt: float = DT) -> MainStructure:
     M, K = beam_matrices()
     n = len(DOF_NAMES)
     time = np.arange(round(DURATION / dt) + 1, dtype=np.float64) * dt
-    lateral = LoadCase(time, np.array([4 * n]), excitation(time)[None, :])
+    lateral = LoadCase(time=time, dofs=np.array([4 * n]), force=excitation(time)[None, :])
     return MainStructure(
-        M, K, boundary=np.arange(n), zeta=0.0, outputs=np.array([4 * n, 0]),
+        M=M, K=K, boundary=np.arange(n), zeta=0.0, outputs=np.array([4 * n, 0]),
         loads={"lateral": lateral},
     )
 
@@ -122,9 +122,12 @@ def components() -> tuple[CraigBampton, CraigBampton]:
 
 
 def scenario(dt: float = DT) -> Scenario:
-    """The demonstration as a :class:`~recla.demos.study.Scenario`."""
+    """The demonstration as a :class:`~recla.studies.study.Scenario`."""
     original, changed = components()
-    return Scenario(main_structure(dt), original, changed, N_RIGID, ELASTIC_CASES, OUTPUTS)
+    return Scenario(
+        main=main_structure(dt), original=original, changed=changed, n_rigid=N_RIGID,
+        elastic_cases=ELASTIC_CASES, outputs=OUTPUTS,
+    )
 
 
 def run(dt: float = DT, sweep: bool = True, progress: Progress | None = None) -> Study:
@@ -152,25 +155,10 @@ def summary(study: Study) -> dict[str, Any]:
             "paper_component_hz": list(PAPER_COMPONENT_HZ),
             "paper_system_hz": list(PAPER_SYSTEM_HZ),
         },
-        "cases": cases(study, ELASTIC_CASES),
-        "truncation_floor": {
-            str(n): study.truncations[n]["floor"] for n in ELASTIC_CASES
-        },
-        "frequency_error_pct": {
-            str(n): study.truncations[n]["frequency_error_pct"] for n in ELASTIC_CASES
-        },
-        "trust": {str(n): study.truncations[n]["trust"] for n in ELASTIC_CASES},
-        "sweep": study.sweep,
+        "cases": study.cases(ELASTIC_CASES),
+        "truncation_floor": study.per_truncation("floor", ELASTIC_CASES),
+        "frequency_error_pct": study.per_truncation("frequency_error_pct", ELASTIC_CASES),
+        "trust": study.per_truncation("trust", ELASTIC_CASES),
+        "sweep": study.sweep.as_dict() if study.sweep else {},
     }
 
-
-def main(output: str | Path) -> None:
-    """``recla demo beam -o DIR``: run, then write the files, tables and figures to ``DIR``."""
-    import sys
-
-    from recla.demos.beam_report import write_outputs
-
-    def progress(message: str) -> None:
-        print(f"[beam] {message}", file=sys.stderr, flush=True)
-
-    write_outputs(run(progress=progress), Path(output))

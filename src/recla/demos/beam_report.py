@@ -1,6 +1,7 @@
 """Writing the beam demonstration: input files, ``summary.json``, tables and figures.
 
-Kept apart from :mod:`recla.demos.beam`, which computes and does no I/O.
+Kept apart from :mod:`recla.demos.beam`, which computes and does no I/O. :func:`main` is
+``recla demo beam``.
 """
 
 from __future__ import annotations
@@ -8,17 +9,17 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from recla.craig_bampton import craig_bampton
+from recla.cms.craig_bampton import craig_bampton
 from recla.demos.beam import (
     PAPER_COMPONENT_HZ,
     PAPER_SYSTEM_HZ,
     STIFFNESS_CHANGE,
     component_fe,
     main_structure,
+    run,
     scenario,
     summary,
 )
-from recla.demos.study import Study
 from recla.demos.study_report import (
     accuracy_table,
     frequency_table,
@@ -26,8 +27,10 @@ from recla.demos.study_report import (
     pct_diff,
     sweep_figures,
 )
-from recla.io.files import write_component, write_fe_component, write_main
-from recla.report import table, write_json, write_text
+from recla.io.atomic import atomic_folder, write_json, write_text
+from recla.io.models import write_component, write_fe_component, write_main
+from recla.report.tables import table
+from recla.studies.study import Progress, Study
 
 
 def table1(study: Study) -> str:
@@ -74,9 +77,8 @@ def write_inputs(out: Path) -> list[Path]:
     return written
 
 
-def write_outputs(study: Study, out: Path) -> None:
-    """Write everything to ``out`` and print the tables."""
-    out.mkdir(parents=True, exist_ok=True)
+def write_outputs(study: Study, out: Path) -> list[Path]:
+    """Write everything to the folder ``out``, print the tables; return the files written."""
     texts = {
         "table1.md": "# Table 1: resonance frequencies (Hz)\n\n" + table1(study),
         "accuracy.md": "# Tip response accuracy against the full re-run CLA\n\n"
@@ -89,6 +91,18 @@ def write_outputs(study: Study, out: Path) -> None:
         write_text(out / name, text)
         print(text)
     write_json(out / "summary.json", summary(study))
-    written = [out / "summary.json", *(out / n for n in texts), *_figures(study, out),
-               *write_inputs(out)]
-    print("wrote " + ", ".join(str(p) for p in written))
+    return [out / "summary.json", *(out / n for n in texts), *_figures(study, out),
+            *write_inputs(out)]
+
+
+def main(output: str | Path, progress: Progress | None = None) -> None:
+    """``recla demo beam -o DIR``: run, then write the files, tables and figures to ``DIR``.
+
+    ``DIR`` is built in a temporary sibling folder and renamed into place when complete.
+    """
+    output = Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    study = run(progress=progress)
+    with atomic_folder(output) as folder:
+        written = write_outputs(study, folder)
+    print("wrote " + ", ".join(str(output / p.name) for p in written))

@@ -14,17 +14,18 @@ system modes, as in the paper. A sweep keeps 8 to 60 modes.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from recla.craig_bampton import CraigBampton
+from recla.cms.component import CraigBampton
 from recla.demos import sclv_model as model
-from recla.demos.study import Output, Progress, Scenario, Study, cases, run_study
-from recla.pairing import Pairing, pair_modes, paired, pairing_table
-from recla.reanalysis import reduce_changed_system
+from recla.reanalysis.methods import Method
+from recla.reanalysis.pairing import Pairing, pair_modes, paired, pairing_table
+from recla.reanalysis.solve import reduce_changed_system
+from recla.studies.study import Output, Progress, Scenario, Study, run_study
+from recla.values import Value
 
 ELASTIC_CASES = (model.N_ELASTIC, 40)
 """Elastic system modes kept in the original CLA: the paper's 5 rigid + 8 elastic, and a
@@ -42,8 +43,8 @@ OUTPUTS: dict[str, Output] = {
 """The histories the tables and figures show: the typical point (a platform corner)."""
 
 
-@dataclass(frozen=True, eq=False)
-class SclvComponents:
+@dataclass(frozen=True, eq=False, kw_only=True)
+class SclvComponents(Value):
     """The spacecraft before and after the change, and how the changed modes were paired.
 
     Attributes
@@ -69,14 +70,16 @@ def components(size: model.Size = "full") -> SclvComponents:
     """Reduce the spacecraft before and after the change, and pair the changed modes."""
     original = model.spacecraft_cb(model.NO_CHANGE, size)
     changed = model.spacecraft_cb(model.DESIGN_CHANGE, size)
-    return SclvComponents(original, changed, pair_modes(original, changed))
+    return SclvComponents(
+        original=original, changed=changed, pairing=pair_modes(original, changed)
+    )
 
 
 def scenario(
     size: model.Size = "full", dt: float = model.DT, pair: bool = True,
     parts: SclvComponents | None = None,
 ) -> Scenario:
-    """The demonstration as a :class:`~recla.demos.study.Scenario`.
+    """The demonstration as a :class:`~recla.studies.study.Scenario`.
 
     Parameters
     ----------
@@ -93,25 +96,26 @@ def scenario(
     changed = parts.paired if pair else parts.changed
     lo, hi = SWEEP_MODES
     return Scenario(
-        model.main_structure(dt, size=size),
-        parts.original,
-        changed,
-        model.N_RIGID,
-        ELASTIC_CASES,
-        OUTPUTS,
+        main=model.main_structure(dt, size=size),
+        original=parts.original,
+        changed=changed,
+        n_rigid=model.N_RIGID,
+        elastic_cases=ELASTIC_CASES,
+        outputs=OUTPUTS,
         sweep_elastic=tuple(range(lo - model.N_RIGID, hi - model.N_RIGID + 1)),
     )
 
 
-@dataclass(frozen=True, eq=False)
-class SclvStudy:
+@dataclass(frozen=True, eq=False, kw_only=True)
+class SclvStudy(Value):
     """The study, its scenario, the components and the model's size (see :func:`run`)."""
 
     study: Study
     scenario: Scenario
     parts: SclvComponents
     n_dof: int
-    predicted_hz: dict[str, NDArray[np.float64]]
+    predicted_hz: dict[Method, NDArray[np.float64]]
+    size: model.Size = "full"
 
 
 def run(
@@ -124,11 +128,13 @@ def run(
     parts = components(size)
     s = scenario(size, dt, parts=parts)
     study = run_study(s, sweep, progress)
-    package = study.truncations[model.N_ELASTIC]["package"]
+    package = study.truncations[model.N_ELASTIC].package
     predicted = {m: reduce_changed_system(package, s.changed, m).frequency_hz
                  for m in s.methods}
     n_dof = parts.original.n_modes + s.main.K.shape[0]
-    return SclvStudy(study, s, parts, n_dof, predicted)
+    return SclvStudy(
+        study=study, scenario=s, parts=parts, n_dof=n_dof, predicted_hz=predicted, size=size
+    )
 
 
 def table3(result: SclvStudy) -> dict[str, Any]:
@@ -165,36 +171,11 @@ def summary(result: SclvStudy) -> dict[str, Any]:
         "paper_model": {"n_dof": model.PAPER_N_DOF, "component_modes": 13},
         "table3": table3(result),
         "table4": table4(result),
-        "cases": cases(study, ELASTIC_CASES),
-        "truncation_floor": {str(n): study.truncations[n]["floor"] for n in ELASTIC_CASES},
-        "frequency_error_pct": {
-            str(n): study.truncations[n]["frequency_error_pct"] for n in ELASTIC_CASES
-        },
-        "trust": {str(n): study.truncations[n]["trust"] for n in ELASTIC_CASES},
-        "true_error": {str(n): study.truncations[n]["true_error"] for n in ELASTIC_CASES},
-        "sweep": study.sweep,
+        "cases": study.cases(ELASTIC_CASES),
+        "truncation_floor": study.per_truncation("floor", ELASTIC_CASES),
+        "frequency_error_pct": study.per_truncation("frequency_error_pct", ELASTIC_CASES),
+        "trust": study.per_truncation("trust", ELASTIC_CASES),
+        "true_error": study.per_truncation("true_error", ELASTIC_CASES),
+        "sweep": study.sweep.as_dict() if study.sweep else {},
     }
 
-
-def main(output: str | Path, size: model.Size = "full") -> None:
-    """``recla demo sclv -o DIR``: run, then write the files, tables and figures to ``DIR``."""
-    import sys
-    import warnings
-
-    from recla.demos.sclv_report import write_outputs
-    from recla.reanalysis import IndefiniteMassWarning
-
-    def progress(message: str) -> None:
-        print(f"[sclv] {message}", file=sys.stderr, flush=True)
-
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        result = run(size, progress=progress)
-    indefinite = [w for w in caught if issubclass(w.category, IndefiniteMassWarning)]
-    for w in caught:
-        if w not in indefinite:
-            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
-    if indefinite:
-        progress(f"Eq. 8 (residual) had an indefinite reduced mass in {len(indefinite)} "
-                 "reanalyses: the change removes mass (docs/sclv-demo.md)")
-    write_outputs(result, Path(output))

@@ -49,12 +49,13 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
-from recla.assembly import BeamModel, assemble, dof, dofs_of, remove_dofs
-from recla.checks import InputError
-from recla.coupling import LoadCase, MainStructure
-from recla.craig_bampton import CraigBampton, FEComponent, craig_bampton
-from recla.elements import BeamSection
-from recla.shells import ShellModel, ShellSection, assemble_shells, cylinder_mesh
+from recla.checks import fault
+from recla.cla.coupling import LoadCase, MainStructure
+from recla.cms.component import CraigBampton, FEComponent
+from recla.cms.craig_bampton import craig_bampton
+from recla.fe.assembly import BeamModel, assemble, dof, dofs_of, remove_dofs
+from recla.fe.elements import BeamSection
+from recla.fe.shells import ShellModel, ShellSection, assemble_shells, cylinder_mesh
 
 Size = Literal["full", "small"]
 """Mesh density: ``"full"`` (the paper's size) or ``"small"`` (same topology, for fast tests)."""
@@ -210,7 +211,7 @@ class DesignChange:
     def __post_init__(self) -> None:
         for part, pair in self.factors().items():
             if len(pair) != 2 or not all(np.isfinite(v) and v > 0 for v in pair):
-                raise InputError(f"change/{part}", f"is {pair}; need two positive factors")
+                raise fault(f"change/{part}", f"is {pair}; need two positive factors")
 
     def factors(self) -> dict[str, tuple[float, float]]:
         """``{part: (stiffness, mass)}``."""
@@ -235,7 +236,7 @@ def spacecraft_mass(change: DesignChange = NO_CHANGE) -> float:
 
 
 Up = tuple[float, float, float]
-"""A beam orientation vector (see :func:`recla.elements.direction_cosines`)."""
+"""A beam orientation vector (see :func:`recla.fe.elements.direction_cosines`)."""
 X_UP: Up = (1.0, 0.0, 0.0)
 """Orientation vector of the sticks and the appendage brackets (along z, local y is global x)."""
 Z_UP: Up = (0.0, 0.0, 1.0)
@@ -397,13 +398,13 @@ def main_structure(dt: float = DT, duration: float = DURATION, zeta: float = ZET
     time = np.arange(round(duration / dt) + 1, dtype=np.float64) * dt
     srb = np.array([lv.dof(k, "uz") for k in lv.booster_tails])
     thrust = [_ramp(time, 0.0, IGNITION_RAMP), _ramp(time, IGNITION_DELAY, IGNITION_RAMP)]
-    ignition = LoadCase(time, srb, SRB_THRUST * np.array(thrust))
-    meco = LoadCase(time, np.array([lv.dof(lv.tail, "uz")]),
-                    -CORE_THRUST * _ramp(time, 0.0, MECO_DECAY)[None, :])
+    ignition = LoadCase(time=time, dofs=srb, force=SRB_THRUST * np.array(thrust))
+    meco = LoadCase(time=time, dofs=np.array([lv.dof(lv.tail, "uz")]),
+                    force=-CORE_THRUST * _ramp(time, 0.0, MECO_DECAY)[None, :])
     outputs = [lv.dof(lv.tail, c) for c in ("ux", "uz")]
     outputs += [lv.dof(lv.interface, c) for c in ("ux", "uy", "uz")]
     boundary = np.array([lv.dof(lv.interface, c) for c in DOF_NAMES])
-    return MainStructure(lv.M, lv.K, boundary, zeta=zeta, outputs=np.array(outputs),
+    return MainStructure(M=lv.M, K=lv.K, boundary=boundary, zeta=zeta, outputs=np.array(outputs),
                          loads={"ignition": ignition, "meco": meco})
 
 
@@ -511,7 +512,7 @@ def spacecraft_fe(change: DesignChange = NO_CHANGE, size: Size = "full") -> FECo
     outputs = np.searchsorted(free, dofs_of(unique, ("ux", "uy", "uz"))).astype(np.int64)
     labels = tuple(f"{name} {c}" for name in unique.values() for c in ("ux", "uy", "uz"))
     boundary = np.searchsorted(free, dofs_of([iface], DOF_NAMES)).astype(np.int64)
-    return FEComponent(M_f, K_f, boundary, outputs, labels)
+    return FEComponent(M=M_f, K=K_f, boundary=boundary, outputs=outputs, output_labels=labels)
 
 
 def _appendage(mesh: _Mesh, edge: list[int], app: Appendage, factors: tuple[float, float],

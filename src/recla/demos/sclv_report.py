@@ -1,23 +1,28 @@
 """Writing the spacecraft-launch-vehicle demonstration: files, ``summary.json``, tables, figures.
 
-Kept apart from :mod:`recla.demos.sclv`, which computes and does no I/O.
+Kept apart from :mod:`recla.demos.sclv`, which computes and does no I/O. :func:`main` is
+``recla demo sclv``.
 """
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
 from recla.demos import sclv_model as model
-from recla.demos.sclv import SclvStudy, summary
+from recla.demos.sclv import SclvStudy, run, summary
 from recla.demos.study_report import (
     accuracy_table,
     frequency_table,
     history_figures,
     sweep_figures,
 )
-from recla.io.files import write_component, write_fe_component, write_main
-from recla.report import table, write_json, write_text
+from recla.io.atomic import atomic_folder, write_json, write_text
+from recla.io.models import write_component, write_fe_component, write_main
+from recla.reanalysis.solve import IndefiniteMassWarning
+from recla.report.tables import table
+from recla.studies.study import Progress
 
 
 def table3_text(result: SclvStudy) -> str:
@@ -83,9 +88,9 @@ def write_inputs(out: Path, size: model.Size = "full") -> list[Path]:
     return written
 
 
-def write_outputs(result: SclvStudy, out: Path, size: model.Size = "full") -> None:
-    """Write everything to ``out`` and print the tables."""
-    out.mkdir(parents=True, exist_ok=True)
+def write_outputs(result: SclvStudy, out: Path) -> list[Path]:
+    """Write everything to the folder ``out`` (the model files at the study's own size), print
+    the tables; return the files written."""
     s = result.scenario
     texts = {
         "table3.md": "# Table 3: component resonance frequencies (Hz)\n\n"
@@ -102,6 +107,31 @@ def write_outputs(result: SclvStudy, out: Path, size: model.Size = "full") -> No
         write_text(out / name, text)
         print(text)
     write_json(out / "summary.json", summary(result))
-    written = [out / "summary.json", *(out / n for n in texts), *_figures(result, out),
-               *write_inputs(out, size)]
-    print("wrote " + ", ".join(str(p) for p in written))
+    return [out / "summary.json", *(out / n for n in texts), *_figures(result, out),
+            *write_inputs(out, result.size)]
+
+
+def main(
+    output: str | Path, size: model.Size = "full", progress: Progress | None = None
+) -> None:
+    """``recla demo sclv -o DIR``: run, then write the files, tables and figures to ``DIR``.
+
+    ``DIR`` is built in a temporary sibling folder and renamed into place when complete. Eq.
+    8's indefinite-mass warnings (one per affected reanalysis) are summed up in one line.
+    """
+    say = progress or (lambda message: None)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = run(size, progress=progress)
+    indefinite = [w for w in caught if issubclass(w.category, IndefiniteMassWarning)]
+    for w in caught:
+        if w not in indefinite:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    if indefinite:
+        say(f"Eq. 8 (residual) had an indefinite reduced mass in {len(indefinite)} "
+            "reanalyses: the change removes mass (docs/sclv-demo.md)")
+    output = Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_folder(output) as folder:
+        written = write_outputs(result, folder)
+    print("wrote " + ", ".join(str(output / p.name) for p in written))

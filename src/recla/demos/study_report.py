@@ -1,4 +1,4 @@
-"""Tables and figures of a reanalysis study (:mod:`recla.demos.study`), shared by the demos."""
+"""Tables and figures of a reanalysis study (:mod:`recla.studies.study`), shared by the demos."""
 
 from __future__ import annotations
 
@@ -8,8 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from recla.demos.study import Scenario, Study
-from recla.report import error_figure, history_figure, save_figure, table, trust_figure
+from recla.report.figures import error_figure, history_figure, save_figure, trust_figure
+from recla.report.tables import table
+from recla.studies.study import Scenario, Study
 
 LABELS = {
     "reference": "CLA, re-run, all modes",
@@ -36,15 +37,13 @@ def accuracy_table(study: Study, scenario: Scenario) -> str:
     for n in scenario.elastic_cases:
         truncation = study.truncations[n]
         for method in scenario.methods:
-            trust = truncation["trust"][method]
+            trust = truncation.trust[method]
             for output in scenario.outputs:
-                pick = {m["reference"]: m for m in truncation["metrics"]
-                        if m["method"] == method and m["output"] == output}
+                everything = truncation.metric(method, output, "all_modes")
+                same = truncation.metric(method, output, "same_truncation")
                 rows.append([f"{scenario.n_rigid}+{n}", method, output,
-                             pick["all_modes"]["max_dev"], pick["all_modes"]["peak_err"],
-                             pick["same_truncation"]["max_dev"],
-                             truncation["floor"][output],
-                             trust["estimate"], trust["verdict"]])
+                             everything.max_dev, everything.peak_err, same.max_dev,
+                             truncation.floor[output], trust.estimate, trust.verdict])
     headers = ["modes", "method", "output", "max_dev (all)", "peak_err (all)",
                "max_dev (same)", "floor", "trust estimate", "verdict"]
     return table(headers, rows, ".4f")
@@ -54,7 +53,7 @@ def frequency_table(study: Study, scenario: Scenario) -> str:
     """Elastic frequencies of each reduced changed system: error against the re-run's, %."""
     rows = []
     for n in scenario.elastic_cases:
-        errors = study.truncations[n]["frequency_error_pct"]
+        errors = study.truncations[n].frequency_error_pct
         for k in range(n):
             rows.append([f"{scenario.n_rigid}+{n}", scenario.n_rigid + k + 1,
                          float(study.changed_system_hz[scenario.n_rigid + k]),
@@ -75,7 +74,7 @@ def history_figures(
     """One figure per truncation: the methods' histories overlaid on the re-run's."""
     written = []
     for n, name in zip(scenario.elastic_cases, names, strict=True):
-        h = study.truncations[n]["histories"]
+        h = study.truncations[n].histories
         panels = []
         for output, ylabel in ylabels.items():
             series = {LABELS["reference"]: study.reference[output]}
@@ -94,25 +93,26 @@ def sweep_figures(study: Study, scenario: Scenario, out: Path, output: str, what
                   title: str) -> list[Path]:
     """Error against retained modes (``error_vs_modes.png``) and the trust indicator against
     the true error (``trust.png``)."""
-    if not study.sweep:
+    sweep = study.sweep
+    if sweep is None:
         return []
     errors: dict[str, Any] = {}
     dashed = []
     for method in scenario.methods:
-        for suffix in ("", "+static"):
-            label = LABELS[method] + (f" + {study.sweep['static_modes']} static modes"
-                                      if suffix else "")
-            if suffix and not study.sweep["static_modes"]:
+        for static in (False, True):
+            if static and not sweep.static_modes:
                 continue
-            errors[label] = np.asarray(study.sweep[f"{output}_max_dev"][f"{method}{suffix}"])
-            if suffix:
+            label = LABELS[method] + (f" + {sweep.static_modes} static modes" if static else "")
+            errors[label] = sweep.error(output, method, static)
+            if static:
                 dashed.append(label)
-    fig = error_figure(np.asarray(study.sweep["elastic_modes"]), errors,
+    fig = error_figure(np.asarray(sweep.elastic_modes), errors,
                        "elastic system modes kept in the original CLA",
                        f"{what} max_dev vs full re-run", title, dashed)
     paths = [out / "error_vs_modes.png", out / "trust.png"]
     save_figure(fig, paths[0])
-    points = {LABELS[m]: (np.asarray(v["true_error"]), np.asarray(v["estimate"]))
-              for m, v in study.sweep["trust"].items()}
+    points = {LABELS[m]: (np.asarray(sweep.trust_true_error[m]),
+                          np.asarray(sweep.trust_estimate[m]))
+              for m in sweep.trust_estimate}
     save_figure(trust_figure(points, f"{title}: trust indicator"), paths[1])
     return paths

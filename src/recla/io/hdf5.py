@@ -1,17 +1,14 @@
 """HDF5 primitives: checked reads, dense or CSR matrices, and atomic writes.
 
-Every read names the file and dataset in its error. Outputs are written to a temporary file in
-the destination's directory and renamed into place only when complete, so a failed run leaves
-no half-written result and never touches an existing file. Nothing is ever unpickled: HDF5
-holds plain arrays.
+Every read names the file and dataset in its error. Outputs are written by the one atomic
+writer, :mod:`recla.io.atomic`, so a failed run leaves no half-written result and never
+touches an existing file. Nothing is ever unpickled: HDF5 holds plain arrays.
 """
 
 from __future__ import annotations
 
 import hashlib
-import os
-import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -21,7 +18,10 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from recla.checks import InputError, Matrix, require_finite
+from recla.checks import Matrix, fault, require_finite
+from recla.errors import InputError, ReclaError
+from recla.io.atomic import atomic_file
+from recla.version import __version__
 
 
 def sha256(path: str | Path) -> str:
@@ -35,78 +35,54 @@ def sha256(path: str | Path) -> str:
 
 @contextmanager
 def open_input(path: str | Path) -> Iterator[h5py.File]:
-    """Open an HDF5 file read-only; any read error becomes an InputError naming the file."""
+    """Open an HDF5 file read-only; any error raised inside is located in the file."""
     path = Path(path)
     if not path.exists():
-        raise InputError(str(path), "no such file")
+        raise InputError("no such file", file=str(path))
     if not path.is_file():
-        raise InputError(str(path), "is not a file")
+        raise InputError("is not a file", file=str(path))
     try:
         handle = h5py.File(path, "r")
     except OSError as error:
-        detail = str(error).split("(")[-1].rstrip(")") if "(" in str(error) else str(error)
-        raise InputError(str(path), f"is not a readable HDF5 file ({detail})") from None
+        reason = _reason(error)
+        raise InputError(f"is not a readable HDF5 file ({reason})", file=str(path)) from None
     try:
         with handle:
             yield handle
-    except InputError as error:
-        raise error.within(str(path)) from None
+    except ReclaError as error:
+        raise error.filled(file=str(path)) from None
     except OSError as error:
-        raise InputError(str(path), f"cannot be read: {error}") from None
+        raise InputError(f"cannot be read ({_reason(error)})", file=str(path)) from None
+
+
+def _reason(error: OSError) -> str:
+    """HDF5's reason for a failed read, without its internals (``sblock->base_addr = ...``)."""
+    text = str(error)
+    for known in ("truncated file", "file signature not found", "bad object header",
+                  "unable to open", "wrong B-tree signature"):
+        if known in text:
+            return known
+    return "corrupt or truncated"
 
 
 @contextmanager
 def atomic_output(path: str | Path) -> Iterator[h5py.File]:
-    """Write an HDF5 file atomically: a temporary file, renamed into place on success.
-
-    The temporary file lives in the destination's directory (so the rename is atomic) and is
-    removed on any exception; an existing file at ``path`` is replaced only on success. The
-    result gets the permissions of an ordinary new file (``0o666`` less the umask), not the
-    private ``0o600`` of a temporary file.
+    """Write an HDF5 file atomically (:func:`recla.io.atomic.atomic_file`).
 
     Raises
     ------
     InputError
         If the directory does not exist or cannot be written, or ``path`` is a directory.
     """
-    path = Path(path)
-    directory = path.parent
-    if not directory.is_dir():
-        raise InputError(str(path), f"output directory {directory} does not exist")
-    if path.is_dir():
-        raise InputError(str(path), "is a directory, expected an output file name")
-    try:
-        descriptor, temporary = tempfile.mkstemp(
-            prefix=f".{path.name}.", suffix=".tmp", dir=directory
-        )
-    except OSError as error:
-        raise InputError(str(path), f"cannot write in {directory}: {error.strerror}") from None
-    os.close(descriptor)
-    try:
-        with h5py.File(temporary, "w") as handle:
-            yield handle
-        os.chmod(temporary, _new_file_mode())
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-
-
-def _new_file_mode() -> int:
-    """``0o666`` less the process umask: the mode ``open(path, "w")`` would give.
-
-    The umask can only be read by setting it, so it is set and restored (not thread-safe).
-    """
-    umask = os.umask(0)
-    os.umask(umask)
-    return 0o666 & ~umask
+    with atomic_file(path) as temporary, h5py.File(temporary, "w") as handle:
+        yield handle
 
 
 def require_group(parent: h5py.Group, name: str) -> h5py.Group:
     """The group ``parent[name]``; InputError naming it if it is missing or not a group."""
     node = _node(parent, name)
     if not isinstance(node, h5py.Group):
-        raise InputError(f"{parent.name.rstrip('/')}/{name}", "is a dataset, expected a group")
+        raise fault(f"{parent.name.rstrip('/')}/{name}", "is a dataset, expected a group")
     return node
 
 
@@ -123,9 +99,9 @@ def subgroups(parent: h5py.Group, name: str) -> dict[str, h5py.Group]:
 
 def _node(group: h5py.Group, name: str) -> Any:
     if not isinstance(group, h5py.Group):
-        raise InputError(group.name, "is a dataset, expected a group")
+        raise fault(group.name, "is a dataset, expected a group")
     if name not in group:
-        raise InputError(f"{group.name.rstrip('/')}/{name}", "is missing")
+        raise fault(f"{group.name.rstrip('/')}/{name}", "is missing")
     return group[name]
 
 
@@ -143,16 +119,16 @@ def read_array(
     where = f"{group.name.rstrip('/')}/{name}"
     node = _node(group, name)
     if not isinstance(node, h5py.Dataset):
-        raise InputError(where, "is a group, expected a dataset")
+        raise fault(where, "is a group, expected a dataset")
     if node.ndim != ndim:
-        raise InputError(where, f"has shape {node.shape}, expected a {ndim}-D array")
+        raise fault(where, f"has shape {node.shape}, expected a {ndim}-D array")
     if node.dtype.kind not in ("iu" if kind == "i" else "iuf"):
         expected = "integers" if kind == "i" else "numbers"
-        raise InputError(where, f"has type {node.dtype}, expected {expected}")
+        raise fault(where, f"has type {node.dtype}, expected {expected}")
     try:
         data = np.asarray(node[()], dtype=np.int64 if kind == "i" else np.float64)
     except OSError as error:
-        raise InputError(where, f"cannot be read: {error}") from None
+        raise fault(where, f"cannot be read: {error}") from None
     require_finite(data, where)
     return data
 
@@ -171,11 +147,11 @@ def read_labels(group: h5py.Group, name: str) -> tuple[str, ...]:
     node = group[name]
     is_text = isinstance(node, h5py.Dataset) and h5py.check_string_dtype(node.dtype) is not None
     if not is_text or node.ndim != 1:
-        raise InputError(f"{group.name.rstrip('/')}/{name}", "expected a 1-D array of strings")
+        raise fault(f"{group.name.rstrip('/')}/{name}", "expected a 1-D array of strings")
     try:
         return tuple(str(v) for v in node.asstr()[()])
     except UnicodeDecodeError:
-        raise InputError(f"{group.name.rstrip('/')}/{name}", "is not UTF-8 text") from None
+        raise fault(f"{group.name.rstrip('/')}/{name}", "is not UTF-8 text") from None
 
 
 def read_attribute(group: h5py.Group, name: str, default: Any = None) -> Any:
@@ -185,9 +161,9 @@ def read_attribute(group: h5py.Group, name: str, default: Any = None) -> Any:
             value = group.attrs[name]
             return value.decode() if isinstance(value, bytes) else value
         except (OSError, UnicodeDecodeError):
-            raise InputError(f"{group.name.rstrip('/')}/@{name}", "cannot be read") from None
+            raise fault(f"{group.name.rstrip('/')}/@{name}", "cannot be read") from None
     if default is None:
-        raise InputError(f"{group.name.rstrip('/')}/@{name}", "is missing")
+        raise fault(f"{group.name.rstrip('/')}/@{name}", "is missing")
     return default
 
 
@@ -200,17 +176,17 @@ def read_matrix(group: h5py.Group, name: str) -> Matrix:
     raw = np.atleast_1d(read_attribute(node, "shape"))
     integral = raw.dtype.kind in "iu" or (raw.dtype.kind == "f" and np.all(raw == np.round(raw)))
     if raw.shape != (2,) or not integral or np.any(raw < 0):
-        raise InputError(f"{where}/@shape", f"is {raw.tolist()}, expected two integers >= 0")
+        raise fault(f"{where}/@shape", f"is {raw.tolist()}, expected two integers >= 0")
     shape = (int(raw[0]), int(raw[1]))
     data = read_array(node, "data", 1)
     indices = read_array(node, "indices", 1, "i")
     indptr = read_array(node, "indptr", 1, "i")
     if indptr.size != shape[0] + 1 or indptr[0] != 0 or np.any(np.diff(indptr) < 0):
-        raise InputError(f"{where}/indptr", f"is not a CSR row pointer for {shape[0]} rows")
+        raise fault(f"{where}/indptr", f"is not a CSR row pointer for {shape[0]} rows")
     if indptr[-1] != data.size or indices.size != data.size:
-        raise InputError(where, "data, indices and indptr disagree in length")
+        raise fault(where, "data, indices and indptr disagree in length")
     if indices.size and (indices.min() < 0 or indices.max() >= shape[1]):
-        raise InputError(f"{where}/indices", f"has a column index outside [0, {shape[1]})")
+        raise fault(f"{where}/indices", f"has a column index outside [0, {shape[1]})")
     return sp.csr_array((data, indices, indptr), shape=shape)
 
 
@@ -231,3 +207,33 @@ def write_labels(group: h5py.Group, name: str, labels: tuple[str, ...]) -> None:
     """Write a 1-D UTF-8 string dataset (nothing if ``labels`` is empty)."""
     if labels:
         group.create_dataset(name, data=list(labels), dtype=h5py.string_dtype())
+
+
+Provenance = Mapping[str, str | Path]
+"""Input files by role, e.g. ``{"main": "lv.h5", "component": "sc.h5"}``."""
+
+
+def stamp(handle: h5py.File, inputs: Provenance) -> None:
+    """Record recla's version and each input file's name and SHA-256 as root attributes."""
+    handle.attrs["recla_version"] = __version__
+    for role, path in inputs.items():
+        handle.attrs[f"{role}_file"] = Path(path).name
+        handle.attrs[f"{role}_sha256"] = sha256(path)
+
+
+def as_integer(value: Any, where: str) -> int:
+    """An attribute value as an int; InputError at ``where`` unless it is one integer."""
+    if isinstance(value, np.ndarray) and value.size == 1:
+        value = value.item()
+    if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
+        raise fault(where, f"is {value!r}, expected an integer")
+    return int(value)
+
+
+def as_float(value: Any, where: str) -> float:
+    """An attribute value as a float; InputError at ``where`` unless it is one number."""
+    if isinstance(value, np.ndarray) and value.size == 1:
+        value = value.item()
+    if not isinstance(value, (int, float, np.integer, np.floating)) or isinstance(value, bool):
+        raise fault(where, f"is {value!r}, expected a number")
+    return float(value)

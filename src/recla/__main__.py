@@ -1,0 +1,7 @@
+"""``python -m recla``: the ``recla`` command."""
+
+import sys
+
+from recla.cli.main import main
+
+sys.exit(main())

@@ -1,0 +1,202 @@
+"""The main structure (the launch vehicle), its load cases, and coupling a component to it.
+
+The coupled coordinates are ``x = [q; u_b; u_e]`` (see :mod:`recla`): the component's CB
+coordinates first, then the main structure's DOFs that are not on the boundary, in the main
+model's order. Coupling is assembly on the shared ``u_b`` (METHOD.md, Eq. 6)::
+
+    M = L_c^T M_c L_c + L_m^T M_m L_m,    K likewise
+
+with ``L_c`` and ``L_m`` Boolean maps from ``x`` to each model's coordinates.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+
+from recla.checks import (
+    Matrix,
+    fault,
+    require_finite,
+    require_indices,
+    require_shape,
+    require_structural_pair,
+)
+from recla.cms.component import CraigBampton
+from recla.errors import InputError, within
+from recla.tolerances import UNIFORM_RTOL
+from recla.values import Value
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class LoadCase(Value):
+    """Force histories on main-structure DOFs, piecewise linear between samples.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n_t,)
+        Uniformly spaced sample times (s), starting from rest.
+    dofs : ndarray of int, shape (n_f,)
+        Loaded main-structure DOFs.
+    force : ndarray, shape (n_f, n_t)
+        Force (N) or moment (N m) histories.
+    """
+
+    time: NDArray[np.float64]
+    dofs: NDArray[np.int64]
+    force: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "dofs", np.asarray(self.dofs, dtype=np.int64))
+        require_shape(self.time, (None,), "/time")
+        require_shape(self.force, (self.dofs.size, np.size(self.time)), "/force")
+
+    @property
+    def dt(self) -> float:
+        """The time step (s)."""
+        return float(self.time[1] - self.time[0])
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class MainStructure(Value):
+    """The main structure, held by the vendor.
+
+    Attributes
+    ----------
+    M, K : ndarray or csr_array, shape (n_m, n_m)
+        Mass and stiffness, boundary DOFs included.
+    boundary : ndarray of int, shape (n_b,)
+        The main DOF that each of the component's boundary coordinates joins.
+    zeta : float
+        Damping ratio of every system mode.
+    outputs : ndarray of int, shape (n_o,)
+        Main DOFs whose response is reported.
+    loads : mapping of str to LoadCase
+    """
+
+    M: Matrix
+    K: Matrix
+    boundary: NDArray[np.int64]
+    zeta: float = 0.0
+    outputs: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    loads: Mapping[str, LoadCase] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "boundary", np.asarray(self.boundary, dtype=np.int64))
+        object.__setattr__(self, "outputs", np.asarray(self.outputs, dtype=np.int64))
+
+    @property
+    def n_dofs(self) -> int:
+        """The order of the main structure, n_m."""
+        return int(self.K.shape[0])
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class CoupledSystem(Value):
+    """A component coupled to the main structure.
+
+    Attributes
+    ----------
+    M, K : ndarray or csr_array, shape (n, n)
+        System matrices in ``x = [q; u_b; u_e]``; sparse when the main structure is.
+    n_c : int
+        Number of component coordinates, which come first in ``x``.
+    main_to_system : ndarray of int, shape (n_m,)
+        Position in ``x`` of each main-structure DOF.
+    """
+
+    M: Matrix
+    K: Matrix
+    n_c: int
+    main_to_system: NDArray[np.int64]
+
+
+def check_time(time: NDArray[np.float64], where: str) -> None:
+    """Raise InputError unless ``time`` is increasing and uniformly sampled, 2+ samples."""
+    time = np.asarray(time)
+    if time.ndim != 1 or time.size < 2:
+        raise fault(where, f"has shape {time.shape}; need at least 2 samples")
+    require_finite(time, where)
+    steps = np.diff(time)
+    if np.any(steps <= 0) or np.ptp(steps) > UNIFORM_RTOL * steps.mean():
+        raise fault(where, "is not uniformly sampled and increasing")
+
+
+def check_load_case(case: LoadCase, n_m: int, where: str) -> None:
+    """Raise InputError unless ``case`` is a valid load case on a model of order ``n_m``.
+
+    ``where`` is the case's dataset path (``/loads/<case>``).
+    """
+    check_time(case.time, f"{where}/time")
+    require_indices(case.dofs, n_m, f"{where}/dofs")
+    require_finite(case.force, f"{where}/force")
+
+
+def check_main_structure(main: MainStructure, model: str = "main") -> int:
+    """Raise InputError unless ``main`` is a valid main structure; return its order."""
+    with within(model=model):
+        n_m = require_structural_pair(main.M, main.K)
+        require_indices(main.boundary, n_m, "/boundary")
+        require_indices(main.outputs, n_m, "/outputs")
+        if not (np.isfinite(main.zeta) and main.zeta >= 0):
+            raise fault("/@zeta", f"is {main.zeta}; need a finite ratio >= 0")
+        for name, case in main.loads.items():
+            check_load_case(case, n_m, f"/loads/{name}")
+    return n_m
+
+
+def system_index(main: MainStructure, n_i: int) -> NDArray[np.int64]:
+    """Position in ``x = [q; u_b; u_e]`` of every main-structure DOF."""
+    n_m = main.K.shape[0]
+    n_b = main.boundary.size
+    index = np.empty(n_m, dtype=np.int64)
+    other = np.setdiff1d(np.arange(n_m), main.boundary)
+    index[main.boundary] = n_i + np.arange(n_b)
+    index[other] = n_i + n_b + np.arange(other.size)
+    return index
+
+
+def couple(component: CraigBampton, main: MainStructure) -> CoupledSystem:
+    """Join a CB component to the main structure on the shared boundary DOFs.
+
+    Parameters
+    ----------
+    component : CraigBampton
+        Coordinates ``[q; u_b]``, ``n_b`` boundary coordinates.
+    main : MainStructure
+        ``main.boundary[k]`` is the main DOF joined to the component's boundary coordinate k.
+
+    Returns
+    -------
+    CoupledSystem
+    """
+    n_m = check_main_structure(main)
+    if main.boundary.size != component.n_b:
+        raise InputError(
+            f"has {main.boundary.size} DOFs but the component has {component.n_b} boundary DOFs",
+            model="main", dataset="/boundary",
+        )
+    index = system_index(main, component.n_modes)
+    n = component.n_modes + n_m
+    L_m = sp.csr_array((np.ones(n_m), (np.arange(n_m), index)), shape=(n_m, n))
+    L_c = sp.eye_array(component.n_c, n, format="csr")
+
+    def assemble(A_c: NDArray[np.float64], A_m: Matrix) -> Matrix:
+        total = L_c.T @ sp.csr_array(A_c) @ L_c + L_m.T @ sp.csr_array(A_m) @ L_m
+        return sp.csr_array(total) if sp.issparse(main.K) else total.toarray()
+
+    return CoupledSystem(
+        M=assemble(component.M, main.M),
+        K=assemble(component.K, main.K),
+        n_c=component.n_c,
+        main_to_system=index,
+    )
+
+
+def loaded_rows(system: CoupledSystem, case: LoadCase) -> NDArray[np.int64]:
+    """Positions in ``x`` of the DOFs that ``case`` loads: ``F[rows] = case.force``."""
+    return system.main_to_system[case.dofs]

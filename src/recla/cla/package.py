@@ -1,0 +1,279 @@
+"""The coupled loads analysis (CLA), and the package it hands to the component's owner.
+
+The vendor couples the component to the main structure, solves the system modes, keeps the
+lowest ``n_j`` of them and integrates the modal equations (METHOD.md, Eq. 2-3)::
+
+    Q'' + c_j Q' + k_j Q = f_j,    f_j = phi^T F,    x = phi Q
+
+with ``k_j = diag(omega_j^2)`` and ``c_j = diag(2 zeta omega_j)``: the modal damping rule, one
+ratio ``zeta`` for every system mode. Keeping every mode (and the static modes of the massless
+directions) makes this the full, exact CLA: the reference for every reanalysis.
+
+Only the rows of phi at the component's coordinates, the modal data and the modal forces leave
+the vendor: that is the :class:`ClaPackage`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from recla.checks import fault, require_shape
+from recla.cla.coupling import MainStructure, couple, loaded_rows
+from recla.cla.residual import ResidualFlexibility, residual_flexibility, with_dropped_modes
+from recla.cms.component import CraigBampton, check_craig_bampton
+from recla.cms.recovery import CaseResponse, case_response
+from recla.dynamics.integrate import solve_modal, static_response
+from recla.dynamics.modal import Modes, normal_modes, warn_if_cluster_split
+from recla.dynamics.superposition import superpose
+from recla.errors import InputError
+from recla.values import Value
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class ModalLoad(Value):
+    """A load case in modal coordinates.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n_t,)
+        Sample times (s).
+    modal_force : ndarray, shape (n_j, n_t)
+        ``phi^T F``.
+    static_force : ndarray, shape (n_s, n_t)
+        ``Psi^T F`` on the static modes (``n_s = 0`` for a truncated CLA).
+    """
+
+    time: NDArray[np.float64]
+    modal_force: NDArray[np.float64]
+    static_force: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        n_t = np.size(self.time)
+        require_shape(self.time, (n_t,), "/time")
+        require_shape(self.modal_force, (None, n_t), "/modal_force")
+        require_shape(self.static_force, (None, n_t), "/static_force")
+
+    @property
+    def dt(self) -> float:
+        """The time step (s)."""
+        return float(self.time[1] - self.time[0])
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class ClaPackage(Value):
+    """What the vendor hands back: truncated system modes at the component, and the loads.
+
+    Attributes
+    ----------
+    frequency_hz : ndarray, shape (n_j,)
+        Retained system modes (Hz), ascending, rigid modes included.
+    zeta : ndarray, shape (n_j,)
+        Their damping ratios.
+    phi_component : ndarray, shape (n_c, n_j)
+        Mass-normalised system modes at the component's CB coordinates.
+    phi_outputs : ndarray, shape (n_o, n_j)
+        The same modes at the main-structure output DOFs.
+    outputs : ndarray of int, shape (n_o,)
+        The main-structure output DOFs.
+    loads : mapping of str to ModalLoad
+    component : CraigBampton
+        The component that was coupled.
+    responses : mapping of str to CaseResponse
+        The CLA's own responses.
+    static_component, static_outputs : ndarray, shapes (n_c, n_s), (n_o, n_s)
+        Static modes at the component and at the outputs; ``n_s = 0`` unless every mode was
+        kept (or they were asked for).
+    residual : ResidualFlexibility or None
+        The residual vectors of the truncation at the component and the outputs
+        (:mod:`recla.cla.residual`), if the vendor computed them.
+    """
+
+    frequency_hz: NDArray[np.float64]
+    zeta: NDArray[np.float64]
+    phi_component: NDArray[np.float64]
+    phi_outputs: NDArray[np.float64]
+    outputs: NDArray[np.int64]
+    loads: Mapping[str, ModalLoad]
+    component: CraigBampton
+    static_component: NDArray[np.float64]
+    static_outputs: NDArray[np.float64]
+    responses: Mapping[str, CaseResponse] = field(default_factory=dict)
+    residual: ResidualFlexibility | None = None
+
+    def __post_init__(self) -> None:
+        n_j, n_c, n_o = np.size(self.frequency_hz), self.component.n_c, np.size(self.outputs)
+        require_shape(self.frequency_hz, (n_j,), "/modes/frequency_hz")
+        require_shape(self.zeta, (n_j,), "/modes/zeta")
+        require_shape(self.phi_component, (n_c, n_j), "/modes/phi_component")
+        require_shape(self.phi_outputs, (n_o, n_j), "/modes/phi_outputs")
+        n_s = np.shape(self.static_component)[-1] if np.ndim(self.static_component) == 2 else -1
+        require_shape(self.static_component, (n_c, max(n_s, 0)), "/modes/static_component")
+        require_shape(self.static_outputs, (n_o, max(n_s, 0)), "/modes/static_outputs")
+        for name, load in self.loads.items():
+            require_shape(load.modal_force, (n_j, None), f"/loads/{name}/modal_force")
+            require_shape(load.static_force, (n_s, None), f"/loads/{name}/static_force")
+        if self.residual is not None:
+            require_shape(self.residual.flexibility, (n_c, n_c), "/residual/flexibility")
+            require_shape(self.residual.outputs, (n_o, n_c), "/residual/outputs")
+
+    @property
+    def omega(self) -> NDArray[np.float64]:
+        """Circular frequencies (rad/s)."""
+        return 2 * np.pi * self.frequency_hz
+
+    @property
+    def n_static(self) -> int:
+        """The number of static modes in the package."""
+        return int(self.static_component.shape[1])
+
+    @property
+    def n_modes(self) -> int:
+        """The number of retained system modes, n_j."""
+        return int(self.frequency_hz.size)
+
+    @property
+    def n_rigid(self) -> int:
+        """The number of rigid-body modes among them."""
+        return int(np.count_nonzero(self.frequency_hz == 0.0))
+
+
+def run_cla(
+    main: MainStructure,
+    component: CraigBampton,
+    *,
+    n_modes: int | None = None,
+    fmax: float | None = None,
+    static: bool = False,
+    residual: bool = False,
+) -> ClaPackage:
+    """Run the CLA of ``component`` on ``main`` and package the result.
+
+    Parameters
+    ----------
+    main : MainStructure
+        The main structure with its load cases.
+    component : CraigBampton
+        The component in CB form.
+    n_modes, fmax : optional
+        Keep the lowest ``n_modes`` system modes, or every mode up to ``fmax`` Hz. With neither
+        option every mode is kept (with the static modes): the full, exact CLA.
+    static : bool
+        Keep the static modes of the massless directions with a truncated set too. They do
+        not change the CLA's own response to loads on massive DOFs, but they let a reanalysis
+        follow how a changed component changes the static coupling of massless coordinates
+        (beam rotations at the interface).
+    residual : bool
+        Also compute the residual flexibility of the truncation at the component and the
+        outputs (:func:`recla.cla.residual.residual_flexibility`), for the residual methods.
+
+    Returns
+    -------
+    ClaPackage
+    """
+    check_craig_bampton(component)
+    system = couple(component, main)
+    modes: Modes = normal_modes(system.M, system.K, n_modes=n_modes, fmax=fmax, static=static)
+    zeta = np.full(modes.omega.size, main.zeta)
+    n_c = system.n_c
+    out_rows = system.main_to_system[main.outputs]
+    phi_c, phi_o = modes.Phi[:n_c], modes.Phi[out_rows]
+    psi_c, psi_o = modes.Psi[:n_c], modes.Psi[out_rows]
+    loads: dict[str, ModalLoad] = {}
+    responses: dict[str, CaseResponse] = {}
+    for name, case in main.loads.items():
+        rows = loaded_rows(system, case)
+        load = ModalLoad(
+            time=case.time,
+            modal_force=modes.Phi[rows].T @ case.force,
+            static_force=modes.Psi[rows].T @ case.force,
+        )
+        Q = solve_modal(modes.omega, zeta, load.modal_force, load.dt)
+        Q_s = static_response(load.static_force, load.dt)
+        loads[name] = load
+        responses[name] = case_response(
+            component, case.time, superpose(Q, Q_s, phi_c, psi_c), superpose(Q, Q_s, phi_o, psi_o)
+        )
+    flexibility = (
+        residual_flexibility(system.M, system.K, modes, np.arange(n_c), out_rows)
+        if residual
+        else None
+    )
+    return ClaPackage(
+        frequency_hz=modes.frequency_hz,
+        zeta=zeta,
+        phi_component=phi_c,
+        phi_outputs=phi_o,
+        outputs=np.asarray(main.outputs, dtype=np.int64),
+        loads=loads,
+        component=component,
+        static_component=psi_c,
+        static_outputs=psi_o,
+        responses=responses,
+        residual=flexibility,
+    )
+
+
+def truncated(
+    package: ClaPackage, n_modes: int, static: bool = False, residual: bool = False
+) -> ClaPackage:
+    """The package a CLA keeping only the lowest ``n_modes`` modes would hand back.
+
+    Parameters
+    ----------
+    package : ClaPackage
+        A package with at least ``n_modes`` modes (typically every mode).
+    n_modes : int
+        Modes to keep, rigid ones included.
+    static : bool
+        Keep the package's static modes.
+    residual : bool
+        Carry the package's residual flexibility over, with the dropped modes added to it
+        (:func:`recla.cla.residual.with_dropped_modes`). A complete package with residual
+        flexibility (zero) so gives the exact residual of any truncation.
+
+    Returns
+    -------
+    ClaPackage
+        Without responses (those of ``package`` belong to its own truncation).
+    """
+    if not 1 <= n_modes <= package.frequency_hz.size:
+        raise fault("n_modes", f"cannot keep {n_modes} of {package.frequency_hz.size} modes")
+    warn_if_cluster_split(package.omega, n_modes)
+    n_s = package.n_static if static else 0
+    loads = {
+        name: load.with_(modal_force=load.modal_force[:n_modes],
+                         static_force=load.static_force[:n_s])
+        for name, load in package.loads.items()
+    }
+    flexibility = None
+    if residual:
+        if package.residual is None:
+            raise InputError(
+                "is missing: cannot add the dropped modes to it", model="package",
+                dataset="/residual",
+            )
+        drop = slice(n_modes, None)
+        dropped_static = slice(n_s, None)
+        flexibility = with_dropped_modes(
+            package.residual,
+            package.phi_component[:, drop],
+            package.phi_outputs[:, drop],
+            package.omega[drop],
+            package.static_component[:, dropped_static],
+            package.static_outputs[:, dropped_static],
+        )
+    return package.with_(
+        frequency_hz=package.frequency_hz[:n_modes],
+        zeta=package.zeta[:n_modes],
+        phi_component=package.phi_component[:, :n_modes],
+        phi_outputs=package.phi_outputs[:, :n_modes],
+        loads=loads,
+        responses={},
+        static_component=package.static_component[:, :n_s],
+        static_outputs=package.static_outputs[:, :n_s],
+        residual=flexibility,
+    )

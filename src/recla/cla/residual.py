@@ -1,0 +1,232 @@
+"""Residual flexibility of a truncated CLA at the component's coordinates (vendor side).
+
+A CLA that keeps the lowest ``n_j`` system modes drops the quasi-static response of the
+others. For a force ``f`` applied at the component's coordinates c, what the retained modes
+miss is, to first order, ``G f`` with the *residual flexibility*::
+
+    G_e = sum_{all elastic modes} phi phi^T / omega^2 + Psi Psi^T     (inertia-relief flexibility)
+    G   = G_e - sum_{retained elastic modes} phi phi^T / omega^2 - [Psi Psi^T if Psi is retained]
+
+``Psi`` are the static modes of the massless directions (:mod:`recla.dynamics.modal`); the
+rigid-body modes contribute nothing. Only the vendor, who has the main structure, can form
+``G``. The package stores three blocks of the *residual vectors*
+``X = G_e E_c - (retained part)``, the system's residual response to a unit load on each
+component coordinate (n, n_c):
+
+* ``flexibility = X[c]`` (n_c, n_c), symmetric positive semidefinite: ``G`` at c;
+* ``mass = X^T M X`` (n_c, n_c): the residual mass (Engels), ``sum_truncated phi_c phi_c^T /
+  omega^4``;
+* ``outputs = X[o]`` (n_o, n_c): the residual response at the main-structure outputs.
+
+``Z``, the paper's residual stiffness (Eq. 8 and 34), is the inverse of ``flexibility`` on
+its range; recla never forms it. Directions in which ``G`` is rounding noise (below
+:data:`NOISE_RTOL` of ``G_e``) are removed, so a package that keeps every mode has ``G = 0``.
+
+How ``G_e`` is computed without every mode
+------------------------------------------
+With ``Phi_r`` the (mass-normalised) rigid-body modes, ``A = I - Phi_r Phi_r^T M`` removes a
+displacement's rigid-body part and ``A^T`` removes the inertia-relief load from a force, so::
+
+    G_e = A G_s A^T
+
+where ``G_s`` is the flexibility of the structure supported on a statically determinate set of
+``n_r`` DOFs (any set where ``Phi_r`` is non-singular: chosen by pivoted QR). ``G_s`` is one
+sparse LU of the supported stiffness. This is the classical inertia-relief flexibility
+(Nastran's SUPORT with inertia relief), and it equals the modal sum above exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as la
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from recla.checks import Matrix, require_shape
+from recla.dynamics.modal import Modes
+from recla.errors import InputError, NumericalError
+from recla.tolerances import NOISE_RTOL
+from recla.values import Value
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class ResidualFlexibility(Value):
+    """The residual vectors of a truncated CLA at the component and at the outputs.
+
+    Attributes
+    ----------
+    flexibility : ndarray, shape (n_c, n_c)
+        Residual flexibility ``G`` at the component's CB coordinates (m/N and the like).
+    mass : ndarray, shape (n_c, n_c)
+        Residual mass ``X^T M X``: the inertia of the residual vectors.
+    outputs : ndarray, shape (n_o, n_c)
+        Residual response at the main-structure outputs to a unit load on each component
+        coordinate.
+    """
+
+    flexibility: NDArray[np.float64]
+    mass: NDArray[np.float64]
+    outputs: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        n_c = int(np.shape(self.flexibility)[0]) if np.ndim(self.flexibility) == 2 else -1
+        require_shape(self.flexibility, (n_c, n_c), "/residual/flexibility")
+        require_shape(self.mass, (n_c, n_c), "/residual/mass")
+        require_shape(self.outputs, (None, n_c), "/residual/outputs")
+
+
+def support_dofs(Phi_r: NDArray[np.float64]) -> NDArray[np.int64]:
+    """A statically determinate support: the ``n_r`` DOFs where ``Phi_r`` is best conditioned.
+
+    Parameters
+    ----------
+    Phi_r : ndarray, shape (n, n_r)
+        Rigid-body modes.
+
+    Returns
+    -------
+    ndarray of int64, shape (n_r,)
+        Pivots of a column-pivoted QR of ``Phi_r^T``.
+    """
+    _, _, pivots = la.qr(Phi_r.T, mode="economic", pivoting=True)
+    return np.sort(pivots[: Phi_r.shape[1]]).astype(np.int64)
+
+
+def elastic_flexibility(
+    M: Matrix, K: Matrix, Phi_r: NDArray[np.float64], columns: NDArray[np.int64]
+) -> NDArray[np.float64]:
+    """Columns of the inertia-relief elastic flexibility, ``G_e[:, columns]``.
+
+    Parameters
+    ----------
+    M, K : ndarray or csr_array, shape (n, n)
+        The system's mass and stiffness.
+    Phi_r : ndarray, shape (n, n_r)
+        Its mass-normalised rigid-body modes (``n_r`` may be 0).
+    columns : ndarray of int, shape (m,)
+        Which columns.
+
+    Returns
+    -------
+    ndarray, shape (n, m)
+        ``A G_s A^T E`` (module notes), mass-orthogonal to the rigid-body modes.
+    """
+    n = K.shape[0]
+    E = np.zeros((n, columns.size))
+    E[columns, np.arange(columns.size)] = 1.0
+    Y = E - M @ (Phi_r @ Phi_r[columns].T)
+    fixed = support_dofs(Phi_r) if Phi_r.shape[1] else np.zeros(0, dtype=np.int64)
+    free = np.setdiff1d(np.arange(n), fixed)
+    K_ff = sp.csc_array(sp.csr_array(K)[free][:, free])
+    try:
+        solve = spla.splu(K_ff).solve
+    except RuntimeError:
+        raise NumericalError(
+            "is singular beyond its rigid-body modes (a mechanism?)", model="system",
+            dataset="/K",
+        ) from None
+    X = np.zeros((n, columns.size))
+    X[free] = solve(Y[free])
+    return X - Phi_r @ (Phi_r.T @ (M @ X))
+
+
+def residual_flexibility(
+    M: Matrix,
+    K: Matrix,
+    modes: Modes,
+    component_rows: NDArray[np.int64],
+    output_rows: NDArray[np.int64],
+) -> ResidualFlexibility:
+    """The residual vectors of the retained ``modes`` of the system ``(M, K)``.
+
+    Parameters
+    ----------
+    M, K : ndarray or csr_array, shape (n, n)
+        The coupled system.
+    modes : Modes
+        The retained modes, every rigid-body mode included (and static modes, if retained).
+    component_rows, output_rows : ndarray of int
+        Rows of the component's coordinates c and of the main-structure outputs in ``x``.
+
+    Returns
+    -------
+    ResidualFlexibility
+    """
+    rigid = modes.omega == 0.0
+    Phi_r = modes.Phi[:, rigid]
+    X_e = elastic_flexibility(M, K, Phi_r, component_rows)
+    Phi_el, omega_el = modes.Phi[:, ~rigid], modes.omega[~rigid]
+    retained = (Phi_el / omega_el**2) @ Phi_el[component_rows].T
+    retained += modes.Psi @ modes.Psi[component_rows].T
+    X = X_e - retained
+    if not np.all(np.isfinite(X)):
+        raise NumericalError("gives a non-finite flexibility", model="system", dataset="/K")
+    return _clean(X, X_e[component_rows], M, component_rows, output_rows)
+
+
+def _clean(
+    X: NDArray[np.float64],
+    G_e: NDArray[np.float64],
+    M: Matrix,
+    component_rows: NDArray[np.int64],
+    output_rows: NDArray[np.int64],
+) -> ResidualFlexibility:
+    """Project the residual vectors on the range of ``G`` above the noise of ``G_e``."""
+    G = X[component_rows]
+    g, U = la.eigh((G + G.T) / 2)
+    scale = max(float(np.abs(la.eigvalsh((G_e + G_e.T) / 2)).max(initial=0.0)), 1e-300)
+    keep = g > NOISE_RTOL * scale
+    U_r = U[:, keep]
+    X = X @ U_r @ U_r.T
+    G = U_r @ np.diag(g[keep]) @ U_r.T
+    mass = X.T @ (M @ X)
+    return ResidualFlexibility(flexibility=G, mass=(mass + mass.T) / 2, outputs=X[output_rows])
+
+
+def with_dropped_modes(
+    residual: ResidualFlexibility,
+    phi_component: NDArray[np.float64],
+    phi_outputs: NDArray[np.float64],
+    omega: NDArray[np.float64],
+    static_component: NDArray[np.float64],
+    static_outputs: NDArray[np.float64],
+) -> ResidualFlexibility:
+    """The residual vectors after some more modes are dropped from the truncation.
+
+    Parameters
+    ----------
+    residual : ResidualFlexibility
+        The residual vectors of the larger truncation (zero for a complete package).
+    phi_component, phi_outputs : ndarray, shapes (n_c, n_d), (n_o, n_d)
+        The dropped modes at the component and the outputs.
+    omega : ndarray, shape (n_d,)
+        Their circular frequencies (rad/s), none of them rigid.
+    static_component, static_outputs : ndarray, shapes (n_c, n_s), (n_o, n_s)
+        The dropped static modes at c and o (``n_s`` may be 0).
+
+    Returns
+    -------
+    ResidualFlexibility
+
+    Notes
+    -----
+    Each dropped elastic mode adds ``phi_c phi_c^T / omega^2`` to the residual flexibility,
+    ``phi_c phi_c^T / omega^4`` to the residual mass and ``phi_o phi_c^T / omega^2`` to the
+    outputs; a dropped static mode adds ``psi_c psi_c^T`` and ``psi_o psi_c^T`` (it carries no
+    mass). Starting from a complete package (zero residual) this is the vendor's result
+    computed the long way: the tests use it to check :func:`residual_flexibility`, and the
+    demonstrations use it to truncate one complete package many times.
+    """
+    if np.any(omega == 0.0):
+        raise InputError("the truncation drops a rigid-body mode", parameter="n_modes")
+    scaled = phi_component / omega**2
+    return ResidualFlexibility(
+        flexibility=residual.flexibility
+        + scaled @ phi_component.T
+        + static_component @ static_component.T,
+        mass=residual.mass + (scaled / omega**2) @ phi_component.T,
+        outputs=residual.outputs + phi_outputs @ scaled.T + static_outputs @ static_component.T,
+    )

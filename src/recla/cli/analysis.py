@@ -1,0 +1,120 @@
+"""Subcommands that analyse: ``recla cla`` (the vendor's) and ``recla reanalyze`` (the SC's)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from recla.cli.common import add_output, add_truncation, command, not_an_input
+
+
+def _cla(args: argparse.Namespace) -> None:
+    from recla.cla.package import run_cla
+    from recla.io.models import read_component, read_main
+    from recla.io.results import write_package
+
+    not_an_input(args.output, args.main, args.component)
+    main, component = read_main(args.main), read_component(args.component)
+    package = run_cla(main, component, n_modes=args.modes, fmax=args.fmax,
+                      static=args.static, residual=args.residual_flexibility)
+    write_package(args.output, package, {"main": args.main, "component": args.component},
+                  component_file=args.component)
+    f = package.frequency_hz
+    print(f"{args.output}: {f.size} system modes ({package.n_rigid} rigid) up to "
+          f"{f.max():.4g} Hz, {package.n_static} static, {len(package.loads)} load case(s)"
+          + (", residual flexibility" if package.residual is not None else ""))
+
+
+def _reanalyze(args: argparse.Namespace) -> None:
+    from recla.io.models import read_component
+    from recla.io.results import read_package, write_result
+    from recla.reanalysis.predict import predict
+
+    not_an_input(args.output, args.package, args.changed)
+    package, changed = read_package(args.package), read_component(args.changed)
+    prediction = predict(package, changed, method=args.method, damping=args.damping,
+                         pair=args.pair, pair_basis=args.pair_basis, trust=not args.no_trust)
+    pairing = prediction.pairing
+    if pairing is not None:
+        moved = [k for k in range(pairing.n_modes)
+                 if pairing.order[k] != k or pairing.sign[k] < 0]
+        print(f"pairing by MAC on {args.pair_basis!r}: "
+              + ("every mode stays in its slot" if not moved else
+                 ", ".join(f"slot {k + 1} <- {'-' if pairing.sign[k] < 0 else ''}mode "
+                           f"{pairing.order[k] + 1}" for k in moved)))
+    result = prediction.result
+    write_result(args.output, result, {"package": args.package, "changed": args.changed},
+                 trust=prediction.trust, pairing=pairing)
+    print(f"{args.output}: {args.method}, damping {args.damping}, "
+          f"{result.frequency_hz.size} reduced modes")
+    if prediction.trust is not None:
+        print(f"trust: {prediction.trust.explain()}")
+
+
+def register(sub: Any) -> None:
+    """Add ``cla`` and ``reanalyze`` to the subcommands."""
+    from recla.reanalysis.methods import DESCRIPTIONS, METHODS, NEEDS_RESIDUAL
+    from recla.reanalysis.solve import DAMPING_RULES
+
+    p = command(
+        sub, "cla",
+        help="coupled loads analysis (the vendor's side); with no truncation, the full CLA",
+        description="Couple the component to the main structure, solve the system modes, "
+        "keep the lowest ones (--modes or --fmax) and integrate every load case exactly. The "
+        "package holds the modes at the component's coordinates and the main structure's "
+        "outputs, the modal forces, the component and the CLA's own responses. With neither "
+        "--modes nor --fmax every mode (and the static modes of massless DOFs) is kept: the "
+        "full CLA, the reference for judging a reanalysis.",
+        examples="  recla cla lv.h5 sc.h5 -o cla.h5 --modes 13 --residual-flexibility\n"
+                 "  recla cla lv.h5 sc_changed.h5 -o rerun.h5",
+        run=_cla,
+        files={"main": "main", "component": "component"},
+    )
+    p.add_argument("main", type=Path, metavar="MAIN.h5",
+                   help="the main structure (the launch vehicle) with its load cases")
+    p.add_argument("component", type=Path, metavar="COMPONENT.h5",
+                   help="the component (Craig-Bampton) file to couple to it")
+    add_output(p, "CLA.h5", "the CLA package to write")
+    add_truncation(p, "system")
+    p.add_argument("--static", action="store_true",
+                   help="with --modes or --fmax, also keep the static modes of massless DOFs")
+    p.add_argument("--residual-flexibility", action="store_true",
+                   help="store the truncation's residual flexibility at the component, which "
+                        f"the methods {', '.join(NEEDS_RESIDUAL)} need")
+
+    methods = "\n".join(f"  {name:<17} {DESCRIPTIONS[name]}"
+                        + (" (needs cla --residual-flexibility)" if name in NEEDS_RESIDUAL
+                           else "") for name in METHODS)
+    p = command(
+        sub, "reanalyze",
+        help="response of a changed component from a CLA package (the spacecraft's side)",
+        description="Predict the coupled response of the system with the CHANGED component, "
+        "from the package and the component files alone, and judge the answer (the trust "
+        "verdict). Mode k of the changed component replaces slot k unless --pair mac.\n\n"
+        f"methods:\n{methods}",
+        examples="  recla reanalyze cla.h5 sc_changed.h5 -o conv.h5 --method conversion\n"
+                 "  recla reanalyze cla.h5 sc_changed.h5 -o enr.h5 --method enriched --pair mac",
+        run=_reanalyze,
+        files={"package": "package", "changed": "changed"},
+    )
+    p.add_argument("package", type=Path, metavar="CLA.h5",
+                   help="the CLA package that `recla cla` wrote")
+    p.add_argument("changed", type=Path, metavar="CHANGED.h5",
+                   help="the changed component (Craig-Bampton) file, with as many modes and "
+                        "boundary DOFs as the package's component")
+    add_output(p, "OUT.h5", "the reanalysis result to write")
+    p.add_argument("--method", required=True, choices=list(METHODS),
+                   help="the reanalysis method (see the list above)")
+    p.add_argument("--damping", default="modal", choices=list(DAMPING_RULES),
+                   help="modal (default): each reduced mode gets the damping ratio of the "
+                        "original system mode nearest in frequency, as a re-run CLA does; "
+                        "projected: the paper's c_j + phi^T dC phi from the components' zeta")
+    p.add_argument("--pair", default="slot", choices=["slot", "mac"],
+                   help="slot: changed mode k replaces slot k (default); mac: pair by MAC, "
+                        "with sign alignment")
+    p.add_argument("--pair-basis", default="dtm", metavar="NAME",
+                   help="recovery matrix whose shapes the MAC compares, or 'mass' (default "
+                        "dtm)")
+    p.add_argument("--no-trust", action="store_true",
+                   help="skip the trust indicator (two more reduced solves)")

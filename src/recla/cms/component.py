@@ -1,0 +1,242 @@
+"""A component's models: the physical FE model, its Craig-Bampton form, and their checks.
+
+A Craig-Bampton (CB) component has coordinates ``p = [q; u_b]``: ``n_i`` fixed-interface modal
+coordinates first, then the ``n_b`` boundary DOFs. Its matrices (METHOD.md, Eq. 4-5) are::
+
+    M_c = [[m_i, M_ib], [M_ib^T, M_bb]],    K_c = [[k_i, 0], [0, K_bb]]
+
+with ``m_i = I`` and ``k_i = diag(omega_i^2)`` for mass-normalised modes. ``K_bb`` is the Guyan
+boundary stiffness; its null space holds the component's rigid-body motions.
+:func:`check_craig_bampton` checks exactly these properties.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+import scipy.linalg as la
+from numpy.typing import NDArray
+
+from recla.checks import (
+    Matrix,
+    fault,
+    require_finite,
+    require_semidefinite,
+    require_shape,
+    require_structural_pair,
+)
+from recla.errors import within
+from recla.tolerances import CB_RTOL, MASS_NORMAL_RTOL, RIGID_RTOL
+from recla.values import Value
+
+Quantity = Literal["d", "v", "a"]
+"""The response vector a recovery matrix multiplies: displacement, velocity, acceleration."""
+
+QUANTITIES: tuple[Quantity, ...] = ("d", "v", "a")
+
+
+def _int_vector(values: NDArray[np.int64] | None) -> NDArray[np.int64]:
+    return np.zeros(0, dtype=np.int64) if values is None else np.asarray(values, dtype=np.int64)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Recovery(Value):
+    """An output transformation matrix (DTM, ATM, LTM, ...).
+
+    Attributes
+    ----------
+    matrix : ndarray, shape (n_r, n_c)
+        Maps the CB coordinates' response ``on`` to ``n_r`` outputs.
+    on : {"d", "v", "a"}
+        The response vector the matrix multiplies.
+    labels : tuple of str
+        One label per row (may be empty).
+    """
+
+    matrix: NDArray[np.float64]
+    on: Quantity
+    labels: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        require_shape(self.matrix, (None, None), "/matrix")
+        if self.on not in QUANTITIES:
+            raise fault("/@on", f"is {self.on!r}; expected 'd', 'v' or 'a'")
+        if self.labels and len(self.labels) != self.matrix.shape[0]:
+            raise fault(
+                "/labels", f"has {len(self.labels)} labels for {self.matrix.shape[0]} rows"
+            )
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class FEComponent(Value):
+    """A component's physical model before reduction (the FE component file).
+
+    Attributes
+    ----------
+    M, K : ndarray or csr_array, shape (n, n)
+        Mass and stiffness, constraints applied (any consistent units).
+    boundary : ndarray of int, shape (n_b,)
+        Interface DOFs, in the order of the boundary coordinates ``u_b``.
+    outputs : ndarray of int, shape (n_o,)
+        DOFs whose displacement and acceleration recovery matrices the reduction writes.
+    output_labels : tuple of str
+        Labels of ``outputs`` (may be empty).
+    """
+
+    M: Matrix
+    K: Matrix
+    boundary: NDArray[np.int64]
+    outputs: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    output_labels: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "boundary", _int_vector(self.boundary))
+        object.__setattr__(self, "outputs", _int_vector(self.outputs))
+        if self.output_labels and len(self.output_labels) != self.outputs.size:
+            count = f"{len(self.output_labels)} labels for {self.outputs.size} outputs"
+            raise fault("/output_labels", f"has {count}")
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class CraigBampton(Value):
+    """A component in Craig-Bampton form, coordinates ``p = [q; u_b]``.
+
+    Attributes
+    ----------
+    M, K : ndarray, shape (n_c, n_c)
+        CB mass and stiffness, modal coordinates first.
+    n_modes : int
+        n_i, the number of fixed-interface modes.
+    zeta : ndarray, shape (n_i,)
+        Damping ratios of the fixed-interface modes.
+    recovery : mapping of str to Recovery
+        Output transformations, by name, each with ``n_c`` columns.
+    """
+
+    M: NDArray[np.float64]
+    K: NDArray[np.float64]
+    n_modes: int
+    zeta: NDArray[np.float64]
+    recovery: Mapping[str, Recovery] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        n_c = require_square_pair(self.M, self.K)
+        if not 0 <= self.n_modes <= n_c:
+            raise fault("/@n_modes", f"is {self.n_modes}, outside [0, {n_c}]")
+        require_shape(self.zeta, (self.n_modes,), "/zeta")
+        for name, rec in self.recovery.items():
+            require_shape(rec.matrix, (None, n_c), f"/recovery/{name}/matrix")
+
+    @property
+    def n_c(self) -> int:
+        """Number of CB coordinates, n_i + n_b."""
+        return int(self.M.shape[0])
+
+    @property
+    def n_b(self) -> int:
+        """Number of boundary DOFs."""
+        return self.n_c - self.n_modes
+
+    @property
+    def k_i(self) -> NDArray[np.float64]:
+        """Modal stiffnesses ``diag(K_qq)`` (rad^2/s^2 for unit modal mass)."""
+        return np.diag(self.K)[: self.n_modes].copy()
+
+    @property
+    def omega(self) -> NDArray[np.float64]:
+        """Fixed-interface circular frequencies (rad/s), ``sqrt(k_i / m_i)``."""
+        m_i = np.diag(self.M)[: self.n_modes]
+        return np.sqrt(self.k_i / m_i)
+
+    @property
+    def frequency_hz(self) -> NDArray[np.float64]:
+        """Fixed-interface frequencies (Hz)."""
+        return self.omega / (2 * np.pi)
+
+    @property
+    def C(self) -> NDArray[np.float64]:
+        """Modal damping ``C_c = [[diag(2 zeta_i omega_i m_i), 0], [0, 0]]``."""
+        C = np.zeros_like(self.M)
+        i = np.arange(self.n_modes)
+        C[i, i] = 2 * self.zeta * self.omega * np.diag(self.M)[: self.n_modes]
+        return C
+
+
+def require_square_pair(M: Matrix, K: Matrix) -> int:
+    """Raise unless ``M`` and ``K`` are square matrices of one order; return it."""
+    require_shape(M, (None, None), "/M")
+    n = int(M.shape[0])
+    require_shape(M, (n, n), "/M")
+    require_shape(K, (n, n), "/K")
+    return n
+
+
+def rigid_body_modes(K_bb: NDArray[np.float64], scale: float) -> NDArray[np.float64]:
+    """Orthonormal basis (n_b, n_r) of the null space of the boundary stiffness ``K_bb``.
+
+    Eigenvalues below ``RIGID_RTOL * scale`` count as zero; ``scale`` is that of the whole CB
+    stiffness, because a statically determinate ``K_bb`` is nothing but rounding noise.
+    """
+    if K_bb.size == 0:
+        return np.zeros((0, 0))
+    lam, V = la.eigh(K_bb)
+    return V[:, np.abs(lam) <= RIGID_RTOL * scale]
+
+
+def check_craig_bampton(cb: CraigBampton, model: str = "component") -> None:
+    """Check that ``cb`` is a valid Craig-Bampton model; raise InputError naming what fails.
+
+    Parameters
+    ----------
+    cb : CraigBampton
+    model : str
+        The model's name in error messages (``"component"``, ``"changed"``, ...).
+
+    Notes
+    -----
+    Checks, in this order so that the message names the first real defect: ``M`` and ``K``
+    finite and symmetric; ``M_qq = I`` (mass-normalised modes); ``K_qq`` diagonal with
+    positive entries; ``K_qb = 0``; ``M`` and ``K_bb`` positive semidefinite (with the checks
+    above, so is ``K``); at most six rigid-body modes in ``K_bb``, each carrying mass; finite,
+    non-negative damping ratios and finite recovery matrices.
+    """
+    with within(model=model):
+        _check(cb)
+
+
+def _check(cb: CraigBampton) -> None:
+    require_structural_pair(cb.M, cb.K, definite=False)
+    n_i = cb.n_modes
+    M, K = cb.M, cb.K
+    scale = float(np.max(np.abs(K))) or 1.0
+    deviation = float(np.max(np.abs(M[:n_i, :n_i] - np.eye(n_i)), initial=0.0))
+    if deviation > MASS_NORMAL_RTOL:
+        raise fault("/M", f"modes are not mass-normalised: max|M_qq - I| = {deviation:.3g}")
+    K_qq = K[:n_i, :n_i]
+    off = float(np.max(np.abs(K_qq - np.diag(np.diag(K_qq))), initial=0.0))
+    if off > CB_RTOL * scale:
+        raise fault("/K", f"K_qq is not diagonal: max off-diagonal {off:.3g}")
+    K_qb = float(np.max(np.abs(K[:n_i, n_i:]), initial=0.0))
+    if K_qb > CB_RTOL * scale:
+        raise fault("/K", f"K_qb is not zero: max|K_qb| = {K_qb:.3g}")
+    k_i = np.diag(K_qq)
+    if np.any(k_i <= 0):
+        k = int(np.argmax(k_i <= 0))
+        raise fault("/K", f"fixed-interface mode {k + 1} has stiffness {k_i[k]:.3g} <= 0")
+    require_semidefinite(M, "/M")
+    require_semidefinite(K[n_i:, n_i:], "/K", scale=scale)
+    R = rigid_body_modes(K[n_i:, n_i:], scale)
+    if R.shape[1] > 6:
+        raise fault("/K", f"K_bb has {R.shape[1]} rigid-body modes; a body has at most 6")
+    if R.size:
+        rigid_mass = la.eigvalsh(R.T @ M[n_i:, n_i:] @ R)
+        if rigid_mass[0] <= MASS_NORMAL_RTOL * max(float(rigid_mass[-1]), 0.0):
+            raise fault("/M", "a rigid-body mode of K_bb carries no mass")
+    require_finite(cb.zeta, "/zeta")
+    if np.any(cb.zeta < 0):
+        raise fault("/zeta", "has negative damping ratios")
+    for name, rec in cb.recovery.items():
+        require_finite(rec.matrix, f"/recovery/{name}/matrix")

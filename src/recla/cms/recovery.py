@@ -1,0 +1,78 @@
+"""Data recovery: the responses a loads analyst reads, from the coupled solution.
+
+A coupled solution gives the response of the component's CB coordinates ``p = [q; u_b]`` and of
+the main structure's output DOFs. Physical outputs of the component (tip accelerations,
+interface forces, member loads) follow from its recovery matrices, each applied to the response
+vector it names (``y = R p``, ``R p'`` or ``R p''``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from recla.checks import require_shape
+from recla.cms.component import CraigBampton
+from recla.dynamics.integrate import Response
+from recla.values import Value
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class CaseResponse(Value):
+    """Everything recla reports for one load case.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n_t,)
+        Sample times (s).
+    component : Response
+        The component's CB coordinates, each (n_c, n_t).
+    outputs : Response
+        The main structure's output DOFs, each (n_o, n_t).
+    recovered : mapping of str to ndarray
+        Each component recovery matrix applied, (n_r, n_t) per name.
+    """
+
+    time: NDArray[np.float64]
+    component: Response
+    outputs: Response
+    recovered: Mapping[str, NDArray[np.float64]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        n_t = np.size(self.time)
+        require_shape(self.time, (n_t,), "/time")
+        for part, response in (("component", self.component), ("outputs", self.outputs)):
+            for q in ("d", "v", "a"):
+                require_shape(getattr(response, q), (None, n_t), f"/{part}/{q}")
+        for name, y in self.recovered.items():
+            require_shape(y, (None, n_t), f"/recovery/{name}")
+
+
+def recover(component: CraigBampton, response: Response) -> dict[str, NDArray[np.float64]]:
+    """Apply every recovery matrix of ``component`` to the CB response it multiplies.
+
+    Parameters
+    ----------
+    component : CraigBampton
+        The component whose coordinates ``response`` is in.
+    response : Response
+        Response of the CB coordinates ``p``, each (n_c, n_t).
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``{name: matrix @ response.<on>}``, each (n_r, n_t).
+    """
+    return {
+        name: rec.matrix @ getattr(response, rec.on) for name, rec in component.recovery.items()
+    }
+
+
+def case_response(
+    component: CraigBampton, time: NDArray[np.float64], p: Response, outputs: Response
+) -> CaseResponse:
+    """Bundle a load case's component and output responses with their recovered outputs."""
+    return CaseResponse(time=time, component=p, outputs=outputs, recovered=recover(component, p))

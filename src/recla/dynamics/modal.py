@@ -1,0 +1,283 @@
+"""Normal modes of an undamped structure, ``K phi = omega^2 M phi``.
+
+Two solvers stand behind :func:`normal_modes`:
+
+* **dense** (small models, or every mode): exact condensation of the massless directions of
+  ``M`` (:mod:`recla.dynamics.condensation`), then ``scipy.linalg.eigh`` on the condensed pencil.
+* **sparse** (large models, a truncated set): ``scipy.sparse.linalg.eigsh`` in shift-invert mode
+  about a small negative shift, with one sparse LU factorisation of ``K - sigma M``. The shift
+  makes the factor non-singular with rigid-body modes present, and ARPACK's shift-invert mode
+  accepts a semidefinite (massless-DOF) ``M``.
+
+Static modes
+------------
+When every mode is kept, the basis must span the whole coordinate space, or a reanalysis that
+changes how the massless coordinates follow the massive ones (stiffening a beam changes how its
+rotations follow its translations) could not be exact. The massless directions are kept as
+*static modes* ``Psi``: ``M Psi = 0``, ``Psi^T K Psi = I`` and ``Phi^T K Psi = 0``. Their
+coordinates carry no inertia and follow the force, ``Q_s = Psi^T F``.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as la
+import scipy.sparse as sp
+from numpy.typing import NDArray
+
+from recla.checks import Matrix, as_dense, fault
+from recla.dynamics.condensation import condense_massless
+from recla.tolerances import (
+    DEGENERATE_RTOL,
+    DENSE_LIMIT,
+    FLOOR_FACTOR,
+    MASSLESS_RTOL,
+    RIGID_HZ,
+)
+
+
+class TruncationWarning(UserWarning):
+    """A truncation keeps part of a degenerate cluster: the kept modes are an arbitrary mix."""
+
+
+SHIFT = -1.0
+"""Shift ``sigma`` (rad^2/s^2) of the sparse solver; negative so that ``K - sigma M`` is
+positive definite even with rigid-body modes."""
+
+
+@dataclass(frozen=True, eq=False)
+class Modes:
+    """Mass-normalised normal modes, ascending, rigid ones first.
+
+    Attributes
+    ----------
+    omega : ndarray, shape (n_j,)
+        Circular frequencies (rad/s); exactly 0 for rigid-body modes.
+    Phi : ndarray, shape (n, n_j)
+        Mode shapes, ``Phi^T M Phi = I`` and ``Phi^T K Phi = diag(omega^2)``.
+    Psi : ndarray, shape (n, n_s)
+        Static (massless) modes, ``M Psi = 0`` and ``Psi^T K Psi = I``; ``n_s = 0`` unless
+        every mode was requested.
+    """
+
+    omega: NDArray[np.float64]
+    Phi: NDArray[np.float64]
+    Psi: NDArray[np.float64]
+
+    @property
+    def frequency_hz(self) -> NDArray[np.float64]:
+        """Frequencies in Hz, ``omega / 2 pi``."""
+        return self.omega / (2 * np.pi)
+
+    @property
+    def n_rigid(self) -> int:
+        """The number of rigid-body modes."""
+        return int(np.count_nonzero(self.omega == 0.0))
+
+    def truncated(self, n_modes: int) -> Modes:
+        """The lowest ``n_modes`` modes, without static modes."""
+        return Modes(self.omega[:n_modes], self.Phi[:, :n_modes], self.Phi[:, :0])
+
+
+def _rounding_floor(Phi: NDArray[np.float64], K: Matrix) -> NDArray[np.float64]:
+    """Per mode, the eigenvalue that rounding in ``K`` alone can produce: ``eps |phi|^T |K| |phi|``.
+
+    For a unit-mass mode ``phi`` the computed ``phi^T K phi`` cannot be told from zero below
+    this: summing ``K``'s entries along a rigid-body motion cancels to about that.
+    """
+    absK = abs(K) if sp.issparse(K) else np.abs(K)
+    absPhi = np.abs(Phi)
+    return np.finfo(float).eps * np.einsum("ij,ij->j", absPhi, absK @ absPhi)
+
+
+def _omega(lam: NDArray[np.float64], floor: NDArray[np.float64], rigid_hz: float) -> NDArray:
+    """Circular frequencies; rigid (exactly 0) below ``rigid_hz`` or within the rounding floor."""
+    rigid = (lam <= (2 * np.pi * rigid_hz) ** 2) | (lam <= FLOOR_FACTOR * floor)
+    return np.where(rigid, 0.0, np.sqrt(np.where(rigid, 1.0, lam)))
+
+
+def _sharpen_low_end(
+    A: NDArray[np.float64], lam: NDArray[np.float64], U: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Make the small eigenpairs of ``A`` accurate by inverse subspace iteration.
+
+    ``eigh`` is accurate to ``eps max(lam)`` in absolute terms, which for a graded spectrum
+    (consistent-mass beams: rotary inertia modes at MHz) swamps rigid-body modes and soft
+    modes. Below ``split = sqrt(sigma max(lam))`` the eigenpairs are recomputed from the
+    inverse operator ``(A + sigma I)^-1`` (Cholesky), whose accuracy there is ``eps sigma``;
+    the rest are made orthogonal to them and Rayleigh-Ritz'ed with ``A``.
+    """
+    sigma = -SHIFT
+    if lam[-1] <= sigma:
+        return lam, U
+    n_low = int(np.count_nonzero(lam < np.sqrt(sigma * lam[-1])))
+    if n_low == 0:
+        return lam, U
+    try:
+        factor = la.cho_factor(A + sigma * np.eye(A.shape[0]))
+    except la.LinAlgError:
+        return lam, U
+    X = U[:, :n_low]
+    for _ in range(2):
+        X, _ = la.qr(la.cho_solve(factor, X), mode="economic")
+    G = X.T @ la.cho_solve(factor, X)
+    mu, V = la.eigh((G + G.T) / 2)
+    X = X @ V[:, ::-1]
+    lam_low = 1 / mu[::-1] - sigma
+    Y = U[:, n_low:] - X @ (X.T @ U[:, n_low:])
+    Y, _ = la.qr(Y, mode="economic")
+    H = Y.T @ A @ Y
+    lam_high, W = la.eigh((H + H.T) / 2)
+    return np.concatenate([lam_low, lam_high]), np.hstack([X, Y @ W])
+
+
+def _dense_modes(
+    M: NDArray[np.float64], K: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """All eigenpairs: ``(lam, Phi, Psi)`` via exact condensation of the massless directions."""
+    cond = condense_massless(M, K, MASSLESS_RTOL)
+    # In y the mass is diagonal: scale to unit mass and solve a standard symmetric problem.
+    scale = 1.0 / np.sqrt(cond.M_y)
+    A = cond.K_y * scale[:, None] * scale[None, :]
+    A = (A + A.T) / 2
+    lam, Y = _sharpen_low_end(A, *la.eigh(A))
+    Phi = cond.T @ (Y * scale[:, None])
+    if cond.N.shape[1]:
+        kz, W = la.eigh(cond.K_z)
+        Psi = cond.N @ (W / np.sqrt(kz))
+    else:
+        Psi = np.zeros((M.shape[0], 0))
+    return lam, Phi, Psi
+
+
+def _sparse_modes(
+    M: sp.csr_array, K: sp.csr_array, n_modes: int | None, fmax: float | None
+) -> tuple[NDArray, NDArray]:
+    """The lowest eigenpairs by shift-invert Lanczos; enough of them to pass ``fmax``."""
+    import scipy.sparse.linalg as spla
+
+    n = K.shape[0]
+    lu = spla.splu(sp.csc_array(K - SHIFT * M))
+    OPinv = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
+    # Start in the range of OPinv M: with a singular M, a start vector with components in
+    # null(M) breaks ARPACK's M-inner-product Lanczos (Ericsson & Ruhe's purification).
+    v0 = lu.solve(M @ np.random.default_rng(0).standard_normal(n))
+    # The M-inner-product Krylov space cannot outgrow the massive DOFs.
+    limit = min(n, int(np.count_nonzero(M.diagonal() > 0))) - 1
+    if n_modes is not None and n_modes >= limit:
+        raise fault("n_modes", f"asked for {n_modes} modes; the sparse solver finds at most "
+                         f"{limit - 1} here")
+    k = n_modes if n_modes is not None else 24
+    while True:
+        k = min(k, limit - 1)
+        ncv = min(limit, max(2 * k + 1, 20))
+        lam, V = spla.eigsh(K, k=k, M=M, sigma=SHIFT, which="LM", OPinv=OPinv, v0=v0, ncv=ncv)
+        order = np.argsort(lam)
+        lam, V = lam[order], V[:, order]
+        if n_modes is not None or lam[-1] > (2 * np.pi * fmax) ** 2 or k == limit - 1:  # type: ignore[operator]
+            break
+        k *= 2
+    # Purify once more (x <- OPinv M x, scaled back by the eigenvalue), then renormalise:
+    # this removes any null(M) component and ARPACK's small drift from M-orthonormality.
+    V = lu.solve(M @ V) * (lam - SHIFT)
+    V = V / np.sqrt(np.einsum("ij,ij->j", V, M @ V))
+    return lam, V
+
+
+def splits_cluster(omega: NDArray[np.float64], keep: int) -> bool:
+    """Whether keeping the lowest ``keep`` of the ascending ``omega`` cuts a degenerate cluster."""
+    if not 0 < keep < omega.size:
+        return False
+    return bool(omega[keep] - omega[keep - 1] <= DEGENERATE_RTOL * omega[keep])
+
+
+def warn_if_cluster_split(omega: NDArray[np.float64], keep: int) -> None:
+    """Warn (:class:`TruncationWarning`) when keeping ``keep`` modes splits a cluster."""
+    if splits_cluster(omega, keep):
+        first_dropped = omega[keep]
+        hz = first_dropped / (2 * np.pi)
+        warnings.warn(
+            TruncationWarning(
+                f"keeping {keep} modes splits a degenerate cluster at {hz:.6g} Hz; the kept"
+                " modes are an arbitrary combination of it (keep the whole cluster)"
+            ),
+            stacklevel=3,
+        )
+
+
+def normal_modes(
+    M: Matrix,
+    K: Matrix,
+    *,
+    n_modes: int | None = None,
+    fmax: float | None = None,
+    rigid_hz: float = RIGID_HZ,
+    static: bool = False,
+) -> Modes:
+    """Solve ``K phi = omega^2 M phi`` for the lowest modes, or for all of them.
+
+    Parameters
+    ----------
+    M, K : ndarray or csr_array, shape (n, n)
+        Symmetric positive semidefinite mass (kg) and stiffness (N/m). ``M`` may be singular
+        (massless DOFs); no motion may be both massless and free of stiffness.
+    n_modes : int, optional
+        Keep the lowest ``n_modes`` modes, rigid ones included.
+    fmax : float, optional
+        Keep every mode up to ``fmax`` Hz. With neither option every mode is kept, together
+        with the static modes of the massless directions.
+    static : bool
+        Keep the static modes with a truncated set too (dense solver only). They cost little
+        and let a reanalysis follow a changed static coupling of the massless coordinates.
+    rigid_hz : float
+        Modes below this frequency are rigid-body modes (their frequency is set to 0), and so is
+        any mode whose eigenvalue is within ``FLOOR_FACTOR`` times the rounding floor of ``K``
+        along its shape, ``eps |phi|^T |K| |phi|``: such a frequency is rounding noise.
+
+    Returns
+    -------
+    Modes
+        Ascending and mass-normalised.
+
+    Notes
+    -----
+    The dense path scales the condensed pencil to unit mass, ``A = m^-1/2 K_y m^-1/2``, solves
+    the standard problem ``A y = lambda y`` and sharpens its low end by inverse subspace
+    iteration (see ``_sharpen_low_end``), so rigid-body and soft modes are as accurate as the
+    data allow, however stiff the rest of the model. A computed rigid-body eigenvalue is then of
+    the order of its rounding floor; ``rigid_hz`` (default 1 mHz) is the conventional threshold
+    on top of that.
+    """
+    n = K.shape[0]
+    if n_modes is not None and fmax is not None:
+        raise fault("n_modes", "give either a number of modes or fmax, not both")
+    if n_modes is not None and n_modes < 1:
+        raise fault("n_modes", f"asked for {n_modes} modes; need at least 1")
+    if fmax is not None and not (np.isfinite(fmax) and fmax > 0):
+        raise fault("fmax", f"is {fmax}, expected a finite frequency > 0 (Hz)")
+    keep_all = n_modes is None and fmax is None
+    if static and not keep_all and n > DENSE_LIMIT:
+        raise fault("static", f"static modes need the dense solver (order <= {DENSE_LIMIT})")
+    if keep_all or static or n <= DENSE_LIMIT:
+        lam, Phi, Psi = _dense_modes(as_dense(M), as_dense(K))
+    else:
+        lam, Phi = _sparse_modes(sp.csr_array(M), sp.csr_array(K), n_modes, fmax)
+        Psi = np.zeros((n, 0))
+    omega = _omega(lam, _rounding_floor(Phi, K), rigid_hz)
+    if keep_all:
+        return Modes(omega, Phi, Psi)
+    if n_modes is not None:
+        if n_modes > omega.size:
+            raise fault(
+                "n_modes", f"asked for {n_modes} modes but the model has {omega.size} finite modes"
+            )
+        keep = n_modes
+    else:
+        keep = int(np.count_nonzero(omega <= 2 * np.pi * fmax))  # type: ignore[operator]
+        if keep == 0:
+            raise fault("fmax", f"no mode lies below {fmax} Hz")
+    warn_if_cluster_split(omega, keep)
+    return Modes(omega[:keep], Phi[:, :keep], Psi if static else np.zeros((n, 0)))

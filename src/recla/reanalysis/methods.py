@@ -1,0 +1,249 @@
+"""The reanalysis methods: each is a hook that builds a Galerkin basis from the package.
+
+Every method is a Galerkin projection of the changed system on a basis that a small hook
+(:data:`METHODS`) builds from the package. The hook returns a :class:`Galerkin`: the basis at
+the component's coordinates ``B`` (in the method's coordinates ``p = T p~``), the main
+structure seen through the basis, and the basis at the outputs. Then always::
+
+    M_r = main_M + B^T M~_c B,   K_r = main_K + B^T K~_c B,   C_r = main_C + B^T C~_c B
+    M_r z'' + C_r z' + K_r z = force [f_j; f_s],    p = T B z
+
+``main_X`` is the original system in the basis minus the original component, so the sum swaps
+the original component for the changed one.
+
+* **projection** (MP, Eq. 12): ``B = [phi_c, Psi_c]``, ``T = I``.
+* **conversion** (CONV, Eq. 23 and 28-33): the same basis, with ``q = S eta`` and
+  ``S = diag(sqrt(k_i / k_i'))``. Since ``S k_i' S = k_i``, each component mode's stiffness
+  change becomes a mass change, which the truncated basis represents far better. For a pure
+  stiffness change this is the paper's Eq. 32 exactly.
+* **residual** (Eq. 8): the package's modes plus the residual-flexibility vectors ``G V`` at
+  the component (unit stiffness, no inertia of their own), which need the vendor's
+  :class:`~recla.cla.residual.ResidualFlexibility`; **residual-guyan** (Eq. 34) condenses them
+  statically; **residual-vectors** adds their residual mass (Engels), a true Galerkin
+  projection on ``[Phi, X]``.
+* **enriched**: the modes with their q rows zeroed plus unit vectors on q (METHOD.md,
+  "Extensions"), from the package alone.
+
+The reduction and the solve are in :mod:`recla.reanalysis.solve`, which drops linearly dependent
+directions (:func:`~recla.reanalysis.solve.independent_directions`). With every system
+mode kept (and the static modes) the basis is complete and every method reproduces the re-run
+CLA to roundoff.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import scipy.linalg as la
+from numpy.typing import NDArray
+
+from recla.cla.package import ClaPackage
+from recla.cms.component import CraigBampton
+from recla.errors import InputError
+from recla.tolerances import RESIDUAL_RTOL
+from recla.values import Value
+
+Method = Literal[
+    "projection", "conversion", "residual", "residual-guyan", "residual-vectors", "enriched"
+]
+"""The name of a reanalysis method (:data:`METHODS`)."""
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class ChangedCoordinates(Value):
+    """The changed component in a method's coordinates ``p~``, with ``p = T p~``.
+
+    Attributes
+    ----------
+    M, K, C : ndarray, shape (n_c, n_c)
+        ``T^T M_c' T`` and likewise.
+    T : ndarray, shape (n_c, n_c)
+        Back to the changed component's CB coordinates.
+    """
+
+    M: NDArray[np.float64]
+    K: NDArray[np.float64]
+    C: NDArray[np.float64]
+    T: NDArray[np.float64]
+
+
+def projection(original: CraigBampton, changed: CraigBampton) -> ChangedCoordinates:
+    """Mode projection (Eq. 12): the changed component in its own CB coordinates."""
+    return ChangedCoordinates(M=changed.M, K=changed.K, C=changed.C, T=np.eye(changed.n_c))
+
+
+def conversion_scale(original: CraigBampton, changed: CraigBampton) -> NDArray[np.float64]:
+    """``S = sqrt(1 - zeta) = sqrt(k_i / k_i')`` (n_i,), zeta as in Eq. 23."""
+    return np.sqrt(original.k_i / changed.k_i)
+
+
+def conversion(original: CraigBampton, changed: CraigBampton) -> ChangedCoordinates:
+    """Modal mass-stiffness conversion (Eq. 33): ``q = S eta``, so ``S k_i' S = k_i``.
+
+    Notes
+    -----
+    With ``T = blkdiag(S, I)`` the changed component in ``[eta; u_b]`` is::
+
+        M~_c = [[S m_i' S, S M_ib'], [M_ib'^T S, M_bb']]
+        K~_c = [[k_i, 0], [0, K_bb']]
+        C~_c = [[S c_i' S, 0], [0, 0]]
+
+    For ``m_i' = m_i`` and ``M_ib' = M_ib`` the mass difference is the paper's Eq. 32,
+    ``[[-zeta m_i, (S - I) M_ib], [M_ib^T (S - I), 0]]``, and ``dK~`` keeps only the boundary
+    stiffness change ``K_bb' - K_bb``, projected as in the paper's "Effect of Boundary Elements".
+    """
+    T = np.eye(changed.n_c)
+    T[: changed.n_modes, : changed.n_modes] = np.diag(conversion_scale(original, changed))
+    return ChangedCoordinates(M=T @ changed.M @ T, K=T @ changed.K @ T, C=T @ changed.C @ T, T=T)
+
+
+COORDINATES: Mapping[Method, Callable[[CraigBampton, CraigBampton], ChangedCoordinates]] = {
+    "projection": projection,
+    "conversion": conversion,
+}
+"""The component coordinates of the two paper methods: each writes the changed component in
+its own coordinates."""
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Galerkin(Value):
+    """A method's Ritz basis for the changed system, and the rest of the system seen through it.
+
+    The reduced matrices are ``main_X + B^T X~_c B`` for ``X = M, K, C``: the main structure
+    (everything but the component) in the basis, plus the changed component in the method's
+    coordinates.
+
+    Attributes
+    ----------
+    B : ndarray, shape (n_c, n_r)
+        The basis at the component's coordinates ``p~``.
+    main_M, main_K, main_C : ndarray, shape (n_r, n_r)
+        The main structure in the basis.
+    to_outputs : ndarray, shape (n_o, n_r)
+        The basis at the main-structure outputs.
+    force : ndarray, shape (n_r, n_j + n_s)
+        Reduced force from the package's modal forces ``[f_j; f_s]``.
+    coords : ChangedCoordinates
+        The changed component in ``p~``.
+    condense : int
+        The trailing coordinates to eliminate by Guyan (static) condensation, 0 for none.
+    """
+
+    B: NDArray[np.float64]
+    main_M: NDArray[np.float64]
+    main_K: NDArray[np.float64]
+    main_C: NDArray[np.float64]
+    to_outputs: NDArray[np.float64]
+    force: NDArray[np.float64]
+    coords: ChangedCoordinates
+    condense: int = 0
+
+
+def _package_basis(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
+    """The package's modes ``[phi, Psi]`` at c and o, and the original system in them."""
+    n_s = package.n_static
+    B = np.hstack([package.phi_component, package.static_component])
+    O = np.hstack([package.phi_outputs, package.static_outputs])
+    n_j = package.frequency_hz.size
+    M0 = la.block_diag(np.eye(n_j), np.zeros((n_s, n_s)))
+    K0 = la.block_diag(np.diag(package.omega**2), np.eye(n_s))
+    C0 = la.block_diag(np.diag(2 * package.zeta * package.omega), np.zeros((n_s, n_s)))
+    return B, O, M0, K0, C0
+
+
+Triple = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+
+
+def _minus_component(package: ClaPackage, B: NDArray[np.float64], system: Triple) -> Triple:
+    """``X - B^T X_c B`` for the system's ``(M, K, C)`` in the basis: the main structure."""
+    c = package.component
+    M, K, C = system
+    return M - B.T @ c.M @ B, K - B.T @ c.K @ B, C - B.T @ c.C @ B
+
+
+def _paper_method(
+    package: ClaPackage, changed: CraigBampton, name: Literal["projection", "conversion"]
+) -> Galerkin:
+    B, O, M0, K0, C0 = _package_basis(package)
+    coords = COORDINATES[name](package.component, changed)
+    main_M, main_K, main_C = _minus_component(package, B, (M0, K0, C0))
+    return Galerkin(
+        B=B, main_M=main_M, main_K=main_K, main_C=main_C, to_outputs=O,
+        force=np.eye(B.shape[1]), coords=coords,
+    )
+
+
+def _residual_basis(
+    package: ClaPackage, changed: CraigBampton, residual_mass: bool, condense: bool
+) -> Galerkin:
+    """The package's modes plus the residual vectors (module notes, "Residual flexibility")."""
+    if package.residual is None:
+        raise InputError(
+            "is missing: the residual methods need the vendor's residual flexibility",
+            model="package", dataset="/residual",
+        )
+    B, O, M0, K0, C0 = _package_basis(package)
+    G = package.residual.flexibility
+    g, U = la.eigh(G)
+    keep = g > RESIDUAL_RTOL * max(float(g.max(initial=0.0)), 1e-300)
+    V = U[:, keep] / np.sqrt(g[keep])
+    n_w = V.shape[1]
+    H = V.T @ package.residual.mass @ V if residual_mass else np.zeros((n_w, n_w))
+    B = np.hstack([B, G @ V])
+    M0, K0, C0 = la.block_diag(M0, H), la.block_diag(K0, np.eye(n_w)), la.block_diag(C0, 0 * H)
+    O = np.hstack([O, package.residual.outputs @ V])
+    n_m = B.shape[1] - n_w
+    force = np.vstack([np.eye(n_m), np.zeros((n_w, n_m))])
+    main_M, main_K, main_C = _minus_component(package, B, (M0, K0, C0))
+    return Galerkin(
+        B=B, main_M=main_M, main_K=main_K, main_C=main_C, to_outputs=O, force=force,
+        coords=projection(package.component, changed), condense=n_w if condense else 0,
+    )
+
+
+def _enriched_basis(package: ClaPackage, changed: CraigBampton) -> Galerkin:
+    """``[phi_hat, E]``: the modes with their q rows zeroed, plus unit vectors on q."""
+    B0, O, M0, K0, C0 = _package_basis(package)
+    n_i, n_r = changed.n_modes, B0.shape[1]
+    main_M, main_K, main_C = _minus_component(package, B0, (M0, K0, C0))
+    B = np.hstack([B0, np.vstack([np.eye(n_i), np.zeros((changed.n_b, n_i))])])
+    B[:n_i, :n_r] = 0.0
+    force = np.vstack([np.eye(n_r), np.zeros((n_i, n_r))])
+    zero = np.zeros((n_i, n_i))
+    return Galerkin(
+        B=B,
+        main_M=la.block_diag(main_M, zero),
+        main_K=la.block_diag(main_K, zero),
+        main_C=la.block_diag(main_C, zero),
+        to_outputs=np.hstack([O, np.zeros((O.shape[0], n_i))]),
+        force=force,
+        coords=projection(package.component, changed),
+    )
+
+
+METHODS: Mapping[Method, Callable[[ClaPackage, CraigBampton], Galerkin]] = {
+    "projection": lambda package, changed: _paper_method(package, changed, "projection"),
+    "conversion": lambda package, changed: _paper_method(package, changed, "conversion"),
+    "residual": lambda package, changed: _residual_basis(package, changed, False, False),
+    "residual-guyan": lambda package, changed: _residual_basis(package, changed, False, True),
+    "residual-vectors": lambda package, changed: _residual_basis(package, changed, True, False),
+    "enriched": _enriched_basis,
+}
+"""Reanalysis methods by name: each builds its Galerkin basis from the package (a hook)."""
+
+NEEDS_RESIDUAL: tuple[Method, ...] = ("residual", "residual-guyan", "residual-vectors")
+"""Methods that need the vendor's residual flexibility in the package."""
+
+
+DESCRIPTIONS: Mapping[Method, str] = {
+    "projection": "mode projection, Eq. 12: the original system modes are the Ritz basis",
+    "conversion": "modal mass-stiffness conversion, Eq. 33: each component mode's stiffness "
+    "change becomes a mass change through q = S eta",
+    "residual": "residual flexibility, Eq. 8: the modes plus the vendor's residual vectors",
+    "residual-guyan": "residual flexibility in its Guyan form, Eq. 34",
+    "residual-vectors": "Eq. 8 plus the residual vectors' own inertia (Engels' residual mass)",
+    "enriched": "the system modes plus unit vectors on the component's modal coordinates",
+}
+"""One line on each method, for help texts and reports."""

@@ -1,0 +1,302 @@
+"""Reanalysis: the coupled response of a changed component from the original CLA package.
+
+A method (:mod:`recla.reanalysis.methods`) gives a :class:`~recla.reanalysis.methods.Galerkin`
+basis. :func:`reduce_changed_system` projects the changed system on it::
+
+    M_r = main_M + B^T M~_c B,   K_r = main_K + B^T K~_c B,   C_r = main_C + B^T C~_c B
+
+condenses what the method asks to condense, drops linearly dependent directions
+(:func:`independent_directions`) and solves the reduced eigenproblem. :func:`reanalyze` then
+integrates every load case exactly (modal damping, or the projected damping as a coupled
+system) and recovers the component's outputs::
+
+    M_r z'' + C_r z' + K_r z = force [f_j; f_s],    p = T B z
+
+With every system mode kept (and the static modes) every method reproduces the re-run CLA to
+roundoff.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Literal, get_args
+
+import numpy as np
+import scipy.linalg as la
+from numpy.typing import NDArray
+
+from recla.checks import fault
+from recla.cla.package import ClaPackage
+from recla.cms.component import CraigBampton, check_craig_bampton
+from recla.cms.recovery import CaseResponse, case_response
+from recla.dynamics.integrate import Response, solve_coupled, solve_modal, static_response
+from recla.dynamics.modal import Modes, normal_modes
+from recla.dynamics.superposition import superpose
+from recla.errors import InputError, NumericalError
+from recla.reanalysis.methods import METHODS, Method
+from recla.tolerances import DAMPING_ON_STATIC_RTOL, DEPENDENT_RTOL, SEMIDEFINITE_RTOL
+from recla.values import Value
+
+DampingRule = Literal["modal", "projected"]
+"""How the reduced changed system is damped (see :func:`reanalyze`)."""
+
+DAMPING_RULES: tuple[DampingRule, ...] = get_args(DampingRule)
+
+
+class IndefiniteMassWarning(UserWarning):
+    """A method's reduced mass has negative directions (Eq. 8 with a mass reduction)."""
+
+
+def _negative_directions(A: NDArray[np.float64]) -> tuple[int, float]:
+    """How many eigenvalues of ``A`` are negative beyond roundoff, and the most negative one
+    relative to the largest."""
+    lam = la.eigvalsh(A)
+    scale = max(float(np.abs(lam).max(initial=0.0)), 1e-300)
+    negative = lam < -SEMIDEFINITE_RTOL * scale
+    return int(negative.sum()), float(lam.min(initial=0.0) / scale)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class ReducedSystem(Value):
+    """The changed system projected on a method's basis, and its own modes.
+
+    Attributes
+    ----------
+    M, C, K : ndarray, shape (n_r, n_r)
+        Reduced matrices, linearly dependent directions dropped.
+    modes : Modes
+        Modes of the reduced pencil ``(K, M)``, in the same coordinates.
+    to_component : ndarray, shape (n_c, n_r)
+        Reduced coordinates to the changed component's CB coordinates.
+    to_outputs : ndarray, shape (n_o, n_r)
+        Reduced coordinates to the main-structure outputs.
+    force : ndarray, shape (n_r, n_j + n_s)
+        Reduced force from the package's ``[f_j; f_s]``.
+    """
+
+    M: NDArray[np.float64]
+    C: NDArray[np.float64]
+    K: NDArray[np.float64]
+    modes: Modes
+    to_component: NDArray[np.float64]
+    to_outputs: NDArray[np.float64]
+    force: NDArray[np.float64]
+
+    @property
+    def frequency_hz(self) -> NDArray[np.float64]:
+        """Frequencies of the reduced changed system (Hz)."""
+        return self.modes.frequency_hz
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Reanalysis(Value):
+    """A reanalysis result.
+
+    Attributes
+    ----------
+    method : Method
+        The method used.
+    damping : {"modal", "projected"}
+        The damping rule used.
+    frequency_hz : ndarray
+        Frequencies of the reduced changed system (Hz).
+    responses : mapping of str to CaseResponse
+        In the changed component's CB coordinates.
+    """
+
+    method: Method
+    damping: DampingRule
+    frequency_hz: NDArray[np.float64]
+    responses: Mapping[str, CaseResponse]
+
+
+def check_changed(package: ClaPackage, changed: CraigBampton) -> None:
+    """Raise InputError unless ``changed`` can replace the package's component slot by slot.
+
+    Errors name the model ``"changed"``; the sizes are compared with the package's component.
+    """
+    check_craig_bampton(changed, "changed")
+    original = package.component
+    if changed.n_b != original.n_b:
+        raise InputError(
+            f"has {changed.n_b} boundary DOFs but the package's component has {original.n_b}",
+            model="changed", dataset="/M",
+        )
+    if changed.n_modes != original.n_modes:
+        raise InputError(
+            f"is {changed.n_modes} but the package's component has {original.n_modes} modes",
+            model="changed", dataset="/@n_modes",
+        )
+
+
+def independent_directions(M: NDArray[np.float64], K: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A basis of the directions in which ``M`` or ``K`` is not zero (n, n_k).
+
+    Notes
+    -----
+    A combination of basis vectors that is zero in the physical coordinates has zero mass and
+    zero stiffness. Scaling ``A = M / max|M| + K / max|K|`` to unit diagonal (Jacobi) makes
+    the test independent of each coordinate's units; eigenvalues below
+    :data:`DEPENDENT_RTOL` of the largest mark the dependent combinations.
+    """
+    A = M / max(np.abs(M).max(initial=0.0), 1e-300) + K / max(np.abs(K).max(initial=0.0), 1e-300)
+    d = np.sqrt(np.maximum(np.diag(A), 1e-300))
+    lam, U = la.eigh(A / np.outer(d, d))
+    keep = lam > DEPENDENT_RTOL * max(float(lam.max(initial=0.0)), 1e-300)
+    if keep.all():
+        return np.eye(M.shape[0])
+    return (U[:, keep].T / d).T
+
+
+def _guyan(K: NDArray[np.float64], n: int) -> NDArray[np.float64]:
+    """Static condensation of the trailing ``n`` coordinates: ``[I; -K_ww^-1 K_wq]``."""
+    m = K.shape[0] - n
+    return np.vstack([np.eye(m), -la.solve(K[m:, m:], K[m:, :m], assume_a="sym")])
+
+
+def reduce_changed_system(
+    package: ClaPackage, changed: CraigBampton, method: Method = "projection"
+) -> ReducedSystem:
+    """Project the changed system on ``method``'s basis.
+
+    Parameters
+    ----------
+    package : ClaPackage
+        The original CLA.
+    changed : CraigBampton
+        The changed component; its slot k replaces the original slot k.
+    method : Method
+        One of :data:`~recla.reanalysis.methods.METHODS`.
+
+    Returns
+    -------
+    ReducedSystem
+    """
+    if method not in METHODS:
+        raise fault("method", f"is {method!r}; choose from {', '.join(METHODS)}")
+    check_changed(package, changed)
+    g = METHODS[method](package, changed)
+    c = g.coords
+    M_r, K_r, C_r = (
+        main + g.B.T @ X @ g.B for main, X in ((g.main_M, c.M), (g.main_K, c.K), (g.main_C, c.C))
+    )
+    T = _guyan(K_r, g.condense) if g.condense else np.eye(K_r.shape[0])
+    M_r, K_r, C_r = (T.T @ A @ T for A in (M_r, K_r, C_r))
+    T_k = independent_directions(M_r, K_r)
+    M_r, K_r, C_r = (T_k.T @ A @ T_k for A in (M_r, K_r, C_r))
+    T = T @ T_k
+    M_r, K_r, C_r = ((A + A.T) / 2 for A in (M_r, K_r, C_r))
+    n_negative, worst = _negative_directions(M_r)
+    if n_negative:
+        warnings.warn(
+            f"{method}: the reduced mass has {n_negative} negative direction(s) (down to "
+            f"{worst:.2g} of the largest), treated as massless: Eq. 8 gives the residual "
+            "coordinates only the mass change, and this change removes mass; "
+            "residual-vectors keeps their inertia and stays positive definite",
+            IndefiniteMassWarning,
+            stacklevel=2,
+        )
+    return ReducedSystem(
+        M=M_r,
+        C=C_r,
+        K=K_r,
+        modes=normal_modes(M_r, K_r),
+        to_component=c.T @ g.B @ T,
+        to_outputs=g.to_outputs @ T,
+        force=T.T @ g.force,
+    )
+
+
+def nearest_damping(
+    frequency_hz: NDArray[np.float64], zeta: NDArray[np.float64], new_hz: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Each new mode's damping ratio: that of the original mode nearest in frequency."""
+    if frequency_hz.size == 0:
+        return np.zeros_like(new_hz)
+    nearest = np.argmin(np.abs(new_hz[:, None] - frequency_hz[None, :]), axis=1)
+    return zeta[nearest]
+
+
+def _solve_reduced(
+    reduced: ReducedSystem,
+    package: ClaPackage,
+    force: NDArray[np.float64],
+    h: float,
+    damping: DampingRule,
+) -> Response:
+    """Response of the reduced coordinates ``[Q; Q_s]`` to the reduced force (n_r, n_t)."""
+    modes = reduced.modes
+    Phi, Psi = modes.Phi, modes.Psi
+    if damping == "modal":
+        zeta = nearest_damping(package.frequency_hz, package.zeta, modes.frequency_hz)
+        Q = solve_modal(modes.omega, zeta, Phi.T @ force, h)
+    else:
+        C = Phi.T @ reduced.C @ Phi
+        if _negative_directions(C)[0]:
+            raise NumericalError(
+                "the projected damping of this basis is indefinite (the original component's "
+                "damping subtracted through the modes)",
+                parameter="damping",
+            )
+        on_static = np.abs(reduced.C @ Psi).max(initial=0.0)
+        if on_static > DAMPING_ON_STATIC_RTOL * max(np.abs(reduced.C).max(initial=0.0), 1e-300):
+            raise NumericalError(
+                "the projected damping acts on massless coordinates", parameter="damping"
+            )
+        Q = solve_coupled(np.eye(Phi.shape[1]), C, np.diag(modes.omega**2), Phi.T @ force, h)
+    return superpose(Q, static_response(Psi.T @ force, h), Phi, Psi)
+
+
+def reanalyze(
+    package: ClaPackage,
+    changed: CraigBampton,
+    *,
+    method: Method = "projection",
+    damping: DampingRule = "modal",
+) -> Reanalysis:
+    """Predict the coupled response of the system with the ``changed`` component.
+
+    Parameters
+    ----------
+    package : ClaPackage
+        The original CLA: modes at the component, modal forces, the original component.
+    changed : CraigBampton
+        The changed component, same number of modes and boundary DOFs; its mode k replaces
+        the original mode k (pair them first with :func:`recla.reanalysis.pairing.pair_modes`
+        if the change reorders them).
+    method : Method
+        The Galerkin basis (:data:`~recla.reanalysis.methods.METHODS`):
+
+        * ``"projection"``: the original system modes (Eq. 12);
+        * ``"conversion"``: the same, with each component mode's stiffness change turned
+          into a mass change (Eq. 33);
+        * ``"residual"``, ``"residual-guyan"``, ``"residual-vectors"``: the modes plus the
+          vendor's residual vectors (Eq. 8; its Guyan form, Eq. 34; with their own residual
+          mass); they need the package's residual flexibility;
+        * ``"enriched"``: the modes plus unit vectors on the component's modal coordinates.
+    damping : {"modal", "projected"}
+        ``"modal"`` gives each mode of the reduced system the damping ratio of the original
+        mode nearest in frequency, the rule the re-run CLA follows. ``"projected"`` uses the
+        literal ``c_j + B^T dC B`` with ``C_c`` from each component's ``zeta``; the reduced
+        equations are then coupled through damping and solved as such.
+
+    Returns
+    -------
+    Reanalysis
+        Responses in the changed component's CB coordinates and at the main outputs.
+    """
+    if damping not in DAMPING_RULES:
+        raise fault("damping", f"is {damping!r}; choose from {', '.join(DAMPING_RULES)}")
+    reduced = reduce_changed_system(package, changed, method)
+    responses: dict[str, CaseResponse] = {}
+    for name, load in package.loads.items():
+        force = reduced.force @ np.vstack([load.modal_force, load.static_force])
+        x = _solve_reduced(reduced, package, force, load.dt, damping)
+        responses[name] = case_response(
+            changed, load.time, x.map(reduced.to_component), x.map(reduced.to_outputs)
+        )
+    return Reanalysis(
+        method=method, damping=damping, frequency_hz=reduced.frequency_hz, responses=responses
+    )

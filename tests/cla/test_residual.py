@@ -1,0 +1,196 @@
+"""Residual flexibility and the methods beyond the paper, against independent computations.
+
+* the vendor's inertia-relief residual flexibility equals the sum over the dropped modes;
+* ``residual-vectors`` and ``enriched`` equal a Galerkin projection of the *whole* changed
+  system (vendor matrices) on their bases;
+* ``residual-guyan`` equals the paper's Eq. 34 written in flexibility form;
+* ``residual`` (Eq. 8) and its Guyan form coincide for a pure stiffness change.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+import scipy.linalg as la
+from conftest import free_beam
+
+from recla.cla.coupling import couple
+from recla.cla.package import run_cla, truncated
+from recla.cla.residual import elastic_flexibility, residual_flexibility
+from recla.cms.craig_bampton import craig_bampton
+from recla.demos import beam
+from recla.dynamics.modal import normal_modes
+from recla.errors import InputError
+from recla.reanalysis.solve import (
+    IndefiniteMassWarning,
+    independent_directions,
+    reanalyze,
+    reduce_changed_system,
+)
+from recla.results.compare import compare
+
+N_MODES = 13  # 5 rigid + 8 elastic: the paper's Fig. 3 truncation
+
+
+def _component(stiffness: float, mass: float = 1.0):
+    fe = beam.component_fe(stiffness)
+    return craig_bampton(mass * fe.M, fe.K, fe.boundary, outputs=fe.outputs)
+
+
+@pytest.fixture(scope="module")
+def study():
+    main = beam.main_structure(beam.DT)
+    original = _component(1.0)
+    complete = run_cla(main, original, residual=True)
+    return main, original, complete
+
+
+def test_elastic_flexibility_is_the_modal_sum():
+    """Free-free consistent beam, torsion kept: A G_s A^T = sum phi phi^T / omega^2."""
+    M, K = free_beam(6)
+    modes = normal_modes(M, K)
+    rigid = modes.omega == 0
+    assert rigid.sum() == 6
+    columns = np.array([0, 7, 20, 41])
+    G = elastic_flexibility(M, K, modes.Phi[:, rigid], columns)
+    Phi, omega = modes.Phi[:, ~rigid], modes.omega[~rigid]
+    G_ref = (Phi / omega**2) @ Phi[columns].T
+    assert np.abs(G - G_ref).max() < 1e-9 * np.abs(G_ref).max()
+    # Self-equilibrated: no rigid-body inertia in it.
+    assert np.abs(modes.Phi[:, rigid].T @ M @ G).max() < 1e-9 * np.abs(G).max()
+
+
+@pytest.mark.parametrize("n_modes", [7, N_MODES, 19])
+def test_vendor_residual_equals_the_dropped_modes(study, n_modes):
+    main, original, complete = study
+    system = couple(original, main)
+    modes = normal_modes(system.M, system.K, n_modes=n_modes)
+    rows_o = system.main_to_system[main.outputs]
+    vendor = residual_flexibility(system.M, system.K, modes, np.arange(system.n_c), rows_o)
+    summed = truncated(complete, n_modes, residual=True).residual
+    assert summed is not None
+    for name in ("flexibility", "mass", "outputs"):
+        a, b = getattr(vendor, name), getattr(summed, name)
+        scale = np.abs(b if name == "mass" else summed.flexibility).max()
+        assert np.abs(a - b).max() < 1e-8 * scale, name
+    assert la.eigvalsh(vendor.flexibility).min() > -1e-12 * la.norm(vendor.flexibility)
+
+
+def test_complete_package_has_zero_residual(study):
+    _, _, complete = study
+    assert complete.residual is not None
+    assert np.abs(complete.residual.flexibility).max() == 0.0
+
+
+def _system_basis(study, changed, n_modes, kind):
+    """The method's basis in the whole system's coordinates, from the vendor's matrices."""
+    main, original, _ = study
+    system = couple(original, main)
+    modes = normal_modes(system.M, system.K, n_modes=n_modes)
+    n, n_i, n_c = system.K.shape[0], original.n_modes, original.n_c
+    if kind == "residual-vectors":
+        rigid = modes.omega == 0
+        X = elastic_flexibility(system.M, system.K, modes.Phi[:, rigid], np.arange(n_c))
+        el = ~rigid
+        X -= (modes.Phi[:, el] / modes.omega[el] ** 2) @ modes.Phi[:n_c, el].T
+        # Unit-stiffness combinations of the residual vectors: scaled column by column, some
+        # combinations have 1e-13 of the modes' mass and would pass for massless.
+        g, U = la.eigh(X[:n_c])
+        keep = g > 1e-9 * g.max()
+        W = np.hstack([modes.Phi, X @ (U[:, keep] / np.sqrt(g[keep]))])
+    else:
+        Phi_hat = modes.Phi.copy()
+        Phi_hat[:n_i] = 0.0
+        E = np.zeros((n, n_i))
+        E[:n_i] = np.eye(n_i)
+        W = np.hstack([Phi_hat, E])
+    changed_system = couple(changed, main)
+    M, K = W.T @ changed_system.M @ W, W.T @ changed_system.K @ W
+    T = independent_directions(M, K)
+    return normal_modes(T.T @ M @ T, T.T @ K @ T).frequency_hz
+
+
+@pytest.mark.parametrize("method", ["residual-vectors", "enriched"])
+@pytest.mark.parametrize("n_modes", [7, 11])
+def test_method_is_the_galerkin_projection_of_the_whole_changed_system(study, method, n_modes):
+    _, _, complete = study
+    changed = _component(0.6, mass=1.4)
+    package = truncated(complete, n_modes, residual=True)
+    ours = reduce_changed_system(package, changed, method).frequency_hz
+    reference = _system_basis(study, changed, n_modes, method)
+    assert ours.size == reference.size
+    np.testing.assert_allclose(ours, reference, rtol=1e-7, atol=1e-6)
+
+
+def test_residual_guyan_is_eq34(study):
+    """Eq. 34 in flexibility form: with ``T = (I + G dK)^-1``, ``u_a = T phi_c Q`` and
+    ``M = I + (T phi)^T dM (T phi)``, ``K = k_j + phi^T dK T phi``."""
+    _, original, complete = study
+    changed = _component(1.8, mass=1.2)
+    package = truncated(complete, N_MODES, residual=True)
+    assert package.residual is not None
+    G, phi = package.residual.flexibility, package.phi_component
+    dM, dK = changed.M - original.M, changed.K - original.K
+    T = la.solve(np.eye(G.shape[0]) + G @ dK, phi)
+    M = np.eye(phi.shape[1]) + T.T @ dM @ T
+    K = np.diag(package.omega**2) + phi.T @ dK @ T
+    reference = normal_modes((M + M.T) / 2, (K + K.T) / 2).frequency_hz
+    ours = reduce_changed_system(package, changed, "residual-guyan").frequency_hz
+    np.testing.assert_allclose(ours, reference, rtol=1e-8, atol=1e-8)
+
+
+def test_eq8_and_eq34_coincide_for_a_stiffness_change(study):
+    """With dM = 0 the residual coordinates of Eq. 8 are massless: Guyan is exact."""
+    _, _, complete = study
+    changed = _component(beam.STIFFNESS_CHANGE)
+    package = truncated(complete, N_MODES, residual=True)
+    eq8 = reanalyze(package, changed, method="residual")
+    eq34 = reanalyze(package, changed, method="residual-guyan")
+    assert max(r.max_dev for r in compare(eq8.responses, eq34.responses)) < 1e-9
+
+
+def test_residual_methods_improve_on_projection(study):
+    main, _, complete = study
+    changed = _component(beam.STIFFNESS_CHANGE)
+    rerun = run_cla(main, changed)
+    package = truncated(complete, N_MODES, residual=True)
+
+    def error(method: str) -> float:
+        rows = compare(reanalyze(package, changed, method=method).responses, rerun.responses)
+        return {r.group: r.max_dev for r in rows}["recovery/dtm"]
+
+    mp, rf, rv, enr = (error(m) for m in ("projection", "residual", "residual-vectors",
+                                          "enriched"))
+    assert rv < rf < mp
+    assert enr < rv
+
+
+def test_residual_methods_need_the_residual(study):
+    _, _, complete = study
+    package = truncated(complete, N_MODES)
+    with pytest.raises(InputError, match="residual flexibility") as caught:
+        reanalyze(package, _component(2.0), method="residual")
+    assert (caught.value.model, caught.value.dataset) == ("package", "/residual")
+
+
+def test_truncating_a_package_without_residual_cannot_invent_one():
+    main = beam.main_structure(beam.DT)
+    package = run_cla(main, _component(1.0), n_modes=N_MODES)
+    with pytest.raises(InputError, match="residual"):
+        truncated(package, 7, residual=True)
+
+
+def test_eq8_warns_when_a_mass_reduction_makes_its_mass_indefinite(study):
+    """Eq. 8 gives the residual coordinates only dM; halving the mass makes it negative there.
+    The residual vectors keep their own inertia, so their reduced mass stays definite."""
+    _, _, complete = study
+    lighter = _component(1.0, mass=0.5)
+    package = truncated(complete, 7, residual=True)
+    with pytest.warns(IndefiniteMassWarning, match="residual: the reduced mass has"):
+        reduce_changed_system(package, lighter, "residual")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        reduced = reduce_changed_system(package, lighter, "residual-vectors")
+    assert la.eigvalsh(reduced.M).min() > 0

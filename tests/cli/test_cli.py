@@ -1,0 +1,567 @@
+"""The ``recla`` command on the beam demonstration's files: the flow, and every user error.
+
+The files are written once per session with a coarse time step (101 samples); the whole flow
+(reduce, cla, reanalyze, compare) then runs in well under a second per command.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import os
+import shutil
+import subprocess
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import recla
+from recla.cli.main import main
+from recla.demos import beam
+from recla.demos.beam_report import write_inputs
+from recla.io.hdf5 import sha256
+from recla.io.models import read_component, write_fe_component, write_main
+from recla.reanalysis.methods import METHODS
+
+DT = 1e-2
+INPUTS = ("beam_b.h5", "beam_a.fe.h5", "beam_a_stiff.fe.h5", "beam_a.h5", "beam_a_stiff.h5")
+GROUPS = {"component/d", "component/v", "component/a", "outputs/d", "outputs/v", "outputs/a",
+          "recovery/dtm", "recovery/atm"}
+
+
+def run(argv: Sequence[str | Path]) -> tuple[int, str, str]:
+    """``recla ARGV`` in this process: exit status, stdout, stderr."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        status = main([str(a) for a in argv])
+    return status, out.getvalue(), err.getvalue()
+
+
+def run_ok(argv: Sequence[str | Path]) -> str:
+    status, out, err = run(argv)
+    assert (status, err) == (0, ""), err
+    return out
+
+
+@pytest.fixture(scope="session")
+def demo_dir(tmp_path_factory) -> Path:
+    """The demonstration's input files, with a coarse load case."""
+    out = tmp_path_factory.mktemp("demo")
+    assert {p.name for p in write_inputs(out)} == set(INPUTS)
+    write_main(out / "beam_b.h5", beam.main_structure(dt=DT))
+    return out
+
+
+@pytest.fixture(scope="session")
+def flow(demo_dir, tmp_path_factory) -> dict[str, object]:
+    """reduce -> cla --modes 7 -> reanalyze (both methods) -> full cla of the changed beam."""
+    d = tmp_path_factory.mktemp("flow")
+    for name in INPUTS:
+        shutil.copy(demo_dir / name, d / name)
+    stdout = {
+        "sc.h5": run_ok(["reduce", d / "beam_a.fe.h5", "-o", d / "sc.h5"]),
+        "sc_stiff.h5": run_ok(["reduce", d / "beam_a_stiff.fe.h5", "-o", d / "sc_stiff.h5"]),
+        "cla7.h5": run_ok(["cla", d / "beam_b.h5", d / "sc.h5", "-o", d / "cla7.h5",
+                           "--modes", "7"]),
+        "cla_all.h5": run_ok(["cla", d / "beam_b.h5", d / "sc.h5", "-o", d / "cla_all.h5"]),
+        "reference.h5": run_ok(["cla", d / "beam_b.h5", d / "sc_stiff.h5",
+                                "-o", d / "reference.h5"]),
+        "cla13r.h5": run_ok(["cla", d / "beam_b.h5", d / "sc.h5", "-o", d / "cla13r.h5",
+                             "--modes", "13", "--residual-flexibility"]),
+    }
+    for package in ("cla7", "cla_all"):
+        for method in ("projection", "conversion"):
+            name = f"{package}_{method}.h5"
+            stdout[name] = run_ok(["reanalyze", d / f"{package}.h5", d / "sc_stiff.h5",
+                                   "-o", d / name, "--method", method])
+    for method in METHODS:
+        name = f"cla13r_{method}.h5"
+        stdout[name] = run_ok(["reanalyze", d / "cla13r.h5", d / "sc_stiff.h5", "-o", d / name,
+                               "--method", method])
+    return {"dir": d, "stdout": stdout}
+
+
+def compare_json(result: Path, reference: Path) -> list[dict]:
+    return json.loads(run_ok(["compare", result, reference, "--json"]))
+
+
+# --------------------------------------------------------------------------- the flow
+
+
+def test_flow_writes_every_file_and_says_so(flow):
+    d: Path = flow["dir"]
+    for name, out in flow["stdout"].items():
+        assert (d / name).is_file()
+        assert out.startswith(f"{d / name}: ")
+        lines = out.splitlines()
+        assert len(lines) == 1 or (len(lines) == 2 and lines[1].startswith("trust: "))
+    assert "7 system modes (5 rigid)" in flow["stdout"]["cla7.h5"]
+    assert "0 static" in flow["stdout"]["cla7.h5"]
+    assert "conversion, damping modal, 7 reduced modes" in flow["stdout"]["cla7_conversion.h5"]
+    assert not [p for p in d.iterdir() if p.name.startswith(".")]  # no temporary left over
+    assert (d / "cla7.h5").stat().st_mode & 0o777 == 0o666 & ~_umask()  # not mkstemp's 0o600
+
+
+def _umask() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return umask
+
+
+def test_reduce_reproduces_the_demo_component(flow, demo_dir):
+    ours, demo = read_component(flow["dir"] / "sc.h5"), read_component(demo_dir / "beam_a.h5")
+    scale = np.abs(demo.K).max()
+    np.testing.assert_allclose(ours.M, demo.M, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ours.K, demo.K, rtol=0, atol=1e-12 * scale)
+    assert ours.n_modes == demo.n_modes == 12
+    np.testing.assert_array_equal(ours.zeta, demo.zeta)
+    assert sorted(ours.recovery) == sorted(demo.recovery) == ["atm", "dtm"]
+    for name, rec in demo.recovery.items():
+        np.testing.assert_allclose(ours.recovery[name].matrix, rec.matrix, rtol=0, atol=1e-12)
+        assert ours.recovery[name].on == rec.on
+        assert ours.recovery[name].labels == rec.labels == tuple(
+            f"point 1 {c}" for c in beam.DOF_NAMES
+        )
+
+
+def test_reduce_reads_a_sparse_fe_file(flow, tmp_path):
+    fe = beam.component_fe()
+    sparse = tmp_path / "sparse.fe.h5"
+    write_fe_component(sparse, fe.with_(M=sp.csr_array(fe.M), K=sp.csr_array(fe.K)))
+    with h5py.File(sparse) as f:
+        assert isinstance(f["K"], h5py.Group)
+    run_ok(["reduce", sparse, "-o", tmp_path / "sc.h5"])
+    ours, dense = read_component(tmp_path / "sc.h5"), read_component(flow["dir"] / "sc.h5")
+    np.testing.assert_allclose(ours.M, dense.M, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ours.K, dense.K, rtol=0, atol=1e-9 * np.abs(dense.K).max())
+
+
+def test_reduce_truncates(flow, tmp_path):
+    out = run_ok(["reduce", flow["dir"] / "beam_a.fe.h5", "-o", tmp_path / "sc.h5",
+                  "--modes", "4", "--zeta", "0.02"])
+    assert "4 fixed-interface modes" in out
+    sc = read_component(tmp_path / "sc.h5")
+    assert sc.n_modes == 4 and sc.n_c == 9
+    np.testing.assert_array_equal(sc.zeta, np.full(4, 0.02))
+
+
+def test_compare_prints_a_table(flow):
+    d: Path = flow["dir"]
+    lines = run_ok(["compare", d / "cla7_projection.h5", d / "reference.h5"]).splitlines()
+    assert lines[0].split() == ["case", "group", "max_dev", "peak_err", "at", "row"]
+    rows = [line.split() for line in lines[1:]]
+    assert {r[1] for r in rows} == GROUPS and {r[0] for r in rows} == {"lateral"}
+    table = {r[1]: (float(r[2]), int(r[4])) for r in rows}
+    parsed = {row["group"]: row for row in
+              compare_json(d / "cla7_projection.h5", d / "reference.h5")}
+    for group, (value, at_row) in table.items():
+        assert value == pytest.approx(parsed[group]["max_dev"], rel=1e-3)
+        assert at_row == parsed[group]["at_row"]
+
+
+def test_compare_json_conversion_beats_projection(flow):
+    d: Path = flow["dir"]
+    rows = {m: compare_json(d / f"cla7_{m}.h5", d / "reference.h5")
+            for m in ("projection", "conversion")}
+    for method_rows in rows.values():
+        assert {r["group"] for r in method_rows} == GROUPS
+        assert {r["case"] for r in method_rows} == {"lateral"}
+        sizes = {r["group"]: len(r["row_max_dev"]) for r in method_rows}
+        assert sizes["recovery/dtm"] == 5 and sizes["outputs/d"] == 2
+        assert sizes["component/d"] == 17
+    tip = {m: next(r["max_dev"] for r in rows[m] if r["group"] == "recovery/dtm") for m in rows}
+    assert 0 < tip["conversion"] < tip["projection"]
+
+
+@pytest.mark.parametrize("method", ["projection", "conversion"])
+def test_every_mode_kept_reproduces_the_rerun(flow, method):
+    d: Path = flow["dir"]
+    rows = compare_json(d / f"cla_all_{method}.h5", d / "reference.h5")
+    assert {r["group"] for r in rows} == GROUPS
+    worst = max(r["max_dev"] for r in rows)
+    assert worst < 1e-8
+
+
+def test_residual_flexibility_flows_file_to_file(flow):
+    """cla --residual-flexibility stores /residual; every method reads it back, and at 5+8
+    modes enrichment and the residual vectors beat the paper's methods on the tip."""
+    d: Path = flow["dir"]
+    assert "residual flexibility" in flow["stdout"]["cla13r.h5"]
+    with h5py.File(d / "cla13r.h5") as f:
+        assert f["residual/flexibility"].shape == (17, 17)
+        assert f["residual/mass"].shape == (17, 17)
+        assert f["residual/outputs"].shape == (2, 17)
+    tip = {m: {r["group"]: r["max_dev"] for r in compare_json(d / f"cla13r_{m}.h5",
+                                                               d / "reference.h5")}["recovery/dtm"]
+           for m in METHODS}
+    assert tip["enriched"] < tip["residual-vectors"] < tip["conversion"] < tip["projection"]
+    assert tip["residual"] < tip["projection"]
+
+
+def test_reanalyze_prints_and_stores_the_trust_indicator(flow):
+    d: Path = flow["dir"]
+    out = flow["stdout"]["cla13r_conversion.h5"]
+    assert out.splitlines()[1].startswith("trust: poor: estimated error up to ")
+    with h5py.File(d / "cla13r_conversion.h5") as f:
+        trust = f["trust"]
+        assert trust.attrs["verdict"] == "poor"
+        assert trust.attrs["coarser_modes"] == 9
+        labels = [x.decode() for x in trust["labels"][()]]
+        assert "lateral/recovery/atm" in labels
+        estimate = trust["estimate"][()]
+        np.testing.assert_allclose(estimate, trust["spread"][()] + trust["truncation"][()])
+        assert trust.attrs["estimate"] == pytest.approx(
+            max(e for e, name in zip(estimate, labels, strict=True)
+                if "/recovery/" in name))
+
+
+def test_pair_by_mac_records_the_pairing(flow, tmp_path):
+    d: Path = flow["dir"]
+    out = run_ok(["reanalyze", d / "cla7.h5", d / "sc_stiff.h5", "-o", tmp_path / "p.h5",
+                  "--method", "conversion", "--pair", "mac", "--no-trust"])
+    assert out.splitlines()[0].startswith("pairing by MAC on 'dtm': ")
+    with h5py.File(tmp_path / "p.h5") as f:
+        assert "trust" not in f
+        order = f["pairing/order"][()]
+        assert sorted(order) == list(range(12))
+        assert np.all(np.abs(f["pairing/sign"][()]) == 1)
+
+
+def test_result_records_its_inputs(flow):
+    d: Path = flow["dir"]
+    with h5py.File(d / "cla7_conversion.h5") as f:
+        attrs = dict(f.attrs)
+    assert attrs["method"] == "conversion" and attrs["damping"] == "modal"
+    assert attrs["package_file"] == "cla7.h5" and attrs["changed_file"] == "sc_stiff.h5"
+    assert attrs["package_sha256"] == sha256(d / "cla7.h5")
+    assert attrs["changed_sha256"] == sha256(d / "sc_stiff.h5")
+
+
+def test_projected_damping_is_recorded(flow, tmp_path):
+    d: Path = flow["dir"]
+    run_ok(["reanalyze", d / "cla7.h5", d / "sc_stiff.h5", "-o", tmp_path / "out.h5",
+            "--method", "projection", "--damping", "projected"])
+    with h5py.File(tmp_path / "out.h5") as f:
+        assert f.attrs["damping"] == "projected"
+
+
+def test_the_console_command_in_a_subprocess(flow, tmp_path):
+    """The same flow in fresh processes gives the same comparison, and errors are one line."""
+    src = Path(recla.__file__).resolve().parents[1]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(src), *filter(None, [os.environ.get("PYTHONPATH")])])}
+
+    def recla_(*argv: str | Path) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([sys.executable, "-m", "recla.cli.main", *map(str, argv)],
+                              capture_output=True, text=True, env=env, cwd=tmp_path, timeout=60)
+
+    demo = flow["dir"]
+    steps = [
+        ("reduce", demo / "beam_a.fe.h5", "-o", "sc.h5"),
+        ("reduce", demo / "beam_a_stiff.fe.h5", "-o", "sc_stiff.h5"),
+        ("cla", demo / "beam_b.h5", "sc.h5", "-o", "cla7.h5", "--modes", "7"),
+        ("reanalyze", "cla7.h5", "sc_stiff.h5", "-o", "conversion.h5", "--method", "conversion"),
+    ]
+    for step in steps:
+        done = recla_(*step)
+        assert (done.returncode, done.stderr) == (0, ""), done.stderr
+    done = recla_("compare", "conversion.h5", demo / "reference.h5", "--json")
+    assert done.returncode == 0
+    theirs = {r["group"]: r["max_dev"] for r in json.loads(done.stdout)}
+    ours = {r["group"]: r["max_dev"]
+            for r in compare_json(demo / "cla7_conversion.h5", demo / "reference.h5")}
+    assert theirs.keys() == ours.keys() == GROUPS
+    for group, value in ours.items():
+        assert theirs[group] == pytest.approx(value, rel=1e-9)
+    done = recla_("compare", "conversion.h5", "missing.h5")
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr == "recla compare: error: missing.h5: no such file\n"
+
+
+# --------------------------------------------------------------------------- user errors
+
+Edit = Callable[[h5py.File], None]
+
+
+def _edit(src: Path, dst: Path, edit: Edit) -> Path:
+    shutil.copy(src, dst)
+    with h5py.File(dst, "r+") as f:
+        edit(f)
+    return dst
+
+
+def _set(name: str, change: Callable[[np.ndarray], np.ndarray]) -> Edit:
+    def edit(f: h5py.File) -> None:
+        value = change(f[name][()])
+        del f[name]
+        f[name] = value
+    return edit
+
+
+def _delete(name: str) -> Edit:
+    def edit(f: h5py.File) -> None:
+        del f[name]
+    return edit
+
+
+def _nonsymmetric(K):
+    K = K.copy()
+    K[0, 1] += 1e-3 * np.abs(K).max()
+    return K
+
+
+def _indefinite(K):
+    return K - 1e-3 * np.linalg.eigvalsh(K).max() * np.eye(len(K))
+
+
+def _nan_at(A):
+    A = A.copy()
+    A[3, 3] = np.nan
+    return A
+
+
+def _coupled_qb(K, definite_bb: bool = True):
+    K, n_i, scale = K.copy(), 12, np.abs(K).max()
+    if definite_bb:
+        K[n_i:, n_i:] += 1e-2 * scale * np.eye(len(K) - n_i)
+    K[0, n_i] = K[n_i, 0] = 1e-3 * scale
+    return K
+
+
+def _coupled_qq(K):
+    K = K.copy()
+    K[0, 1] = K[1, 0] = 1e-3 * np.abs(K).max()
+    return K
+
+
+def _object_matrix(f: h5py.File) -> None:
+    n = f["K"].shape[0]
+    del f["K"]
+    f.create_dataset("K", data=np.full((n, n), "0", dtype=object), dtype=h5py.string_dtype())
+
+
+def _changed(d: Path, edit: Edit) -> list[str | Path]:
+    bad = _edit(d / "beam_a_stiff.h5", d / "bad.h5", edit)
+    return ["reanalyze", d / "cla7.h5", bad, "-o", d / "out.h5", "--method", "projection"]
+
+
+def _main(d: Path, edit: Edit) -> list[str | Path]:
+    bad = _edit(d / "beam_b.h5", d / "bad_lv.h5", edit)
+    return ["cla", bad, d / "beam_a.h5", "-o", d / "out.h5", "--modes", "7"]
+
+
+def _package(d: Path, edit: Edit) -> list[str | Path]:
+    bad = _edit(d / "cla7.h5", d / "bad_cla.h5", edit)
+    return ["reanalyze", bad, d / "beam_a_stiff.h5", "-o", d / "out.h5", "--method", "conversion"]
+
+
+def _add_residual(change: Callable[[np.ndarray], np.ndarray]) -> Edit:
+    def edit(f: h5py.File) -> None:
+        n_c, n_o = f["modes/phi_component"].shape[0], f["modes/phi_outputs"].shape[0]
+        f["residual/flexibility"] = change(np.eye(n_c))
+        f["residual/mass"] = np.eye(n_c)
+        f["residual/outputs"] = np.zeros((n_o, n_c))
+    return edit
+
+
+def _fe(d: Path, edit: Edit) -> list[str | Path]:
+    bad = _edit(d / "beam_a.fe.h5", d / "bad.fe.h5", edit)
+    return ["reduce", bad, "-o", d / "out.h5"]
+
+
+def _fewer_modes(d: Path) -> list[str | Path]:
+    run_ok(["reduce", d / "beam_a_stiff.fe.h5", "--modes", "10", "-o", d / "m10.h5"])
+    return ["reanalyze", d / "cla7.h5", d / "m10.h5", "-o", d / "out.h5", "--method", "projection"]
+
+
+def _truncated(d: Path) -> list[str | Path]:
+    shutil.copy(d / "beam_a.h5", d / "half.h5")
+    os.truncate(d / "half.h5", (d / "beam_a.h5").stat().st_size // 2)
+    return ["cla", d / "beam_b.h5", d / "half.h5", "-o", d / "out.h5"]
+
+
+def _text(d: Path) -> list[str | Path]:
+    (d / "notes.h5").write_text("K = [1 0; 0 1]\n")
+    return ["reanalyze", d / "cla7.h5", d / "notes.h5", "-o", d / "out.h5",
+            "--method", "projection"]
+
+
+def _hard_link(d: Path) -> list[str | Path]:
+    os.link(d / "beam_a_stiff.h5", d / "link.h5")
+    return ["reanalyze", d / "cla7.h5", d / "beam_a_stiff.h5", "-o", d / "link.h5",
+            "--method", "projection"]
+
+
+def _output_is_directory(d: Path) -> list[str | Path]:
+    (d / "results").mkdir()
+    return ["reduce", d / "beam_a.fe.h5", "-o", d / "results"]
+
+
+def _reanalyze(d: Path, *options: str) -> list[str | Path]:
+    return ["reanalyze", d / "cla7.h5", d / "beam_a_stiff.h5", "-o", d / "out.h5", *options]
+
+
+def _main_boundary(change: Callable[[np.ndarray], np.ndarray]) -> Callable[[Path], list]:
+    return lambda d: _main(d, _set("boundary", change))
+
+
+def _out_of_range(b: np.ndarray) -> np.ndarray:
+    return np.r_[b[:-1], 99]
+
+
+ERRORS: dict[str, tuple[Callable[[Path], list[str | Path]], tuple[str, ...]]] = {
+    # Each case: what builds the bad input and the command line, and what stderr must hold
+    # ("{d}" is the case's directory).
+    "non-symmetric K in a component": (
+        lambda d: _changed(d, _set("K", _nonsymmetric)),
+        ("error: {d}/bad.h5:/K: is not symmetric",)),
+    "indefinite K in the main structure": (
+        lambda d: _main(d, _set("K", _indefinite)),
+        ("error: {d}/bad_lv.h5:/K: is indefinite", "eigenvalue")),
+    "NaN in M": (
+        lambda d: _changed(d, _set("M", _nan_at)),
+        ("error: {d}/bad.h5:/M: contains 1 NaN or infinite",)),
+    "boundary out of range, main": (
+        _main_boundary(_out_of_range),
+        ("error: {d}/bad_lv.h5:/boundary: index 99 is out of range [0, 25)",)),
+    "boundary out of range, FE": (
+        lambda d: _fe(d, _set("boundary", _out_of_range)),
+        ("error: {d}/bad.fe.h5:/boundary: index 99 is out of range [0, 25)",)),
+    "boundary size differs from the component's": (
+        _main_boundary(lambda b: b[:-1]),
+        ("error: {d}/bad_lv.h5:/boundary: has 4 DOFs but the component has 5 boundary DOFs",)),
+    "phi_component rows": (
+        lambda d: _package(d, _set("modes/phi_component", lambda p: p[:-1])),
+        ("error: {d}/bad_cla.h5:/modes/phi_component: has shape (16, 7), expected (17, 7)",)),
+    "force columns": (
+        lambda d: _main(d, _set("loads/lateral/force", lambda F: F[:, :-1])),
+        ("error: {d}/bad_lv.h5:/loads/lateral/force: has shape (1, 100), expected (1, 101)",)),
+    "changed component with other modes": (
+        _fewer_modes,
+        ("error: {d}/m10.h5:/@n_modes: is 10 but the package's component has 12 modes",)),
+    "missing K": (
+        lambda d: _changed(d, _delete("K")), ("error: {d}/bad.h5:/K: is missing",)),
+    "missing zeta in a package": (
+        lambda d: _package(d, _delete("modes/zeta")),
+        ("error: {d}/bad_cla.h5:/modes/zeta: is missing",)),
+    "truncated file": (_truncated, ("error: {d}/half.h5: is not a readable HDF5 file",)),
+    "text file": (_text, ("error: {d}/notes.h5: is not a readable HDF5 file",)),
+    "unknown method": (
+        lambda d: _reanalyze(d, "--method", "guess"),
+        ("recla reanalyze: error: argument --method: invalid choice: 'guess'",)),
+    "no command": (lambda d: [], ("recla: error: ", "required")),
+    "missing input": (
+        lambda d: ["cla", d / "beam_b.h5", d / "nothere.h5", "-o", d / "out.h5"],
+        ("error: {d}/nothere.h5: no such file",)),
+    "modes not mass-normalised": (
+        lambda d: _changed(d, _set("M", lambda M: 1.01 * M)),
+        ("error: {d}/bad.h5:/M: modes are not mass-normalised: max|M_qq - I| = 0.01",)),
+    "K_qb nonzero, K_bb definite": (
+        lambda d: _changed(d, _set("K", _coupled_qb)),
+        ("error: {d}/bad.h5:/K: K_qb is not zero",)),
+    "K_qq not diagonal": (
+        lambda d: _changed(d, _set("K", _coupled_qq)),
+        ("error: {d}/bad.h5:/K: K_qq is not diagonal",)),
+    "object dataset": (
+        lambda d: _changed(d, _object_matrix),
+        ("error: {d}/bad.h5:/K: has type object, expected numbers",)),
+    "boundary that does not restrain the FE model": (
+        lambda d: _fe(d, _set("boundary", lambda b: b[:1])),
+        ("error: {d}/bad.fe.h5:/K: K_oo is singular",)),
+    "too many modes": (
+        lambda d: ["cla", d / "beam_b.h5", d / "beam_a.h5", "-o", d / "out.h5", "--modes", "100"],
+        ("error: --modes: asked for 100 modes but the model has 27 finite modes "
+         "({d}/beam_b.h5 + {d}/beam_a.h5)",)),
+    "output is an input": (
+        lambda d: ["reanalyze", d / "cla7.h5", d / "beam_a_stiff.h5", "-o",
+                   d / "beam_a_stiff.h5", "--method", "projection"],
+        ("error: {d}/beam_a_stiff.h5: is also an input", "refusing to overwrite")),
+    "output is an input under another name": (
+        _hard_link, ("error: {d}/link.h5: is also an input ({d}/beam_a_stiff.h5)",)),
+    "output into a missing directory": (
+        lambda d: ["reduce", d / "beam_a.fe.h5", "-o", d / "nodir" / "out.h5"],
+        ("error: {d}/nodir/out.h5: output directory {d}/nodir does not exist",)),
+    "output is a directory": (
+        _output_is_directory, ("error: {d}/results: is a directory",)),
+    "residual method without residual flexibility": (
+        lambda d: _reanalyze(d, "--method", "residual"),
+        ("error: {d}/cla7.h5:/residual: is missing", "`recla cla --residual-flexibility`")),
+    "non-symmetric residual flexibility": (
+        lambda d: _package(d, _add_residual(lambda G: G + np.triu(np.ones_like(G), 1))),
+        ("error: {d}/bad_cla.h5:/residual/flexibility: is not symmetric",)),
+    "residual flexibility of the wrong size": (
+        lambda d: _package(d, _add_residual(lambda G: G[:-1])),
+        ("error: {d}/bad_cla.h5:/residual/flexibility: has shape (16, 17), expected (17, 17)",)),
+    "pairing on a recovery matrix the component lacks": (
+        lambda d: _reanalyze(d, "--method", "projection", "--pair", "mac", "--pair-basis", "ltm"),
+        ("recovery/ltm", "no recovery matrix 'ltm'")),
+    "compare a file without responses": (
+        lambda d: ["compare", d / "beam_a.h5", d / "cla7.h5"],
+        ("error: {d}/beam_a.h5:/responses: is missing",)),
+}
+
+
+@pytest.fixture
+def case_dir(flow, tmp_path) -> Path:
+    for name in (*INPUTS, "cla7.h5"):
+        shutil.copy(flow["dir"] / name, tmp_path / name)
+    return tmp_path
+
+
+def _snapshot(d: Path) -> dict[str, str]:
+    return {str(p.relative_to(d)): sha256(p) if p.is_file() else "dir" for p in d.rglob("*")}
+
+
+@pytest.mark.parametrize("case", list(ERRORS))
+def test_user_error(case_dir, case):
+    build, expected = ERRORS[case]
+    argv = build(case_dir)
+    before = _snapshot(case_dir)
+    status, out, err = run(argv)
+    assert status == 2
+    assert out == ""
+    assert err.count("\n") == 1 and err.endswith("\n"), err
+    assert "Traceback" not in err and "Error:" not in err  # no exception class names
+    assert err.startswith(f"recla {argv[0]}: error: " if argv else "recla: error: "), err
+    for part in expected:
+        assert part.format(d=case_dir) in err, err
+    assert _snapshot(case_dir) == before  # no output, no temporary, inputs byte-identical
+
+
+def test_failed_run_keeps_an_existing_output(case_dir):
+    out = case_dir / "out.h5"
+    shutil.copy(case_dir / "beam_a.h5", out)
+    before = sha256(out)
+    _edit(case_dir / "beam_a_stiff.h5", case_dir / "bad.h5", _delete("K"))
+    status, _, err = run(["reanalyze", case_dir / "cla7.h5", case_dir / "bad.h5", "-o", out,
+                          "--method", "projection"])
+    assert status == 2 and "bad.h5:/K: is missing" in err
+    assert sha256(out) == before
+
+
+def test_help_exits_zero(capsys):
+    assert main(["--help"]) == 0
+    assert "reanalyze" in capsys.readouterr().out
+
+
+def test_compare_json_is_strict_json_for_an_all_zero_reference(flow, tmp_path):
+    """A reference group that is identically zero gives max_dev null, not Infinity."""
+    d: Path = flow["dir"]
+    reference = tmp_path / "zero_reference.h5"
+    shutil.copy(d / "reference.h5", reference)
+    with h5py.File(reference, "r+") as f:
+        f["responses/lateral/recovery/dtm"][...] = 0.0
+    out = run_ok(["compare", "--json", d / "cla7_projection.h5", reference])
+
+    def reject(constant: str) -> None:
+        raise ValueError(f"non-standard JSON constant {constant}")
+
+    rows = {row["group"]: row for row in json.loads(out, parse_constant=reject)}
+    assert rows["recovery/dtm"]["max_dev"] is None
+    assert rows["recovery/atm"]["max_dev"] > 0

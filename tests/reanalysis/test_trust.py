@@ -1,0 +1,101 @@
+"""The trust indicator: its parts, its verdicts, and that it bounds the true error on the beam."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from recla.cla.package import run_cla, truncated
+from recla.cms.craig_bampton import craig_bampton
+from recla.demos import beam
+from recla.reanalysis.solve import reanalyze
+from recla.reanalysis.trust import (
+    FAIR,
+    GOOD,
+    Trust,
+    TrustRow,
+    assess,
+    coarser_truncation,
+    judged_groups,
+)
+from recla.results.compare import compare
+
+DT = 1e-3
+
+
+def _component(stiffness: float):
+    fe = beam.component_fe(stiffness)
+    return craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs)
+
+
+@pytest.fixture(scope="module")
+def beams():
+    main = beam.main_structure(DT)
+    original, changed = _component(1.0), _component(beam.STIFFNESS_CHANGE)
+    return run_cla(main, original, residual=True), changed, run_cla(main, changed)
+
+
+def test_coarser_truncation_keeps_clusters_and_rigid_modes(beams):
+    complete, _, _ = beams
+    assert coarser_truncation(truncated(complete, 13)) == 9  # half the elastic modes
+    assert coarser_truncation(truncated(complete, 15)) == 9  # 10 would split a pair
+    assert coarser_truncation(truncated(complete, 9)) == 7  # 4 elastic: the fewest judged
+    assert coarser_truncation(truncated(complete, 7)) == 0  # 2 elastic: too few
+    assert coarser_truncation(truncated(complete, 5)) == 0
+
+
+def test_enriched_has_no_spread_and_others_are_measured_against_it(beams):
+    complete, changed, _ = beams
+    package = truncated(complete, 11)
+    enriched = reanalyze(package, changed, method="enriched")
+    conversion = reanalyze(package, changed, method="conversion")
+    own = assess(package, changed, enriched)
+    assert all(row.spread == 0.0 for row in own.rows)
+    other = assess(package, changed, conversion)
+    spread = {(r.case, r.group): r.max_dev for r in compare(conversion.responses,
+                                                             enriched.responses)}
+    for row in other.rows:
+        assert row.spread == spread[(row.case, row.group)]
+        assert row.truncation == own.rows[other.rows.index(row)].truncation
+
+
+@pytest.mark.parametrize("n_modes", [9, 11, 13, 15])
+@pytest.mark.parametrize("method", ["projection", "conversion", "residual", "enriched"])
+def test_estimate_is_not_below_the_true_error(beams, n_modes, method):
+    """On the beam the indicator errs on the safe side at every truncation (docs/trust.md)."""
+    complete, changed, rerun = beams
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        package = truncated(complete, n_modes, residual=True)
+    result = reanalyze(package, changed, method=method)
+    rows = compare(result.responses, rerun.responses)
+    judged = judged_groups(r.group for r in rows)
+    assert judged == {"recovery/dtm", "recovery/atm"}
+    true = max(r.max_dev for r in rows if r.group in judged)
+    assert assess(package, changed, result).estimate >= true
+
+
+def _trust(*estimates: float, coarser: int = 7) -> Trust:
+    rows = tuple(TrustRow(case="c", group=f"recovery/g{k}", spread=e, truncation=0.0)
+                 for k, e in enumerate(estimates))
+    other = TrustRow(case="c", group="component/d", spread=9.0, truncation=9.0)
+    return Trust(method="conversion", coarser_modes=coarser, rows=(*rows, other))
+
+
+def test_verdicts_read_the_spacecraft_outputs_first():
+    assert judged_groups(["component/d", "outputs/a", "recovery/atm"]) == {"recovery/atm"}
+    assert judged_groups(["component/d", "outputs/a"]) == {"outputs/a"}
+    assert judged_groups(["component/d"]) == {"component/d"}
+
+
+def test_verdicts_read_the_physical_groups():
+    assert _trust(0.01, GOOD).verdict == "good"
+    assert _trust(0.01, FAIR).verdict == "fair"
+    poor = _trust(0.01, 0.3)
+    assert poor.verdict == "poor" and poor.estimate == 0.3
+    assert poor.explain().startswith("poor: estimated error up to 30 % of the peak "
+                                     "(recovery/g1 of case 'c')")
+    assert _trust(0.01, coarser=0).verdict == "unknown"
+    assert np.isnan(_trust(0.01, coarser=0).estimate)
