@@ -13,12 +13,11 @@ from recla.errors import InputError
 from recla.fe import shells
 from recla.fe.assembly import COMPONENTS, BeamModel, assemble, dofs_of, remove_dofs
 from recla.fe.elements import BeamSection
+from recla.fe.meshes import cylinder_mesh, rectangle_mesh
 from recla.fe.shells import (
     ShellModel,
     ShellSection,
     assemble_shells,
-    cylinder_mesh,
-    rectangle_mesh,
     shell_axes,
     shell_element,
 )

@@ -76,6 +76,11 @@ class MainStructure(Value):
     outputs : ndarray of int, shape (n_o,)
         Main DOFs whose response is reported.
     loads : mapping of str to LoadCase
+    dof_ids : ndarray of int64, shape (n_m, 2), optional
+        ``[grid, component]`` of each DOF (component 0 for scalar points and modal
+        coordinates), where known.
+    units : str or None
+        The consistent units of the model, where known.
     """
 
     M: Matrix
@@ -84,10 +89,15 @@ class MainStructure(Value):
     zeta: float = 0.0
     outputs: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     loads: Mapping[str, LoadCase] = field(default_factory=dict)
+    dof_ids: NDArray[np.int64] | None = None
+    units: str | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "boundary", np.asarray(self.boundary, dtype=np.int64))
         object.__setattr__(self, "outputs", np.asarray(self.outputs, dtype=np.int64))
+        if self.dof_ids is not None:
+            object.__setattr__(self, "dof_ids", np.asarray(self.dof_ids, dtype=np.int64))
+            require_shape(self.dof_ids, (self.K.shape[0], 2), "/dof_ids")
 
     @property
     def n_dofs(self) -> int:

@@ -71,6 +71,41 @@ class Recovery(Value):
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
+class BoundaryGeometry(Value):
+    """Where each boundary coordinate sits and in which frame it points.
+
+    Attributes
+    ----------
+    ids : ndarray of int64, shape (n_b, 2)
+        ``[grid, component]`` of each boundary coordinate, component 1-6 (Nastran's
+        T1, T2, T3, R1, R2, R3 in the grid's output frame).
+    xyz : ndarray, shape (n_b, 3)
+        The coordinate's grid location in the basic frame.
+    frames : ndarray, shape (n_b, 3, 3)
+        The grid's output frame: ``u_basic = frames[k] @ u_local`` for the translation (or
+        rotation) triple the coordinate belongs to.
+    """
+
+    ids: NDArray[np.int64]
+    xyz: NDArray[np.float64]
+    frames: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "ids", np.asarray(self.ids, dtype=np.int64))
+        n_b = int(np.shape(self.ids)[0]) if np.ndim(self.ids) == 2 else -1
+        require_shape(self.ids, (n_b, 2), "/boundary_ids")
+        require_shape(self.xyz, (n_b, 3), "/boundary_xyz")
+        require_shape(self.frames, (n_b, 3, 3), "/boundary_frames")
+        if n_b and not np.all((self.ids[:, 1] >= 1) & (self.ids[:, 1] <= 6)):
+            raise fault("/boundary_ids", "has a component outside 1..6")
+
+    @property
+    def n_b(self) -> int:
+        """The number of boundary coordinates."""
+        return int(self.ids.shape[0])
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
 class FEComponent(Value):
     """A component's physical model before reduction (the FE component file).
 
@@ -114,6 +149,10 @@ class CraigBampton(Value):
         Damping ratios of the fixed-interface modes.
     recovery : mapping of str to Recovery
         Output transformations, by name, each with ``n_c`` columns.
+    geometry : BoundaryGeometry or None
+        The boundary's grids, locations and frames, where known (a Nastran import).
+    units : str or None
+        The consistent units of the model (``"kg-mm-s"``), where known.
     """
 
     M: NDArray[np.float64]
@@ -121,6 +160,8 @@ class CraigBampton(Value):
     n_modes: int
     zeta: NDArray[np.float64]
     recovery: Mapping[str, Recovery] = field(default_factory=dict)
+    geometry: BoundaryGeometry | None = None
+    units: str | None = None
 
     def __post_init__(self) -> None:
         n_c = require_square_pair(self.M, self.K)
@@ -129,6 +170,9 @@ class CraigBampton(Value):
         require_shape(self.zeta, (self.n_modes,), "/zeta")
         for name, rec in self.recovery.items():
             require_shape(rec.matrix, (None, n_c), f"/recovery/{name}/matrix")
+        if self.geometry is not None and self.geometry.n_b != n_c - self.n_modes:
+            raise fault("/boundary_ids", f"has {self.geometry.n_b} rows for "
+                                         f"{n_c - self.n_modes} boundary coordinates")
 
     @property
     def n_c(self) -> int:

@@ -47,15 +47,17 @@ from typing import Literal
 
 import numpy as np
 import scipy.sparse as sp
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from recla.checks import fault
 from recla.cla.coupling import LoadCase, MainStructure
 from recla.cms.component import CraigBampton, FEComponent
 from recla.cms.craig_bampton import craig_bampton
-from recla.fe.assembly import BeamModel, assemble, dof, dofs_of, remove_dofs
+from recla.demos.builder import X_UP, Z_UP, MeshBuilder
+from recla.fe.assembly import dof, dofs_of, remove_dofs
 from recla.fe.elements import BeamSection
-from recla.fe.shells import ShellModel, ShellSection, assemble_shells, cylinder_mesh
+from recla.fe.meshes import cylinder_mesh
+from recla.fe.shells import ShellModel, ShellSection
 
 Size = Literal["full", "small"]
 """Mesh density: ``"full"`` (the paper's size) or ``"small"`` (same topology, for fast tests)."""
@@ -235,58 +237,6 @@ def spacecraft_mass(change: DesignChange = NO_CHANGE) -> float:
     return float(sum(mass * change.factors()[part][1] for part, mass in parts.items()))
 
 
-Up = tuple[float, float, float]
-"""A beam orientation vector (see :func:`recla.fe.elements.direction_cosines`)."""
-X_UP: Up = (1.0, 0.0, 0.0)
-"""Orientation vector of the sticks and the appendage brackets (along z, local y is global x)."""
-Z_UP: Up = (0.0, 0.0, 1.0)
-"""Orientation vector of the spokes, struts and booster joints, all off the z axis."""
-
-
-class _Mesh:
-    """Nodes, beams grouped by orientation vector, and lumped masses ``(node, kg, kg m^2)``:
-    the module's one mutable builder, private to the model functions."""
-
-    def __init__(self, nodes: list[NDArray[np.float64]]) -> None:
-        self.nodes = list(nodes)
-        self.beams: dict[Up, list[tuple[int, int, BeamSection]]] = {}
-        self.masses: list[tuple[int, float, float]] = []
-
-    def node(self, xyz: ArrayLike) -> int:
-        self.nodes.append(np.asarray(xyz, dtype=float))
-        return len(self.nodes) - 1
-
-    def beam(self, a: int, b: int, section: BeamSection, up: Up) -> None:
-        self.beams.setdefault(up, []).append((a, b, section))
-
-    def line(self, a: int, end: ArrayLike, n: int, section: BeamSection, up: Up) -> list[int]:
-        """``n`` equal elements from node ``a`` to new nodes up to ``end``; the line's nodes."""
-        start = self.nodes[a]
-        line = [a] + [self.node(start + (np.asarray(end) - start) * k / n) for k in range(1, n + 1)]
-        for p, q in pairwise(line):
-            self.beam(p, q, section, up)
-        return line
-
-    def nearest(self, xy: ArrayLike, among: list[int]) -> int:
-        target = np.asarray(xy, dtype=float)
-        return min(among, key=lambda k: float(np.linalg.norm(self.nodes[k][:2] - target)))
-
-    def matrices(self, shells: ShellModel | None = None) -> tuple[sp.csr_array, sp.csr_array]:
-        """``(K, M)`` on 6 DOFs per node: shells (first nodes), beams, then lumped masses."""
-        n = len(self.nodes)
-        K, M = sp.csr_array((6 * n, 6 * n)), sp.csr_array((6 * n, 6 * n))
-        if shells is not None:
-            K, M = assemble_shells(shells, n_nodes=n)
-        for up, els in self.beams.items():
-            K_b, M_b = assemble(BeamModel(np.array(self.nodes), np.array([e[:2] for e in els]),
-                                          tuple(e[2] for e in els), np.array(up)))
-            K, M = K + K_b, M + M_b
-        lumped = np.zeros((n, 6))
-        for k, mass, inertia in self.masses:
-            lumped[k] += [mass] * 3 + [inertia] * 3
-        return sp.csr_array(K), sp.csr_array(M + sp.diags_array(lumped.ravel()))
-
-
 @dataclass(frozen=True, eq=False)
 class LaunchVehicle:
     """The LV stick, torsion removed: 5 DOFs per node, node ``n`` on rows ``5 n .. 5 n + 4``.
@@ -315,8 +265,8 @@ class LaunchVehicle:
         return 5 * node + DOF_NAMES.index(component)
 
 
-def _stick_masses(mesh: _Mesh, line: list[int], segments: tuple[tuple[float, float, float], ...],
-                  radius: float) -> None:
+def _stick_masses(mesh: MeshBuilder, line: list[int],
+                  segments: tuple[tuple[float, float, float], ...], radius: float) -> None:
     """Lump uniform segment masses ``(z0, z1, kg)`` on a line along z by tributary length."""
     z = np.array([mesh.nodes[k][2] for k in line])
     edges = np.concatenate([[z[0]], (z[:-1] + z[1:]) / 2, [z[-1]]])
@@ -335,7 +285,7 @@ def launch_vehicle(size: Size = "full") -> LaunchVehicle:
     positive definite. The joints join the booster and core nodes nearest each station.
     """
     n_core, n_booster, n_fairing = LV_MESH[size]
-    mesh = _Mesh([])
+    mesh = MeshBuilder([])
     core = mesh.line(mesh.node([0, 0, 0]), [0, 0, CORE_TOP], n_core, CORE_SECTION, X_UP)
     _stick_masses(mesh, core, CORE_SEGMENTS, CORE_RADIUS)
 
@@ -408,7 +358,7 @@ def main_structure(dt: float = DT, duration: float = DURATION, zeta: float = ZET
                          loads={"ignition": ignition, "meco": meco})
 
 
-def _shells(change: DesignChange, size: Size) -> tuple[_Mesh, ShellModel, list[list[int]],
+def _shells(change: DesignChange, size: Size) -> tuple[MeshBuilder, ShellModel, list[list[int]],
                                                        list[list[int]]]:
     """The cylinder and the platform: mesh, shells, cylinder rings, platform rings.
 
@@ -419,7 +369,7 @@ def _shells(change: DesignChange, size: Size) -> tuple[_Mesh, ShellModel, list[l
     n_circ, n_axial, n_rings, _ = SC_MESH[size]
     cylinder = cylinder_mesh(CYL_RADIUS, CYL_TOP - CYL_BASE, n_circ, n_axial, CYL_SECTION,
                              z0=CYL_BASE)
-    mesh = _Mesh(list(cylinder.nodes))
+    mesh = MeshBuilder(list(cylinder.nodes))
     ring = [list(range(j * n_circ, (j + 1) * n_circ)) for j in range(n_axial + 1)]
     rings = [ring[-1]]
     for j in range(1, n_rings + 1):
@@ -515,7 +465,7 @@ def spacecraft_fe(change: DesignChange = NO_CHANGE, size: Size = "full") -> FECo
     return FEComponent(M=M_f, K=K_f, boundary=boundary, outputs=outputs, output_labels=labels)
 
 
-def _appendage(mesh: _Mesh, edge: list[int], app: Appendage, factors: tuple[float, float],
+def _appendage(mesh: MeshBuilder, edge: list[int], app: Appendage, factors: tuple[float, float],
                n_elements: int) -> tuple[int, int, int]:
     """Add an appendage on the platform-edge ring ``edge``; its fork, boom-middle and tip nodes.
 
