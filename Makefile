@@ -22,7 +22,7 @@ demo: $(VENV)/.installed
 	$(BIN)/recla demo sclv -o $(DEMO_DIR)/sclv
 
 test: $(VENV)/.installed-test
-	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/mypy
 	$(BIN)/pytest
 

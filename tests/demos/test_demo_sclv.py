@@ -13,6 +13,7 @@ from recla.cli.main import main as recla
 from recla.demos import sclv
 from recla.demos import sclv_model as model
 from recla.demos.sclv_report import write_inputs
+from recla.io.models import read_component, read_fe_component, read_main
 from recla.reanalysis.methods import METHODS
 
 N_J = model.N_RIGID + model.N_ELASTIC
@@ -116,3 +117,15 @@ def test_file_to_file(result, tmp_path: Path, capsys):
                   str(d / "slot.h5"), "--method", "conversion", "--no-trust"]) == 0
     err = capsys.readouterr().err
     assert "do not resemble the original in their slot" in err and "--pair mac" in err
+
+
+def test_small_demo_through_the_command_writes_the_small_model(tmp_path):
+    """``recla demo sclv --size small`` writes the small model's files beside its summary."""
+    out = tmp_path / "sclv"
+    assert recla(["demo", "sclv", "--size", "small", "--no-sweep", "-o", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    main, fe = read_main(out / "lv.h5"), read_fe_component(out / "sc.fe.h5")
+    assert main.K.shape == model.main_structure(size="small").K.shape
+    assert fe.K.shape == model.spacecraft_fe(size="small").K.shape
+    assert summary["model"]["n_dof"] == read_component(out / "sc.h5").n_modes + main.K.shape[0]
+    assert summary["sweep"] == {} and not (out / "error_vs_modes.png").exists()

@@ -13,11 +13,12 @@ def _demo(args: argparse.Namespace) -> None:
     if args.name == "beam":
         from recla.demos import beam_report
 
-        beam_report.main(args.output, progress=progress("beam"))
+        beam_report.main(args.output, sweep=args.sweep, progress=progress("beam"))
     else:
         from recla.demos import sclv_report
 
-        sclv_report.main(args.output, size=args.size, progress=progress("sclv"))
+        sclv_report.main(args.output, size=args.size, sweep=args.sweep,
+                         progress=progress("sclv"))
 
 
 def register(sub: Any) -> None:
@@ -37,5 +38,8 @@ def register(sub: Any) -> None:
     p.add_argument("--size", default="full", choices=["full", "small"],
                    help="sclv: the paper's model size (default), or a coarse one for a quick "
                         "look")
+    p.add_argument("--sweep", action=argparse.BooleanOptionalAction, default=True,
+                   help="also sweep the number of retained modes, for the error and trust "
+                        "figures (default; --no-sweep skips it, the slow part)")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR",
                    help="the folder to write (replaced only when the new one is complete)")

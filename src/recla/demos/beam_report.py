@@ -95,14 +95,14 @@ def write_outputs(study: Study, out: Path) -> list[Path]:
             *write_inputs(out)]
 
 
-def main(output: str | Path, progress: Progress | None = None) -> None:
+def main(output: str | Path, sweep: bool = True, progress: Progress | None = None) -> None:
     """``recla demo beam -o DIR``: run, then write the files, tables and figures to ``DIR``.
 
     ``DIR`` is built in a temporary sibling folder and renamed into place when complete.
     """
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
-    study = run(progress=progress)
+    study = run(sweep=sweep, progress=progress)
     with atomic_folder(output) as folder:
         written = write_outputs(study, folder)
     print("wrote " + ", ".join(str(output / p.name) for p in written))

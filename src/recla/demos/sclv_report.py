@@ -112,7 +112,10 @@ def write_outputs(result: SclvStudy, out: Path) -> list[Path]:
 
 
 def main(
-    output: str | Path, size: model.Size = "full", progress: Progress | None = None
+    output: str | Path,
+    size: model.Size = "full",
+    sweep: bool = True,
+    progress: Progress | None = None,
 ) -> None:
     """``recla demo sclv -o DIR``: run, then write the files, tables and figures to ``DIR``.
 
@@ -122,7 +125,7 @@ def main(
     say = progress or (lambda message: None)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        result = run(size, progress=progress)
+        result = run(size, sweep=sweep, progress=progress)
     indefinite = [w for w in caught if issubclass(w.category, IndefiniteMassWarning)]
     for w in caught:
         if w not in indefinite:
