@@ -10,7 +10,7 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
 $(VENV)/.installed: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e .
+	$(BIN)/python -m pip install --quiet -e '.[nastran]'
 	touch $@
 
 $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
@@ -20,6 +20,7 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 demo: $(VENV)/.installed
 	$(BIN)/recla demo beam -o $(DEMO_DIR)/beam
 	$(BIN)/recla demo sclv -o $(DEMO_DIR)/sclv
+	$(BIN)/recla demo nastran -o $(DEMO_DIR)/nastran
 
 test: $(VENV)/.installed-test
 	$(BIN)/ruff check src tests benchmarks

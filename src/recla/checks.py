@@ -8,6 +8,7 @@ model with :func:`recla.errors.within`. Tolerances come from :mod:`recla.toleran
 
 from __future__ import annotations
 
+import warnings
 from typing import Any, TypeAlias
 
 import numpy as np
@@ -129,6 +130,39 @@ def require_semidefinite(
     lam = negative_eigenvalue(A, rtol, scale)
     if lam is not None:
         raise fault(where, f"is indefinite: it has an eigenvalue {lam:.3g} < 0")
+
+
+class IndefinitePartWarning(UserWarning):
+    """A part of the model is indefinite on its own; the coupled system is what is judged."""
+
+
+def warn_if_indefinite(A: Matrix, where: str, part: str) -> bool:
+    """Warn (:class:`IndefinitePartWarning`) if the symmetric ``A`` is indefinite beyond
+    tolerance, naming ``part`` and ``where`` and saying by how much; return whether it was.
+
+    For a part of a model whose definiteness only matters once it is assembled (the main
+    structure's mass, indefinite on the interface DOFs until the component's mass is added).
+    """
+    lam = negative_eigenvalue(A, SEMIDEFINITE_RTOL)
+    if lam is None:
+        return False
+    largest = _largest_eigenvalue(A)
+    warnings.warn(
+        IndefinitePartWarning(
+            f"{part} {where}: is indefinite on its own: eigenvalue {lam:.3g} against a largest "
+            f"of {largest:.3g} ({lam / largest:.2g} of it); the coupled system is checked instead"
+        ),
+        stacklevel=3,
+    )
+    return True
+
+
+def _largest_eigenvalue(A: Matrix) -> float:
+    if not sp.issparse(A) or A.shape[0] <= DENSE_LIMIT:
+        return float(np.abs(np.linalg.eigvalsh(as_dense(A))).max())
+    import scipy.sparse.linalg as spla
+
+    return float(abs(spla.eigsh(A, k=1, which="LM", return_eigenvectors=False)[0]))
 
 
 def require_indices(index: NDArray[np.int64], size: int, where: str) -> None:

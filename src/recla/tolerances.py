@@ -33,6 +33,23 @@ FLOOR_FACTOR = 100.0
 """A mode whose eigenvalue is below this multiple of its rounding floor
 ``eps |phi|^T |K| |phi|`` is rigid."""
 
+NOISE_FACTOR = 1.0
+"""A mode whose eigenvalue is below this multiple of the RMS change that the rounding of the
+stored data causes (``recla.dynamics.rigid.data_noise``) is rigid. Measured on the outboard +
+inboard of pyyeti's CLA test data rounded to 8 digits and to float32: the 6 rigid modes sit at
+0.14 of it or less, the first elastic mode (1.7 Hz) at 2e4 times it."""
+
+BORDERLINE_FACTOR = 3.0
+"""A mode within this factor of the data's noise, either way, may be rigid or elastic: it is
+reported with a warning."""
+
+PRECISION_DIGITS = (4, 12)
+"""The significant decimal digits a matrix may have been rounded to (a DMIG punch has 8)."""
+
+ROUNDED_FRACTION = 0.25
+"""Data are taken as rounded to a precision when at least this fraction of their non-zero
+entries need every digit (or bit) of it; otherwise they are short exact numbers."""
+
 MASSLESS_RTOL = 1e-10
 """Eigenvalues of ``M`` below this fraction of the largest one count as massless."""
 
@@ -56,7 +73,9 @@ CB_RTOL = 1e-8
 relative to ``max|K|``."""
 
 RIGID_RTOL = 1e-8
-"""Eigenvalues of ``K_bb`` below this fraction of ``max|K|`` are rigid-body modes."""
+"""Eigenvalues of ``K_bb`` below this fraction of ``max|K|`` are rigid-body modes (the
+absolute floor of the rigid-mode rule for a boundary stiffness, whose Guyan condensation
+leaves noise of about this size; ``recla.dynamics.rigid``)."""
 
 STRAIN_RTOL = 1e-6
 """Largest ``max|K u_rb| / (max|K| max|u_rb|)`` of a rigid-body motion of the FE model."""

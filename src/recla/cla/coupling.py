@@ -23,10 +23,13 @@ from recla.checks import (
     fault,
     require_finite,
     require_indices,
+    require_semidefinite,
     require_shape,
     require_structural_pair,
+    warn_if_indefinite,
 )
 from recla.cms.component import CraigBampton
+from recla.dynamics.rigid import RoundedPart, unit_roundoff
 from recla.errors import InputError, within
 from recla.tolerances import UNIFORM_RTOL
 from recla.values import Value
@@ -117,12 +120,16 @@ class CoupledSystem(Value):
         Number of component coordinates, which come first in ``x``.
     main_to_system : ndarray of int, shape (n_m,)
         Position in ``x`` of each main-structure DOF.
+    rounding : tuple of RoundedPart
+        The component's and the main structure's stiffness with the unit roundoff of their
+        numbers (:func:`recla.dynamics.rigid.unit_roundoff`), for the rigid-body rule.
     """
 
     M: Matrix
     K: Matrix
     n_c: int
     main_to_system: NDArray[np.int64]
+    rounding: tuple[RoundedPart, ...] = ()
 
 
 def check_time(time: NDArray[np.float64], where: str) -> None:
@@ -147,9 +154,18 @@ def check_load_case(case: LoadCase, n_m: int, where: str) -> None:
 
 
 def check_main_structure(main: MainStructure, model: str = "main") -> int:
-    """Raise InputError unless ``main`` is a valid main structure; return its order."""
+    """Raise InputError unless ``main`` is a valid main structure; return its order.
+
+    ``M`` and ``K`` need not be semidefinite on their own: a main structure from a Nastran
+    run (the residual less a superelement's contribution) is typically slightly indefinite on
+    the interface DOFs, and becomes definite once the component is added. An indefinite part
+    gets an :class:`~recla.checks.IndefinitePartWarning` naming it and by how much;
+    :func:`couple` refuses an indefinite coupled system.
+    """
     with within(model=model):
-        n_m = require_structural_pair(main.M, main.K)
+        n_m = require_structural_pair(main.M, main.K, definite=False)
+        for name, A in (("/M", main.M), ("/K", main.K)):
+            warn_if_indefinite(A, name, model)
         require_indices(main.boundary, n_m, "/boundary")
         require_indices(main.outputs, n_m, "/outputs")
         if not (np.isfinite(main.zeta) and main.zeta >= 0):
@@ -157,6 +173,16 @@ def check_main_structure(main: MainStructure, model: str = "main") -> int:
         for name, case in main.loads.items():
             check_load_case(case, n_m, f"/loads/{name}")
     return n_m
+
+
+def check_units(component: CraigBampton, main: MainStructure) -> None:
+    """Refuse a component and a main structure that say they hold different units."""
+    if component.units and main.units and component.units != main.units:
+        raise InputError(
+            f"is {component.units!r} but the main structure's is {main.units!r}: convert one "
+            "of them, the coupled matrices would mix units",
+            model="component", dataset="/@units",
+        )
 
 
 def system_index(main: MainStructure, n_i: int) -> NDArray[np.int64]:
@@ -183,7 +209,15 @@ def couple(component: CraigBampton, main: MainStructure) -> CoupledSystem:
     Returns
     -------
     CoupledSystem
+
+    Raises
+    ------
+    InputError
+        If the units differ, the boundary sizes differ, or the coupled ``M`` or ``K`` is
+        indefinite (the system is what the analysis uses; its parts may each be slightly
+        indefinite, with a warning).
     """
+    check_units(component, main)
     n_m = check_main_structure(main)
     if main.boundary.size != component.n_b:
         raise InputError(
@@ -199,11 +233,21 @@ def couple(component: CraigBampton, main: MainStructure) -> CoupledSystem:
         total = L_c.T @ sp.csr_array(A_c) @ L_c + L_m.T @ sp.csr_array(A_m) @ L_m
         return sp.csr_array(total) if sp.issparse(main.K) else total.toarray()
 
+    rounding = (
+        RoundedPart(K=component.K, unit_roundoff=unit_roundoff(component.K),
+                    coordinates=np.arange(component.n_c)),
+        RoundedPart(K=main.K, unit_roundoff=unit_roundoff(main.K), coordinates=index),
+    )
+    M, K = assemble(component.M, main.M), assemble(component.K, main.K)
+    with within(model="system"):
+        require_semidefinite(M, "/M")
+        require_semidefinite(K, "/K")
     return CoupledSystem(
-        M=assemble(component.M, main.M),
-        K=assemble(component.K, main.K),
+        M=M,
+        K=K,
         n_c=component.n_c,
         main_to_system=index,
+        rounding=rounding,
     )
 
 

@@ -176,7 +176,8 @@ def run_cla(
     """
     check_craig_bampton(component)
     system = couple(component, main)
-    modes: Modes = normal_modes(system.M, system.K, n_modes=n_modes, fmax=fmax, static=static)
+    modes: Modes = normal_modes(system.M, system.K, n_modes=n_modes, fmax=fmax, static=static,
+                                rounding=system.rounding)
     zeta = np.full(modes.omega.size, main.zeta)
     n_c = system.n_c
     out_rows = system.main_to_system[main.outputs]

@@ -37,6 +37,7 @@ sparse LU of the supported stiffness. This is the classical inertia-relief flexi
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -113,6 +114,17 @@ def elastic_flexibility(
     -------
     ndarray, shape (n, m)
         ``A G_s A^T E`` (module notes), mass-orthogonal to the rigid-body modes.
+
+    Notes
+    -----
+    ``G_s`` is the flexibility of the *deflated* stiffness ``K~ = A^T K A``, which has the
+    rigid-body modes as an exact null space and the same elastic modes as ``K``. With data
+    rounded to 8 digits or float32, ``K Phi_r`` is not zero but of the order of the rounding
+    (``u max|K|``), and a support under ``K`` itself would carry that as a reaction: the
+    residual flexibility of such data then differs from double precision's by per cent. ``K~``
+    differs from ``K`` by a rank-``2 n_r`` term, ``K~ = K + W C W^T`` with
+    ``W = [K Phi_r, M Phi_r]`` and ``C = [[0, -I], [-I, Phi_r^T K Phi_r]]``, which the
+    supported solve takes by the Woodbury identity (one sparse LU of ``K_ff`` as before).
     """
     n = K.shape[0]
     E = np.zeros((n, columns.size))
@@ -129,8 +141,30 @@ def elastic_flexibility(
             dataset="/K",
         ) from None
     X = np.zeros((n, columns.size))
-    X[free] = solve(Y[free])
+    X[free] = _deflated_solve(solve, K, M, Phi_r, free, Y[free])
     return X - Phi_r @ (Phi_r.T @ (M @ X))
+
+
+def _deflated_solve(
+    solve: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    K: Matrix,
+    M: Matrix,
+    Phi_r: NDArray[np.float64],
+    free: NDArray[np.int64],
+    B: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """``(K~_ff)^-1 B`` by Woodbury from ``K_ff``'s factor (see :func:`elastic_flexibility`)."""
+    X = np.asarray(solve(B))
+    n_r = Phi_r.shape[1]
+    if n_r == 0:
+        return X
+    K_r, M_r = np.asarray(K @ Phi_r), np.asarray(M @ Phi_r)
+    W = np.hstack([K_r, M_r])[free]
+    lam_r = Phi_r.T @ K_r
+    C_inv = np.block([[-(lam_r + lam_r.T) / 2, -np.eye(n_r)], [-np.eye(n_r), np.zeros((n_r, n_r))]])
+    Z = np.asarray(solve(W))
+    S = C_inv + W.T @ Z
+    return X - Z @ la.solve(S, W.T @ X)
 
 
 def residual_flexibility(

@@ -28,6 +28,7 @@ from recla.checks import (
     require_shape,
     require_structural_pair,
 )
+from recla.dynamics import rigid
 from recla.errors import within
 from recla.tolerances import CB_RTOL, MASS_NORMAL_RTOL, RIGID_RTOL
 from recla.values import Value
@@ -218,16 +219,22 @@ def require_square_pair(M: Matrix, K: Matrix) -> int:
     return n
 
 
-def rigid_body_modes(K_bb: NDArray[np.float64], scale: float) -> NDArray[np.float64]:
+def rigid_body_modes(
+    K_bb: NDArray[np.float64], scale: float, unit_roundoff: float | None = None
+) -> NDArray[np.float64]:
     """Orthonormal basis (n_b, n_r) of the null space of the boundary stiffness ``K_bb``.
 
-    Eigenvalues below ``RIGID_RTOL * scale`` count as zero; ``scale`` is that of the whole CB
-    stiffness, because a statically determinate ``K_bb`` is nothing but rounding noise.
+    The rule is recla's one rigid-body rule (:mod:`recla.dynamics.rigid`) with the absolute
+    floor ``RIGID_RTOL * scale``: ``scale`` is that of the whole CB stiffness, because a
+    statically determinate ``K_bb`` is nothing but rounding noise of the condensation.
+    ``unit_roundoff`` is that of the stored ``K_bb`` (inferred from its numbers if omitted).
     """
     if K_bb.size == 0:
         return np.zeros((0, 0))
     lam, V = la.eigh(K_bb)
-    return V[:, np.abs(lam) <= RIGID_RTOL * scale]
+    u = rigid.unit_roundoff(K_bb) if unit_roundoff is None else unit_roundoff
+    part = rigid.RoundedPart(K=K_bb, unit_roundoff=u, coordinates=np.arange(K_bb.shape[0]))
+    return V[:, rigid.is_rigid(np.abs(lam), V, K_bb, RIGID_RTOL * scale, (part,))]
 
 
 def check_craig_bampton(cb: CraigBampton, model: str = "component") -> None:

@@ -34,12 +34,16 @@ class CaseResponse(Value):
         The main structure's output DOFs, each (n_o, n_t).
     recovered : mapping of str to ndarray
         Each component recovery matrix applied, (n_r, n_t) per name.
+    absent : frozenset of str
+        Groups (``"outputs/v"``, ...) a file did not store: their arrays are placeholders
+        (NaN) and comparisons skip them.
     """
 
     time: NDArray[np.float64]
     component: Response
     outputs: Response
     recovered: Mapping[str, NDArray[np.float64]] = field(default_factory=dict)
+    absent: frozenset[str] = frozenset()
 
     def __post_init__(self) -> None:
         n_t = np.size(self.time)

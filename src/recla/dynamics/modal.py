@@ -21,6 +21,7 @@ coordinates carry no inertia and follow the force, ``Q_s = Psi^T F``.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,17 +31,16 @@ from numpy.typing import NDArray
 
 from recla.checks import Matrix, as_dense, fault
 from recla.dynamics.condensation import condense_massless
-from recla.tolerances import (
-    DEGENERATE_RTOL,
-    DENSE_LIMIT,
-    FLOOR_FACTOR,
-    MASSLESS_RTOL,
-    RIGID_HZ,
-)
+from recla.dynamics.rigid import RoundedPart, borderline, is_rigid
+from recla.tolerances import DEGENERATE_RTOL, DENSE_LIMIT, MASSLESS_RTOL, RIGID_HZ
 
 
 class TruncationWarning(UserWarning):
     """A truncation keeps part of a degenerate cluster: the kept modes are an arbitrary mix."""
+
+
+class RigidModeWarning(UserWarning):
+    """A mode lies within the rounding noise of the data: it may be rigid or elastic."""
 
 
 SHIFT = -1.0
@@ -82,21 +82,27 @@ class Modes:
         return Modes(self.omega[:n_modes], self.Phi[:, :n_modes], self.Phi[:, :0])
 
 
-def _rounding_floor(Phi: NDArray[np.float64], K: Matrix) -> NDArray[np.float64]:
-    """Per mode, the eigenvalue that rounding in ``K`` alone can produce: ``eps |phi|^T |K| |phi|``.
-
-    For a unit-mass mode ``phi`` the computed ``phi^T K phi`` cannot be told from zero below
-    this: summing ``K``'s entries along a rigid-body motion cancels to about that.
-    """
-    absK = abs(K) if sp.issparse(K) else np.abs(K)
-    absPhi = np.abs(Phi)
-    return np.finfo(float).eps * np.einsum("ij,ij->j", absPhi, absK @ absPhi)
-
-
-def _omega(lam: NDArray[np.float64], floor: NDArray[np.float64], rigid_hz: float) -> NDArray:
-    """Circular frequencies; rigid (exactly 0) below ``rigid_hz`` or within the rounding floor."""
-    rigid = (lam <= (2 * np.pi * rigid_hz) ** 2) | (lam <= FLOOR_FACTOR * floor)
+def _omega(lam: NDArray[np.float64], rigid: NDArray[np.bool_]) -> NDArray[np.float64]:
+    """Circular frequencies, exactly 0 for the rigid-body modes."""
     return np.where(rigid, 0.0, np.sqrt(np.where(rigid, 1.0, lam)))
+
+
+def _warn_borderline(
+    lam: NDArray[np.float64], Phi: NDArray[np.float64], rounding: Sequence[RoundedPart],
+    rigid: NDArray[np.bool_],
+) -> None:
+    near = borderline(lam, Phi, rounding, rigid)
+    if near.size:
+        listed = ", ".join(
+            f"{k + 1} ({np.sqrt(abs(lam[k])) / (2 * np.pi):.3g} Hz)" for k in near[:4]
+        )
+        warnings.warn(
+            RigidModeWarning(
+                f"elastic mode(s) {listed} lie within 3 times the rounding noise of the stored "
+                "data: each may be a rigid-body mode (data in double precision would tell)"
+            ),
+            stacklevel=3,
+        )
 
 
 def _sharpen_low_end(
@@ -216,6 +222,7 @@ def normal_modes(
     fmax: float | None = None,
     rigid_hz: float = RIGID_HZ,
     static: bool = False,
+    rounding: Sequence[RoundedPart] = (),
 ) -> Modes:
     """Solve ``K phi = omega^2 M phi`` for the lowest modes, or for all of them.
 
@@ -234,8 +241,12 @@ def normal_modes(
         and let a reanalysis follow a changed static coupling of the massless coordinates.
     rigid_hz : float
         Modes below this frequency are rigid-body modes (their frequency is set to 0), and so is
-        any mode whose eigenvalue is within ``FLOOR_FACTOR`` times the rounding floor of ``K``
-        along its shape, ``eps |phi|^T |K| |phi|``: such a frequency is rounding noise.
+        any mode whose eigenvalue is within the rounding noise of the arithmetic and of the
+        data along its shape (:mod:`recla.dynamics.rigid`, the one rule of recla).
+    rounding : sequence of RoundedPart
+        The blocks of ``K`` stored at less than float64 precision (a component punched at 8
+        digits, say), whose rounding the rigid-body rule allows for. A mode within a factor
+        of 3 of that noise either way is reported with a :class:`RigidModeWarning`.
 
     Returns
     -------
@@ -249,7 +260,7 @@ def normal_modes(
     iteration (see ``_sharpen_low_end``), so rigid-body and soft modes are as accurate as the
     data allow, however stiff the rest of the model. A computed rigid-body eigenvalue is then of
     the order of its rounding floor; ``rigid_hz`` (default 1 mHz) is the conventional threshold
-    on top of that.
+    on top of that, and the data's own rounding (``rounding``) is allowed for.
     """
     n = K.shape[0]
     if n_modes is not None and fmax is not None:
@@ -266,7 +277,9 @@ def normal_modes(
     else:
         lam, Phi = _sparse_modes(sp.csr_array(M), sp.csr_array(K), n_modes, fmax)
         Psi = np.zeros((n, 0))
-    omega = _omega(lam, _rounding_floor(Phi, K), rigid_hz)
+    rigid = is_rigid(lam, Phi, K, (2 * np.pi * rigid_hz) ** 2, rounding)
+    _warn_borderline(lam, Phi, rounding, rigid)
+    omega = _omega(lam, rigid)
     if keep_all:
         return Modes(omega, Phi, Psi)
     if n_modes is not None:

@@ -190,17 +190,33 @@ def read_matrix(group: h5py.Group, name: str) -> Matrix:
     return sp.csr_array((data, indices, indptr), shape=shape)
 
 
+COMPRESS_FROM = 1024
+"""Arrays with at least this many entries are written chunked and compressed."""
+
+COMPRESSION: dict[str, Any] = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
+"""How large datasets are compressed: gzip (every HDF5 reader has it) after byte shuffling,
+which groups the exponent bytes of float64 values and so compresses them well. Values stay
+float64, bit for bit."""
+
+
+def write_array(group: h5py.Group, name: str, data: Any, dtype: Any = np.float64) -> None:
+    """Write ``data`` as a dataset of ``dtype``; chunked and compressed if it is large."""
+    array = np.asarray(data, dtype=dtype)
+    options = COMPRESSION if array.size >= COMPRESS_FROM else {}
+    group.create_dataset(name, data=array, **options)
+
+
 def write_matrix(group: h5py.Group, name: str, A: Matrix) -> None:
     """Write a matrix dense, or as a CSR group if it is sparse."""
     if sp.issparse(A):
         A = sp.csr_array(A)
         sub = group.create_group(name)
         sub.attrs["shape"] = np.asarray(A.shape, dtype=np.int64)
-        sub.create_dataset("data", data=np.asarray(A.data, dtype=np.float64))
-        sub.create_dataset("indices", data=np.asarray(A.indices, dtype=np.int64))
-        sub.create_dataset("indptr", data=np.asarray(A.indptr, dtype=np.int64))
+        write_array(sub, "data", A.data)
+        write_array(sub, "indices", A.indices, np.int64)
+        write_array(sub, "indptr", A.indptr, np.int64)
     else:
-        group.create_dataset(name, data=np.asarray(A, dtype=np.float64))
+        write_array(group, name, A)
 
 
 def write_labels(group: h5py.Group, name: str, labels: tuple[str, ...]) -> None:

@@ -9,8 +9,11 @@ main structure     :func:`read_main`          :func:`write_main`
 =================  =========================  ============================================
 
 Readers validate everything they return: the model checks of the numerical modules run inside
-the open file, so their errors name it and the dataset. Writers are atomic. Extension to the
-contract: ``/output_labels`` in the FE file.
+the open file, so their errors name it and the dataset. Writers are atomic, and large
+datasets are chunked and compressed (:func:`recla.io.hdf5.write_array`). Extensions to the
+contract, all optional: ``/output_labels`` in the FE file; ``/boundary_ids``,
+``/boundary_xyz``, ``/boundary_frames`` and ``/@units`` in a component file; ``/dof_ids`` and
+``/@units`` in a main-structure file.
 """
 
 from __future__ import annotations
@@ -20,9 +23,15 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from recla.checks import as_dense, require_indices, require_structural_pair
+from recla.checks import as_dense, fault, require_indices, require_structural_pair
 from recla.cla.coupling import LoadCase, MainStructure, check_main_structure
-from recla.cms.component import CraigBampton, FEComponent, Recovery, check_craig_bampton
+from recla.cms.component import (
+    BoundaryGeometry,
+    CraigBampton,
+    FEComponent,
+    Recovery,
+    check_craig_bampton,
+)
 from recla.errors import inside
 from recla.io.hdf5 import (
     Provenance,
@@ -37,6 +46,7 @@ from recla.io.hdf5 import (
     read_optional_array,
     stamp,
     subgroups,
+    write_array,
     write_labels,
     write_matrix,
 )
@@ -65,9 +75,9 @@ def write_fe_component(path: str | Path, fe: FEComponent) -> None:
     with atomic_output(path) as f:
         write_matrix(f, "M", fe.M)
         write_matrix(f, "K", fe.K)
-        f.create_dataset("boundary", data=np.asarray(fe.boundary, dtype=np.int64))
+        write_array(f, "boundary", fe.boundary, np.int64)
         if fe.outputs.size:
-            f.create_dataset("outputs", data=np.asarray(fe.outputs, dtype=np.int64))
+            write_array(f, "outputs", fe.outputs, np.int64)
         write_labels(f, "output_labels", fe.output_labels)
 
 
@@ -88,13 +98,40 @@ def read_cb_group(group: h5py.Group) -> CraigBampton:
         labels = read_labels(sub, "labels")
         with inside(sub.name):
             recovery[name] = Recovery(matrix=matrix, on=on, labels=labels)  # type: ignore[arg-type]
+    geometry = _read_geometry(group)
     with inside(prefix):
         cb = CraigBampton(
             M=M, K=K, n_modes=n_i, zeta=np.zeros(max(n_i, 0)) if zeta is None else zeta,
-            recovery=recovery,
+            recovery=recovery, geometry=geometry, units=read_units(group),
         )
         check_craig_bampton(cb)
     return cb
+
+
+def read_units(group: h5py.Group) -> str | None:
+    """The attribute ``units`` of ``group``, or None if absent."""
+    if "units" not in group.attrs:
+        return None
+    value = read_attribute(group, "units")
+    if not isinstance(value, str) or not value.strip():
+        raise fault(f"{group.name.rstrip('/')}/@units", f"is {value!r}, expected a text")
+    return value
+
+
+def _read_geometry(group: h5py.Group) -> BoundaryGeometry | None:
+    """``/boundary_ids`` with ``/boundary_xyz`` and ``/boundary_frames`` (all optional)."""
+    ids = read_optional_array(group, "boundary_ids", 2, "i")
+    if ids is None:
+        return None
+    prefix = group.name.rstrip("/")
+    n_b = ids.shape[0]
+    xyz = read_optional_array(group, "boundary_xyz", 2)
+    frames = read_optional_array(group, "boundary_frames", 3)
+    xyz = np.full((n_b, 3), np.nan) if xyz is None else xyz
+    if frames is None:
+        frames = np.broadcast_to(np.eye(3), (n_b, 3, 3)).copy()
+    with inside(prefix):
+        return BoundaryGeometry(ids=ids, xyz=xyz, frames=frames)
 
 
 def write_cb_group(group: h5py.Group, cb: CraigBampton) -> None:
@@ -102,12 +139,19 @@ def write_cb_group(group: h5py.Group, cb: CraigBampton) -> None:
     write_matrix(group, "M", cb.M)
     write_matrix(group, "K", cb.K)
     group.attrs["n_modes"] = np.int64(cb.n_modes)
-    group.create_dataset("zeta", data=np.asarray(cb.zeta, dtype=np.float64))
+    write_array(group, "zeta", cb.zeta)
     for name, rec in cb.recovery.items():
         sub = group.create_group(f"recovery/{name}")
-        sub.create_dataset("matrix", data=np.asarray(rec.matrix, dtype=np.float64))
+        write_array(sub, "matrix", rec.matrix)
         sub.attrs["on"] = rec.on
         write_labels(sub, "labels", rec.labels)
+    if cb.geometry is not None:
+        write_array(group, "boundary_ids", cb.geometry.ids, np.int64)
+        if np.all(np.isfinite(cb.geometry.xyz)):
+            write_array(group, "boundary_xyz", cb.geometry.xyz)
+        write_array(group, "boundary_frames", cb.geometry.frames)
+    if cb.units:
+        group.attrs["units"] = cb.units
 
 
 def read_component(path: str | Path) -> CraigBampton:
@@ -143,6 +187,8 @@ def read_main(path: str | Path) -> MainStructure:
             zeta=as_float(read_attribute(f, "zeta", 0.0), "/@zeta"),
             outputs=np.zeros(0, dtype=np.int64) if outputs is None else outputs,
             loads=loads,
+            dof_ids=read_optional_array(f, "dof_ids", 2, "i"),
+            units=read_units(f),
         )
         check_main_structure(main)
     return main
@@ -153,12 +199,16 @@ def write_main(path: str | Path, main: MainStructure) -> None:
     with atomic_output(path) as f:
         write_matrix(f, "M", main.M)
         write_matrix(f, "K", main.K)
-        f.create_dataset("boundary", data=np.asarray(main.boundary, dtype=np.int64))
+        write_array(f, "boundary", main.boundary, np.int64)
         f.attrs["zeta"] = float(main.zeta)
         if main.outputs.size:
-            f.create_dataset("outputs", data=np.asarray(main.outputs, dtype=np.int64))
+            write_array(f, "outputs", main.outputs, np.int64)
         for name, case in main.loads.items():
             group = f.create_group(f"loads/{name}")
-            group.create_dataset("time", data=np.asarray(case.time, dtype=np.float64))
-            group.create_dataset("dofs", data=np.asarray(case.dofs, dtype=np.int64))
-            group.create_dataset("force", data=np.asarray(case.force, dtype=np.float64))
+            write_array(group, "time", case.time)
+            write_array(group, "dofs", case.dofs, np.int64)
+            write_array(group, "force", case.force)
+        if main.dof_ids is not None:
+            write_array(f, "dof_ids", main.dof_ids, np.int64)
+        if main.units:
+            f.attrs["units"] = main.units

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Literal, get_args
 
 import h5py
 import numpy as np
@@ -40,6 +41,7 @@ from recla.io.hdf5 import (
     require_group,
     stamp,
     subgroups,
+    write_array,
     write_labels,
 )
 from recla.io.models import read_cb_group, write_cb_group
@@ -50,15 +52,36 @@ from recla.reanalysis.trust import Trust
 # --------------------------------------------------------------------------- responses
 
 
-def _write_responses(f: h5py.File, responses: Mapping[str, CaseResponse]) -> None:
+Storage = Literal["full", "lean"]
+"""What a package or result stores of its responses: ``"full"`` every group of the contract
+(the default); ``"lean"`` leaves out the velocities (``outputs/v``) and the CB-coordinate
+histories (``component/{d,v,a}``), keeping ``outputs/{d,a}`` and every recovered output. The
+modal forces and modes always stay, so the responses left out can be recomputed."""
+
+STORAGE: tuple[Storage, ...] = get_args(Storage)
+
+LEFT_OUT: Mapping[Storage, frozenset[str]] = {
+    "full": frozenset(),
+    "lean": frozenset({"component/d", "component/v", "component/a", "outputs/v"}),
+}
+"""The response groups each storage leaves out."""
+
+
+def _write_responses(
+    f: h5py.File, responses: Mapping[str, CaseResponse], storage: Storage = "full"
+) -> None:
+    if storage not in STORAGE:
+        raise fault("storage", f"is {storage!r}; choose from {', '.join(STORAGE)}")
+    left_out = LEFT_OUT[storage]
     for case, response in responses.items():
         group = f.create_group(f"responses/{case}")
-        group.create_dataset("time", data=response.time)
+        write_array(group, "time", response.time)
         for part in ("component", "outputs"):
             for q in ("d", "v", "a"):
-                group.create_dataset(f"{part}/{q}", data=getattr(getattr(response, part), q))
+                if f"{part}/{q}" not in left_out | response.absent:
+                    write_array(group, f"{part}/{q}", getattr(getattr(response, part), q))
         for name, y in response.recovered.items():
-            group.create_dataset(f"recovery/{name}", data=y)
+            write_array(group, f"recovery/{name}", y)
 
 
 def _read_history(group: h5py.Group, name: str, n_t: int) -> NDArray[np.float64]:
@@ -67,9 +90,16 @@ def _read_history(group: h5py.Group, name: str, n_t: int) -> NDArray[np.float64]
     return y
 
 
-def _read_response_group(group: h5py.Group, n_t: int) -> Response:
-    d, v, a = (_read_history(group, q, n_t) for q in ("d", "v", "a"))
-    return Response(d=d, v=v, a=a)
+def _read_response_group(group: h5py.Group, n_t: int) -> tuple[Response, set[str]]:
+    """The group's response, and which of ``d, v, a`` it did not store (NaN placeholders)."""
+    stored = {q: _read_history(group, q, n_t) for q in ("d", "v", "a") if q in group}
+    if not stored:
+        raise fault(f"{group.name}/d", "is missing")
+    rows = next(iter(stored.values())).shape[0]
+    absent = {q for q in ("d", "v", "a") if q not in stored}
+    for q in absent:
+        stored[q] = np.full((rows, n_t), np.nan)
+    return Response(**stored), absent
 
 
 def _read_time(f: h5py.File, case: str) -> NDArray[np.float64]:
@@ -90,19 +120,21 @@ def read_responses(path: str | Path) -> dict[str, CaseResponse]:
             time = _read_time(f, case)
             empty = Response(d=np.zeros((0, time.size)), v=np.zeros((0, time.size)),
                              a=np.zeros((0, time.size)))
-            parts = {
-                part: _read_response_group(require_group(group, part), time.size)
-                if part in group
-                else empty
-                for part in ("component", "outputs")
-            }
+            parts, absent = {}, set()
+            for part in ("component", "outputs"):
+                if part not in group:
+                    parts[part] = empty
+                    continue
+                parts[part], missing = _read_response_group(require_group(group, part),
+                                                            time.size)
+                absent |= {f"{part}/{q}" for q in missing}
             recovery = require_group(group, "recovery") if "recovery" in group else None
             recovered = {
                 name: _read_history(recovery, name, time.size) for name in recovery or ()
             }
             out[case] = CaseResponse(
                 time=time, component=parts["component"], outputs=parts["outputs"],
-                recovered=recovered,
+                recovered=recovered, absent=frozenset(absent),
             )
     return out
 
@@ -115,38 +147,41 @@ def write_package(
     package: ClaPackage,
     inputs: Provenance | None = None,
     component_file: str | Path | None = None,
+    storage: Storage = "full",
 ) -> None:
     """Write a CLA package (FORMATS.md), static modes and provenance included.
 
     ``/component`` is ``component_file`` copied whole (every dataset and attribute, also
     those recla does not read) when it is given, else written from ``package.component``.
+    ``storage`` says which response groups are written (:data:`Storage`).
     """
     with atomic_output(path) as f:
         modes = f.create_group("modes")
-        modes.create_dataset("frequency_hz", data=package.frequency_hz)
-        modes.create_dataset("zeta", data=package.zeta)
-        modes.create_dataset("phi_component", data=package.phi_component)
-        modes.create_dataset("phi_outputs", data=package.phi_outputs)
+        write_array(modes, "frequency_hz", package.frequency_hz)
+        write_array(modes, "zeta", package.zeta)
+        write_array(modes, "phi_component", package.phi_component)
+        write_array(modes, "phi_outputs", package.phi_outputs)
         if package.n_static:
-            modes.create_dataset("static_component", data=package.static_component)
-            modes.create_dataset("static_outputs", data=package.static_outputs)
-        f.create_dataset("outputs", data=package.outputs)
+            write_array(modes, "static_component", package.static_component)
+            write_array(modes, "static_outputs", package.static_outputs)
+        write_array(f, "outputs", package.outputs, np.int64)
         for name, load in package.loads.items():
             group = f.create_group(f"loads/{name}")
-            group.create_dataset("time", data=load.time)
-            group.create_dataset("modal_force", data=load.modal_force)
+            write_array(group, "time", load.time)
+            write_array(group, "modal_force", load.modal_force)
             if package.n_static:
-                group.create_dataset("static_force", data=load.static_force)
+                write_array(group, "static_force", load.static_force)
         if component_file is None:
             write_cb_group(f.create_group("component"), package.component)
         else:
             _copy_whole(component_file, f.create_group("component"))
         if package.residual is not None:
             residual = f.create_group("residual")
-            residual.create_dataset("flexibility", data=package.residual.flexibility)
-            residual.create_dataset("mass", data=package.residual.mass)
-            residual.create_dataset("outputs", data=package.residual.outputs)
-        _write_responses(f, package.responses)
+            write_array(residual, "flexibility", package.residual.flexibility)
+            write_array(residual, "mass", package.residual.mass)
+            write_array(residual, "outputs", package.residual.outputs)
+        _write_responses(f, package.responses, storage)
+        f.attrs["storage"] = storage
         stamp(f, inputs or {})
 
 
@@ -238,6 +273,7 @@ def write_result(
     inputs: Provenance | None = None,
     trust: Trust | None = None,
     pairing: Pairing | None = None,
+    storage: Storage = "full",
 ) -> None:
     """Write a reanalysis result: reduced frequencies, responses, method and provenance.
 
@@ -248,8 +284,9 @@ def write_result(
     mode ``order[k]`` times ``sign[k]``) and the attribute ``threshold``.
     """
     with atomic_output(path) as f:
-        f.create_dataset("modes/frequency_hz", data=result.frequency_hz)
-        _write_responses(f, result.responses)
+        write_array(f, "modes/frequency_hz", result.frequency_hz)
+        _write_responses(f, result.responses, storage)
+        f.attrs["storage"] = storage
         f.attrs["method"] = result.method
         f.attrs["damping"] = result.damping
         if trust is not None:
@@ -265,8 +302,8 @@ def write_result(
                 )
         if pairing is not None:
             group = f.create_group("pairing")
-            group.create_dataset("order", data=pairing.order)
-            group.create_dataset("sign", data=pairing.sign.astype(float))
-            group.create_dataset("mac", data=pairing.mac)
+            write_array(group, "order", pairing.order, np.int64)
+            write_array(group, "sign", pairing.sign.astype(float))
+            write_array(group, "mac", pairing.mac)
             group.attrs["threshold"] = pairing.threshold
         stamp(f, inputs or {})

@@ -33,6 +33,7 @@ from recla.cms.component import CraigBampton, check_craig_bampton
 from recla.cms.recovery import CaseResponse, case_response
 from recla.dynamics.integrate import Response, solve_coupled, solve_modal, static_response
 from recla.dynamics.modal import Modes, normal_modes
+from recla.dynamics.rigid import RoundedPart, unit_roundoff
 from recla.dynamics.superposition import superpose
 from recla.errors import InputError, NumericalError
 from recla.reanalysis.methods import METHODS, Method
@@ -129,6 +130,12 @@ def check_changed(package: ClaPackage, changed: CraigBampton) -> None:
             f"is {changed.n_modes} but the package's component has {original.n_modes} modes",
             model="changed", dataset="/@n_modes",
         )
+    if changed.units and original.units and changed.units != original.units:
+        raise InputError(
+            f"is {changed.units!r} but the package's component is in {original.units!r}: "
+            "convert the changed component to the package's units",
+            model="changed", dataset="/@units",
+        )
 
 
 def independent_directions(M: NDArray[np.float64], K: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -198,12 +205,19 @@ def reduce_changed_system(
             IndefiniteMassWarning,
             stacklevel=2,
         )
+    to_component = c.T @ g.B @ T
+    rounding = (
+        RoundedPart(K=changed.K, unit_roundoff=unit_roundoff(changed.K),
+                    coordinates=to_component),
+        RoundedPart(K=package.component.K, unit_roundoff=unit_roundoff(package.component.K),
+                    coordinates=g.B @ T),
+    )
     return ReducedSystem(
         M=M_r,
         C=C_r,
         K=K_r,
-        modes=normal_modes(M_r, K_r),
-        to_component=c.T @ g.B @ T,
+        modes=normal_modes(M_r, K_r, rounding=rounding),
+        to_component=to_component,
         to_outputs=g.to_outputs @ T,
         force=T.T @ g.force,
     )

@@ -84,11 +84,13 @@ class Deviation(Value):
 
 
 def response_groups(response: CaseResponse) -> dict[str, NDArray[np.float64]]:
-    """Every response array of a load case, by group name (as in the file layout)."""
+    """Every response array of a load case, by group name (as in the file layout), less those
+    a file did not store (``response.absent``)."""
     groups: dict[str, NDArray[np.float64]] = {}
     for part in ("component", "outputs"):
         for q in ("d", "v", "a"):
-            groups[f"{part}/{q}"] = getattr(getattr(response, part), q)
+            if f"{part}/{q}" not in response.absent:
+                groups[f"{part}/{q}"] = getattr(getattr(response, part), q)
     for name, y in response.recovered.items():
         groups[f"recovery/{name}"] = y
     return groups

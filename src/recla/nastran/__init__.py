@@ -1,0 +1,1 @@
+"""Nastran data in and out, through pyyeti's readers and writers (imported lazily)."""
