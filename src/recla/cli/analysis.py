@@ -19,7 +19,7 @@ def _cla(args: argparse.Namespace) -> None:
     package = run_cla(main, component, n_modes=args.modes, fmax=args.fmax,
                       static=args.static, residual=args.residual_flexibility)
     write_package(args.output, package, {"main": args.main, "component": args.component},
-                  component_file=args.component)
+                  component_file=args.component, storage=args.store)
     f = package.frequency_hz
     print(f"{args.output}: {f.size} system modes ({package.n_rigid} rigid) up to "
           f"{f.max():.4g} Hz, {package.n_static} static, {len(package.loads)} load case(s)"
@@ -45,11 +45,20 @@ def _reanalyze(args: argparse.Namespace) -> None:
                            f"{pairing.order[k] + 1}" for k in moved)))
     result = prediction.result
     write_result(args.output, result, {"package": args.package, "changed": args.changed},
-                 trust=prediction.trust, pairing=pairing)
+                 trust=prediction.trust, pairing=pairing, storage=args.store)
     print(f"{args.output}: {args.method}, damping {args.damping}, "
           f"{result.frequency_hz.size} reduced modes")
     if prediction.trust is not None:
         print(f"trust: {prediction.trust.explain()}")
+
+
+def add_storage(parser: argparse.ArgumentParser) -> None:
+    """``--store full|lean``: which response groups the file keeps."""
+    parser.add_argument("--store", default="full", choices=["full", "lean"],
+                        help="full (default): every response group; lean: leave out the "
+                             "velocities (outputs/v) and the CB-coordinate histories "
+                             "(component/d, v, a), keeping outputs/d, outputs/a and every "
+                             "recovered output")
 
 
 def register(sub: Any) -> None:
@@ -79,6 +88,7 @@ def register(sub: Any) -> None:
     add_truncation(p, "system")
     p.add_argument("--static", action="store_true",
                    help="with --modes or --fmax, also keep the static modes of massless DOFs")
+    add_storage(p)
     p.add_argument("--residual-flexibility", action="store_true",
                    help="store the truncation's residual flexibility at the component, which "
                         f"the methods {', '.join(NEEDS_RESIDUAL)} need")
@@ -116,5 +126,6 @@ def register(sub: Any) -> None:
     p.add_argument("--pair-basis", default="dtm", metavar="NAME",
                    help="recovery matrix whose shapes the MAC compares, or 'mass' (default "
                         "dtm)")
+    add_storage(p)
     p.add_argument("--no-trust", action="store_true",
                    help="skip the trust indicator (two more reduced solves)")

@@ -23,6 +23,9 @@ OPTIONS: Mapping[str, str] = {
     "damping": "--damping",
     "window": "--window",
     "pair_basis": "--pair-basis",
+    "storage": "--store",
+    "export": "--op4/--csv",
+    "pyyeti": "pyyeti",
 }
 """The option that sets each library parameter."""
 
@@ -30,6 +33,7 @@ ADVICE: Mapping[tuple[str, str], str] = {
     ("parameter", "damping"): "use --damping modal",
     ("dataset", "/residual"): "the vendor writes it with `recla cla --residual-flexibility`",
     ("parameter", "pair_basis"): "pair on --pair-basis mass, or give both components the matrix",
+    ("dataset", "/@units"): "import both models with the same --units",
 }
 """Advice added to an error, by the kind and name of what it locates."""
 

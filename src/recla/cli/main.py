@@ -13,7 +13,7 @@ import warnings
 from collections.abc import Sequence
 from typing import Any
 
-from recla.cli import analysis, demo, model, results
+from recla.cli import analysis, demo, model, nastran, results
 from recla.cli.common import EXIT_USER_ERROR, Parser, input_files
 from recla.cli.errors import describe, describe_warning
 from recla.errors import ReclaError
@@ -38,18 +38,27 @@ def build_parser() -> argparse.ArgumentParser:
                         help="print recla's version and exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser,
                                 metavar="COMMAND")
-    for module in (model, analysis, results, demo):
+    for module in (nastran, model, analysis, results, demo):
         module.register(sub)
     return parser
 
 
+_SHOWN: set[str] = set()
+"""The warnings already printed in this run: each is printed once."""
+
+
 def _show_warning(message: Warning | str, category: type[Warning], *_: Any, **__: Any) -> None:
-    print(f"recla: warning: {describe_warning(message, category)}", file=sys.stderr)
+    text = describe_warning(message, category)
+    if text in _SHOWN:
+        return
+    _SHOWN.add(text)
+    print(f"recla: warning: {text}", file=sys.stderr)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``recla`` command; return its exit status (also for bad arguments and --help)."""
     warnings.showwarning = _show_warning
+    _SHOWN.clear()
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as exit_:

@@ -30,8 +30,40 @@ def _reduce(args: argparse.Namespace) -> None:
           f"{cb.frequency_hz.max(initial=0.0):.4g} Hz, {cb.n_b} boundary DOFs")
 
 
+def _check(args: argparse.Namespace) -> None:
+    from recla.cms.checks import check_model
+    from recla.io.models import read_component
+    from recla.report.model_check import model_check_text
+
+    cb = read_component(args.component)
+    check = check_model(cb, reference=args.reference, n_free=args.free_modes)
+    print(model_check_text(check, str(args.component)))
+
+
 def register(sub: Any) -> None:
-    """Add ``reduce`` to the subcommands."""
+    """Add ``reduce`` and ``check`` to the subcommands."""
+    p = command(
+        sub, "check",
+        help="the model-check report of a component file, as read before a CLA",
+        description="Print the checks an analyst reads before a CLA (as pyyeti's "
+        "cb.cbcheck): the data's precision; the 6x6 rigid-body mass about a reference point "
+        "with the mass, CG and inertia (from /boundary_xyz and /boundary_frames, basic "
+        "frame); the fixed-interface frequencies with modal effective mass per direction, in "
+        "per cent; the free-free frequencies; the K_bb grounding and rigid-body check. Any "
+        "subset of a grid's six components may be on the boundary.",
+        examples="  recla check outboard.h5 --reference 600 150 150",
+        run=_check,
+        files={"component": "component"},
+    )
+    p.add_argument("component", type=Path, metavar="COMPONENT.h5",
+                   help="the component (Craig-Bampton) file to check")
+    p.add_argument("--reference", type=float, nargs=3, metavar=("X", "Y", "Z"),
+                   default=(0.0, 0.0, 0.0),
+                   help="the reference point of the rigid-body mass, basic frame (default "
+                        "the origin)")
+    p.add_argument("--free-modes", type=int, default=25, metavar="N",
+                   help="how many free-free modes to list (default 25)")
+
     p = command(
         sub, "reduce",
         help="Craig-Bampton reduction of an FE component file",

@@ -194,9 +194,11 @@ def read_main(path: str | Path) -> MainStructure:
     return main
 
 
-def write_main(path: str | Path, main: MainStructure) -> None:
-    """Write a main-structure file."""
+def write_main(path: str | Path, main: MainStructure, inputs: Provenance | None = None) -> None:
+    """Write a main-structure file, with the provenance of its ``inputs`` if given."""
     with atomic_output(path) as f:
+        if inputs:
+            stamp(f, inputs)
         write_matrix(f, "M", main.M)
         write_matrix(f, "K", main.K)
         write_array(f, "boundary", main.boundary, np.int64)

@@ -37,6 +37,7 @@ from recla.io.hdf5 import (
     atomic_output,
     open_input,
     read_array,
+    read_labels,
     read_optional_array,
     require_group,
     stamp,
@@ -137,6 +138,18 @@ def read_responses(path: str | Path) -> dict[str, CaseResponse]:
                 recovered=recovered, absent=frozenset(absent),
             )
     return out
+
+
+def response_labels(path: str | Path) -> dict[str, tuple[str, ...]]:
+    """Row labels by response group (``"recovery/atm"``), from a package's ``/component``
+    (empty for a file without one)."""
+    with open_input(path) as f:
+        if "component" not in f:
+            return {}
+        out = {}
+        for name, sub in subgroups(require_group(f, "component"), "recovery").items():
+            out[f"recovery/{name}"] = read_labels(sub, "labels")
+        return out
 
 
 # --------------------------------------------------------------------------- CLA package

@@ -46,7 +46,9 @@ def names(responses: Mapping[str, CaseResponse]) -> dict[str, tuple[str, str]]:
     table: dict[str, tuple[str, str]] = {}
     for k, (case, response) in enumerate(responses.items(), start=1):
         table[f"T{k}"] = (case, "time")
-        for group in response_groups(response):
+        for group, y in response_groups(response).items():
+            if y.shape[0] == 0:
+                continue
             name = f"{group_code(group)}{k}"
             if name in table:
                 raise InputError(f"two groups of case {case!r} share the OUTPUT4 name {name} "
@@ -105,6 +107,8 @@ def export_csv(
         for case, response in responses.items():
             (temporary / case).mkdir()
             for group, y in response_groups(response).items():
+                if y.shape[0] == 0:
+                    continue
                 name = group.replace("/", "_") + ".csv"
                 write_text(temporary / case / name,
                            _csv_text(response.time, y, labels.get(group, ())))
