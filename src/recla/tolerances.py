@@ -43,12 +43,16 @@ BORDERLINE_FACTOR = 3.0
 """A mode within this factor of the data's noise, either way, may be rigid or elastic: it is
 reported with a warning."""
 
-PRECISION_DIGITS = (4, 12)
-"""The significant decimal digits a matrix may have been rounded to (a DMIG punch has 8)."""
+PRECISION_DIGITS = (5, 12)
+"""The significant decimal digits a matrix may have been rounded to (a DMIG punch has 8, a
+small-field card 5 or more). Numbers exact at fewer digits are taken as exact values."""
 
 ROUNDED_FRACTION = 0.25
 """Data are taken as rounded to a precision when at least this fraction of their non-zero
 entries need every digit (or bit) of it; otherwise they are short exact numbers."""
+
+ROUNDED_MIN_ENTRIES = 16
+"""Fewer non-zero entries than this cannot show a precision: they count as float64."""
 
 MASSLESS_RTOL = 1e-10
 """Eigenvalues of ``M`` below this fraction of the largest one count as massless."""

@@ -280,6 +280,9 @@ def normal_modes(
     rigid = is_rigid(lam, Phi, K, (2 * np.pi * rigid_hz) ** 2, rounding)
     _warn_borderline(lam, Phi, rounding, rigid)
     omega = _omega(lam, rigid)
+    # The data's noise can lift a rigid-body mode above a genuine soft one: rigid modes first.
+    order = np.argsort(omega, kind="stable")
+    omega, Phi = omega[order], Phi[:, order]
     if keep_all:
         return Modes(omega, Phi, Psi)
     if n_modes is not None:

@@ -41,6 +41,7 @@ from recla.tolerances import (
     NOISE_FACTOR,
     PRECISION_DIGITS,
     ROUNDED_FRACTION,
+    ROUNDED_MIN_ENTRIES,
 )
 from recla.values import Value
 
@@ -118,12 +119,13 @@ def unit_roundoff(A: Matrix) -> float:
     one entry in ten); numbers that are exact at ``d`` digits but mostly shorter are exact
     values (integers, design data), not rounded ones. So a precision is recognised only when
     every non-zero entry is exact at it and at least :data:`ROUNDED_FRACTION` of them are not
-    exact one digit (for float32, four bits) shorter. A sample of entries is tried first, so
-    that float64 data cost little.
+    exact one digit (for float32, four bits) shorter; fewer than
+    :data:`~recla.tolerances.ROUNDED_MIN_ENTRIES` non-zero entries cannot tell, and count as
+    float64. A sample of entries is tried first, so that float64 data cost little.
     """
     values = np.asarray(A.data if sp.issparse(A) else A, dtype=np.float64).ravel()
     values = values[np.isfinite(values) & (values != 0)]
-    if values.size == 0:
+    if values.size < ROUNDED_MIN_ENTRIES:
         return DOUBLE
     for x in (values[:: max(1, values.size // 2000)], values):
         found = _infer(x)

@@ -31,6 +31,7 @@ from recla.checks import fault
 from recla.cms.component import BoundaryGeometry, CraigBampton, Recovery, check_craig_bampton
 from recla.errors import InputError, within
 from recla.nastran.lazy import pyyeti
+from recla.tolerances import CB_RTOL, MASS_NORMAL_RTOL
 
 COMPONENT_NAMES = ("T1", "T2", "T3", "R1", "R2", "R3")
 """Nastran's names of components 1-6."""
@@ -95,12 +96,13 @@ def guessed_bset(M: NDArray[np.float64], K: NDArray[np.float64]) -> NDArray[np.b
     an off-diagonal mass term, say, would defeat.
     """
     n = M.shape[0]
+    small = CB_RTOL * float(np.abs(K).max())
     q = 0
     while q < n:
         k = n - 1 - q
         row = K[k].copy()
         row[k] = 0.0
-        if M[k, k] != 1.0 or np.any(row != 0.0):
+        if abs(M[k, k] - 1.0) > MASS_NORMAL_RTOL or np.abs(row).max() > small:
             break
         q += 1
     bset = np.ones(n, dtype=bool)
