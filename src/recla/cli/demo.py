@@ -14,6 +14,10 @@ def _demo(args: argparse.Namespace) -> None:
         from recla.demos import beam_report
 
         beam_report.main(args.output, progress=progress("beam"))
+    elif args.name == "nastran":
+        from recla.demos import nastran_report
+
+        nastran_report.main(args.output, progress=progress("nastran"))
     else:
         from recla.demos import sclv_report
 
@@ -26,14 +30,17 @@ def register(sub: Any) -> None:
         sub, "demo",
         help="run the paper's demonstrations and write their tables, figures and files",
         description="beam: the paper's two-beam example (Tables 1-2, Figs. 2-3). sclv: the "
-        "spacecraft on a launch vehicle (Tables 3-4, Figs. 5-6). Each writes its tables, "
+        "spacecraft on a launch vehicle (Tables 3-4, Figs. 5-6). nastran: pyyeti's real outboard "
+        "(a Nastran CB set) on the real inboard, a 30 % stiffer outboard under TOES (needs "
+        "pyyeti). Each writes its tables, "
         "summary.json, figures and model files into DIR, built in a temporary folder beside "
         "it and renamed into place when complete.",
         examples="  recla demo beam -o demo-output/beam\n"
-                 "  recla demo sclv --size small -o /tmp/sclv",
+                 "  recla demo sclv --size small -o /tmp/sclv\n"
+                 "  recla demo nastran -o demo-output/nastran",
         run=_demo,
     )
-    p.add_argument("name", choices=["beam", "sclv"], help="which demonstration")
+    p.add_argument("name", choices=["beam", "sclv", "nastran"], help="which demonstration")
     p.add_argument("--size", default="full", choices=["full", "small"],
                    help="sclv: the paper's model size (default), or a coarse one for a quick "
                         "look")
