@@ -19,7 +19,7 @@ The package is a stack of subpackages along the pipeline; each imports only from
 before it (docs/architecture.md)::
 
     errors, tolerances, checks, values -> fe -> dynamics -> cms -> cla -> results
-        -> reanalysis -> studies -> io -> report -> cli, demos
+        -> reanalysis -> studies -> io -> nastran -> report -> cli, demos
 
 Sets and coordinates
 --------------------
@@ -43,7 +43,8 @@ units works, and files may say which they hold.
 
 from recla.cla.coupling import LoadCase, MainStructure
 from recla.cla.package import ClaPackage, run_cla, truncated
-from recla.cms.component import CraigBampton, FEComponent, Recovery
+from recla.cms.checks import ModelCheck, check_model
+from recla.cms.component import BoundaryGeometry, CraigBampton, FEComponent, Recovery
 from recla.cms.craig_bampton import craig_bampton
 from recla.dynamics.integrate import Response, solve_coupled, solve_modal
 from recla.dynamics.modal import Modes, normal_modes
@@ -57,6 +58,10 @@ from recla.io.models import (
     write_main,
 )
 from recla.io.results import read_package, read_responses, write_package, write_result
+from recla.nastran.cb import read_craig_bampton
+from recla.nastran.export import export_csv, export_op4
+from recla.nastran.loads import read_loads
+from recla.nastran.system import read_main_structure
 from recla.reanalysis.methods import METHODS, Method
 from recla.reanalysis.pairing import Pairing, pair_modes, paired
 from recla.reanalysis.predict import Prediction, predict
@@ -67,6 +72,7 @@ from recla.version import __version__
 
 __all__ = [
     "METHODS",
+    "BoundaryGeometry",
     "ClaPackage",
     "CraigBampton",
     "DampingRule",
@@ -76,6 +82,7 @@ __all__ = [
     "LoadCase",
     "MainStructure",
     "Method",
+    "ModelCheck",
     "Modes",
     "NumericalError",
     "Pairing",
@@ -88,15 +95,21 @@ __all__ = [
     "Verdict",
     "__version__",
     "assess",
+    "check_model",
     "compare",
     "craig_bampton",
+    "export_csv",
+    "export_op4",
     "normal_modes",
     "pair_modes",
     "paired",
     "predict",
     "read_component",
+    "read_craig_bampton",
     "read_fe_component",
+    "read_loads",
     "read_main",
+    "read_main_structure",
     "read_package",
     "read_responses",
     "reanalyze",

@@ -3,17 +3,15 @@
 from __future__ import annotations
 
 import warnings
+
 import numpy as np
 import pytest
+from nastran_data import D20, TOES_DOFS, TOES_SCALE
 
 from recla.checks import IndefinitePartWarning
 from recla.cla.coupling import LoadCase
 from recla.nastran.cb import read_craig_bampton
 from recla.nastran.system import main_from_nas2cam, read_nas2cam
-
-from nastran_data import D20, TOES_DOFS, TOES_SCALE
-
-
 
 
 @pytest.fixture(scope="session")

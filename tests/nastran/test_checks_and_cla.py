@@ -41,7 +41,7 @@ def test_check_agrees_with_cbcheck(outboard, cbcheck):
     check = check_model(outboard, REF)
     mg = cbcheck.rbg.T @ cbcheck.m[np.ix_(cbcheck.bset, cbcheck.bset)] @ cbcheck.rbg
     np.testing.assert_allclose(check.rigid_mass, mg, rtol=0, atol=1e-9 * np.abs(mg).max())
-    mcg, dxyz, gyr, _, inertia, principal = yeti_cb.cgmass(mg, all6=True)
+    _, dxyz, gyr, _, inertia, principal = yeti_cb.cgmass(mg, all6=True)
     p = check.properties
     np.testing.assert_allclose(p.cg, dxyz, atol=1e-9)
     np.testing.assert_allclose(p.inertia, inertia, atol=1e-9 * np.abs(inertia).max())

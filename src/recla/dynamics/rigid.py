@@ -75,7 +75,7 @@ class RoundedPart(Value):
         """The modes ``Phi`` (n, n_j) in the block's coordinates (n_p, n_j)."""
         if np.ndim(self.coordinates) == 1:
             return Phi[np.asarray(self.coordinates, dtype=np.int64)]
-        return np.asarray(self.coordinates) @ Phi
+        return np.asarray(np.asarray(self.coordinates, dtype=np.float64) @ Phi)
 
 
 def _significant_bits(x: NDArray[np.float64], bits: int) -> NDArray[np.bool_]:
@@ -169,7 +169,8 @@ def data_noise(Phi: NDArray[np.float64], parts: Sequence[RoundedPart]) -> NDArra
     noise = np.zeros(Phi.shape[1])
     for part in parts:
         Y2 = part.shapes(Phi) ** 2
-        K2 = part.K.multiply(part.K) if sp.issparse(part.K) else np.asarray(part.K) ** 2
+        K = part.K
+        K2 = sp.csr_array(K).multiply(K) if sp.issparse(K) else np.asarray(K) ** 2
         noise += part.unit_roundoff * np.sqrt(np.maximum(np.einsum("ij,ij->j", Y2, K2 @ Y2), 0))
     return noise
 

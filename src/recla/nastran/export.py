@@ -33,7 +33,7 @@ PART_CODES = {"outputs": "O", "component": "C"}
 
 
 def group_code(group: str) -> str:
-    """The OUTPUT4 stem of a response group: ``recovery/atm`` -> ``ATM``, ``outputs/a`` -> ``OA``."""
+    """The OUTPUT4 stem of a group: ``recovery/atm`` -> ``ATM``, ``outputs/a`` -> ``OA``."""
     part, name = group.split("/", 1)
     if part == "recovery":
         code = "".join(ch for ch in name.upper() if ch.isalnum())[:5]
@@ -69,7 +69,9 @@ def matrices(responses: Mapping[str, CaseResponse]) -> dict[str, NDArray[np.floa
     return out
 
 
-def export_op4(responses: Mapping[str, CaseResponse], path: str | Path) -> dict[str, tuple[str, str]]:
+def export_op4(
+    responses: Mapping[str, CaseResponse], path: str | Path
+) -> dict[str, tuple[str, str]]:
     """Write every response group as an OUTPUT4 matrix (binary, double precision).
 
     Returns the name table (:func:`names`). Read back with ``pyyeti.nastran.op4.read``.

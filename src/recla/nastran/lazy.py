@@ -25,8 +25,7 @@ def pyyeti() -> SimpleNamespace:
     """
     options = np.get_printoptions()
     try:
-        from pyyeti import cb, ode
-        from pyyeti import nastran
+        from pyyeti import cb, nastran, ode
         from pyyeti.nastran import n2p, op2, op4
     except ImportError:
         raise InputError(

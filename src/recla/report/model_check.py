@@ -17,7 +17,7 @@ def precision_text(u: float) -> str:
         return "float64"
     if u == FLOAT32:
         return "float32"
-    digits = int(round(1 - np.log10(2 * u)))
+    digits = round(1 - float(np.log10(2 * u)))
     return f"{digits} significant digits"
 
 
