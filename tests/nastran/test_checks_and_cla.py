@@ -7,7 +7,7 @@ import warnings
 
 import numpy as np
 import pytest
-from nastran_data import D20, EXT
+from nastran_data import D20, EXT, inboard, nas, outboard  # noqa: F401
 from pyyeti import cb as yeti_cb
 from pyyeti import nastran, ode
 from pyyeti.nastran import n2p, op4

@@ -7,7 +7,7 @@ import warnings
 import numpy as np
 import pytest
 import scipy.linalg as la
-from nastran_data import D20, EXT
+from nastran_data import D20, EXT, inboard, nas, outboard  # noqa: F401
 from pyyeti import nastran
 from pyyeti.nastran import n2p, op4
 
