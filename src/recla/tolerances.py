@@ -19,6 +19,11 @@ SEMIDEFINITE_RTOL = 1e-8
 largest ``|eig A|`` (or that of the enclosing matrix, for a block). The same rule marks the
 negative directions of a reduced mass or damping."""
 
+PART_INDEFINITE_RTOL = 1e-4
+"""A part of a model (the main structure) may be indefinite on its own by up to this fraction
+of its largest eigenvalue, with a warning: a Nastran residual less a superelement is, on the
+interface (-1.0e-5 in pyyeti's CLA test data). Beyond it the part is refused."""
+
 DENSE_LIMIT = 3000
 """Above this order, sparse factorisations take over from dense eigen-decompositions: in the
 definiteness check (an LDL^T inertia count) and in truncated eigen-solutions (shift-invert

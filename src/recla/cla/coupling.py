@@ -31,7 +31,7 @@ from recla.checks import (
 from recla.cms.component import CraigBampton
 from recla.dynamics.rigid import RoundedPart, unit_roundoff
 from recla.errors import InputError, within
-from recla.tolerances import UNIFORM_RTOL
+from recla.tolerances import PART_INDEFINITE_RTOL, UNIFORM_RTOL
 from recla.values import Value
 
 
@@ -158,13 +158,15 @@ def check_main_structure(main: MainStructure, model: str = "main") -> int:
 
     ``M`` and ``K`` need not be semidefinite on their own: a main structure from a Nastran
     run (the residual less a superelement's contribution) is typically slightly indefinite on
-    the interface DOFs, and becomes definite once the component is added. An indefinite part
-    gets an :class:`~recla.checks.IndefinitePartWarning` naming it and by how much;
-    :func:`couple` refuses an indefinite coupled system.
+    the interface DOFs, and becomes definite once the component is added. A part indefinite
+    by up to ``PART_INDEFINITE_RTOL`` of its largest eigenvalue gets an
+    :class:`~recla.checks.IndefinitePartWarning` naming it and by how much (beyond, it is
+    refused); :func:`couple` refuses an indefinite coupled system.
     """
     with within(model=model):
         n_m = require_structural_pair(main.M, main.K, definite=False)
         for name, A in (("/M", main.M), ("/K", main.K)):
+            require_semidefinite(A, name, rtol=PART_INDEFINITE_RTOL)
             warn_if_indefinite(A, name, model)
         require_indices(main.boundary, n_m, "/boundary")
         require_indices(main.outputs, n_m, "/outputs")
