@@ -19,6 +19,11 @@ SEMIDEFINITE_RTOL = 1e-8
 largest ``|eig A|`` (or that of the enclosing matrix, for a block). The same rule marks the
 negative directions of a reduced mass or damping."""
 
+PART_INDEFINITE_RTOL = 1e-4
+"""A part of a model (the main structure) may be indefinite on its own by up to this fraction
+of its largest eigenvalue, with a warning: a Nastran residual less a superelement is, on the
+interface (-1.0e-5 in pyyeti's CLA test data). Beyond it the part is refused."""
+
 DENSE_LIMIT = 3000
 """Above this order, sparse factorisations take over from dense eigen-decompositions: in the
 definiteness check (an LDL^T inertia count) and in truncated eigen-solutions (shift-invert
@@ -32,6 +37,27 @@ RIGID_HZ = 1e-3
 FLOOR_FACTOR = 100.0
 """A mode whose eigenvalue is below this multiple of its rounding floor
 ``eps |phi|^T |K| |phi|`` is rigid."""
+
+NOISE_FACTOR = 1.0
+"""A mode whose eigenvalue is below this multiple of the RMS change that the rounding of the
+stored data causes (``recla.dynamics.rigid.data_noise``) is rigid. Measured on the outboard +
+inboard of pyyeti's CLA test data rounded to 8 digits and to float32: the 6 rigid modes sit at
+0.14 of it or less, the first elastic mode (1.7 Hz) at 2e4 times it."""
+
+BORDERLINE_FACTOR = 3.0
+"""A mode within this factor of the data's noise, either way, may be rigid or elastic: it is
+reported with a warning."""
+
+PRECISION_DIGITS = (5, 12)
+"""The significant decimal digits a matrix may have been rounded to (a DMIG punch has 8, a
+small-field card 5 or more). Numbers exact at fewer digits are taken as exact values."""
+
+ROUNDED_FRACTION = 0.25
+"""Data are taken as rounded to a precision when at least this fraction of their non-zero
+entries need every digit (or bit) of it; otherwise they are short exact numbers."""
+
+ROUNDED_MIN_ENTRIES = 16
+"""Fewer non-zero entries than this cannot show a precision: they count as float64."""
 
 MASSLESS_RTOL = 1e-10
 """Eigenvalues of ``M`` below this fraction of the largest one count as massless."""
@@ -56,7 +82,9 @@ CB_RTOL = 1e-8
 relative to ``max|K|``."""
 
 RIGID_RTOL = 1e-8
-"""Eigenvalues of ``K_bb`` below this fraction of ``max|K|`` are rigid-body modes."""
+"""Eigenvalues of ``K_bb`` below this fraction of ``max|K|`` are rigid-body modes (the
+absolute floor of the rigid-mode rule for a boundary stiffness, whose Guyan condensation
+leaves noise of about this size; ``recla.dynamics.rigid``)."""
 
 STRAIN_RTOL = 1e-6
 """Largest ``max|K u_rb| / (max|K| max|u_rb|)`` of a rigid-body motion of the FE model."""
