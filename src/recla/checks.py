@@ -15,7 +15,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from recla.errors import InputError
-from recla.tolerances import DENSE_LIMIT, SEMIDEFINITE_RTOL, SYMMETRY_RTOL
+from recla.tolerances import DENSE_LIMIT, MAX_DAMPING_RATIO, SEMIDEFINITE_RTOL, SYMMETRY_RTOL
 
 Matrix: TypeAlias = NDArray[np.float64] | sp.csr_array
 """A dense 2-D array or a CSR sparse array (the two storage forms of FORMATS.md)."""
@@ -129,6 +129,20 @@ def require_semidefinite(
     lam = negative_eigenvalue(A, rtol, scale)
     if lam is not None:
         raise fault(where, f"is indefinite: it has an eigenvalue {lam:.3g} < 0")
+
+
+def require_damping_ratios(zeta: Any, where: str) -> None:
+    """Raise unless every damping ratio is finite, >= 0 and below critical damping
+    (:data:`~recla.tolerances.MAX_DAMPING_RATIO`)."""
+    values = np.asarray(zeta, dtype=float)
+    flat = values.reshape(-1)
+    bad = flat[~(np.isfinite(flat) & (flat >= 0) & (flat < MAX_DAMPING_RATIO))]
+    if not bad.size:
+        return
+    v = float(bad[0])
+    hint = " (a ratio is a fraction of critical damping: 2 % is 0.02)" if v >= 1 else ""
+    what = f"is {v:g}" if values.ndim == 0 else f"holds the damping ratio {v:g}"
+    raise fault(where, f"{what}, expected a finite ratio in [0, {MAX_DAMPING_RATIO:g}){hint}")
 
 
 def require_indices(index: NDArray[np.int64], size: int, where: str) -> None:

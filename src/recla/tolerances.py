@@ -61,10 +61,22 @@ RIGID_RTOL = 1e-8
 STRAIN_RTOL = 1e-6
 """Largest ``max|K u_rb| / (max|K| max|u_rb|)`` of a rigid-body motion of the FE model."""
 
+# --------------------------------------------------------------------------- damping
+
+MAX_DAMPING_RATIO = 1.0
+"""Damping ratios are refused from this value up (critical damping): a ratio of 2 is almost
+always 2 % typed as a ratio, and the modal damping rule is meant for lightly damped modes."""
+
 # --------------------------------------------------------------------------- time series
 
 UNIFORM_RTOL = 1e-6
 """Largest relative spread of the time step accepted as uniform sampling."""
+
+TIME_RESOLUTION_RTOL = 1e-6
+"""Sample times are trusted to this fraction of the largest ``|t|``: times written at 8
+significant digits or in float32 (about 6e-8 of ``|t|``) jitter the step by that much, which on
+a long record is far more than :data:`UNIFORM_RTOL` of the step. The step is taken as the mean
+step, ``(t[-1] - t[0]) / (n_t - 1)``, which that jitter barely moves."""
 
 # --------------------------------------------------------------------------- reanalysis
 

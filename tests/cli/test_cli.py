@@ -470,7 +470,7 @@ ERRORS: dict[str, tuple[Callable[[Path], list[str | Path]], tuple[str, ...]]] = 
         ("error: {d}/bad.h5:/K: K_qq is not diagonal",)),
     "object dataset": (
         lambda d: _changed(d, _object_matrix),
-        ("error: {d}/bad.h5:/K: has type object, expected numbers",)),
+        ("error: {d}/bad.h5:/K: has type object, expected floating-point numbers",)),
     "boundary that does not restrain the FE model": (
         lambda d: _fe(d, _set("boundary", lambda b: b[:1])),
         ("error: {d}/bad.fe.h5:/K: K_oo is singular",)),
@@ -500,7 +500,8 @@ ERRORS: dict[str, tuple[Callable[[Path], list[str | Path]], tuple[str, ...]]] = 
         ("error: {d}/bad_cla.h5:/residual/flexibility: has shape (16, 17), expected (17, 17)",)),
     "pairing on a recovery matrix the component lacks": (
         lambda d: _reanalyze(d, "--method", "projection", "--pair", "mac", "--pair-basis", "ltm"),
-        ("recovery/ltm", "no recovery matrix 'ltm'")),
+        ("error: --pair-basis: is 'ltm', but neither component has a recovery matrix",
+         "(they have: atm, dtm)")),
     "compare a file without responses": (
         lambda d: ["compare", d / "beam_a.h5", d / "cla7.h5"],
         ("error: {d}/beam_a.h5:/responses: is missing",)),

@@ -116,7 +116,7 @@ def _defects(cb: CraigBampton):
     M5[2, 3] = M5[3, 2] = np.nan
     yield "NaN", lambda: _with(cb, M=M5)
     yield "zeta", lambda: _with(cb, zeta=np.zeros(n_i + 1))
-    yield "negative damping", lambda: _with(cb, zeta=-np.ones(n_i))
+    yield "damping ratio -1, expected", lambda: _with(cb, zeta=-np.ones(n_i))
     rec = dataclasses.replace(cb.recovery["dtm"], matrix=np.zeros((5, cb.n_c + 1)))
     yield "recovery/dtm/matrix", lambda: _with(cb, recovery={"dtm": rec})
 

@@ -116,7 +116,8 @@ def test_splitting_a_degenerate_pair_warns():
     M, K = paper_system()
     with pytest.warns(modal.TruncationWarning, match="degenerate cluster at 7.72"):
         normal_modes(M, K, n_modes=6)
-    with pytest.warns(modal.TruncationWarning, match="at 0 Hz"):
+    # The rigid-body modes are a cluster at 0 Hz too; cutting it is refused, not warned.
+    with pytest.raises(InputError, match="keeps 3 of the 5 rigid-body modes; keep at least 5"):
         normal_modes(M, K, n_modes=3)
     import warnings
 

@@ -21,14 +21,15 @@ from numpy.typing import NDArray
 from recla.checks import (
     Matrix,
     fault,
+    require_damping_ratios,
     require_finite,
     require_indices,
     require_shape,
     require_structural_pair,
 )
-from recla.cms.component import CraigBampton
+from recla.cms.component import CraigBampton, modal_extent
 from recla.errors import InputError, within
-from recla.tolerances import UNIFORM_RTOL
+from recla.tolerances import TIME_RESOLUTION_RTOL, UNIFORM_RTOL
 from recla.values import Value
 
 
@@ -57,8 +58,8 @@ class LoadCase(Value):
 
     @property
     def dt(self) -> float:
-        """The time step (s)."""
-        return float(self.time[1] - self.time[0])
+        """The time step (s), the mean step of :attr:`time` (see :func:`time_step`)."""
+        return time_step(self.time)
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -125,15 +126,32 @@ class CoupledSystem(Value):
     main_to_system: NDArray[np.int64]
 
 
+def time_step(time: NDArray[np.float64]) -> float:
+    """The step of uniformly sampled ``time`` (s): the mean step ``(t[-1] - t[0]) / (n_t - 1)``,
+    which rounding of the stored times (8 digits, float32) barely moves."""
+    return float((time[-1] - time[0]) / (np.size(time) - 1))
+
+
 def check_time(time: NDArray[np.float64], where: str) -> None:
-    """Raise InputError unless ``time`` is increasing and uniformly sampled, 2+ samples."""
+    """Raise InputError unless ``time`` is increasing and uniformly sampled, 2+ samples.
+
+    The step may spread by :data:`~recla.tolerances.UNIFORM_RTOL` of itself plus twice the
+    resolution of the stored times, :data:`~recla.tolerances.TIME_RESOLUTION_RTOL` of ``max|t|``.
+    """
     time = np.asarray(time)
     if time.ndim != 1 or time.size < 2:
         raise fault(where, f"has shape {time.shape}; need at least 2 samples")
     require_finite(time, where)
     steps = np.diff(time)
-    if np.any(steps <= 0) or np.ptp(steps) > UNIFORM_RTOL * steps.mean():
-        raise fault(where, "is not uniformly sampled and increasing")
+    if np.any(steps <= 0):
+        k = int(np.argmax(steps <= 0))
+        raise fault(where, f"is not increasing: sample {k + 2} is at {time[k + 1]:.9g} s, "
+                           f"sample {k + 1} at {time[k]:.9g} s")
+    resolution = TIME_RESOLUTION_RTOL * float(np.max(np.abs(time)))
+    spread = float(np.ptp(steps))
+    if spread > UNIFORM_RTOL * float(steps.mean()) + 2 * resolution:
+        raise fault(where, f"is not uniformly sampled: the step varies from {steps.min():.6g} "
+                           f"to {steps.max():.6g} s")
 
 
 def check_load_case(case: LoadCase, n_m: int, where: str) -> None:
@@ -152,8 +170,7 @@ def check_main_structure(main: MainStructure, model: str = "main") -> int:
         n_m = require_structural_pair(main.M, main.K)
         require_indices(main.boundary, n_m, "/boundary")
         require_indices(main.outputs, n_m, "/outputs")
-        if not (np.isfinite(main.zeta) and main.zeta >= 0):
-            raise fault("/@zeta", f"is {main.zeta}; need a finite ratio >= 0")
+        require_damping_ratios(main.zeta, "/@zeta")
         for name, case in main.loads.items():
             check_load_case(case, n_m, f"/loads/{name}")
     return n_m
@@ -186,6 +203,13 @@ def couple(component: CraigBampton, main: MainStructure) -> CoupledSystem:
     """
     n_m = check_main_structure(main)
     if main.boundary.size != component.n_b:
+        surplus = component.n_b - main.boundary.size
+        if surplus > 0 and modal_extent(component.M, component.K) == component.n_modes + surplus:
+            raise InputError(
+                f"is {component.n_modes}, but the matrices hold {component.n_modes + surplus} "
+                f"fixed-interface modes and the main structure has {main.boundary.size} "
+                "boundary DOFs", model="component", dataset="/@n_modes",
+            )
         raise InputError(
             f"has {main.boundary.size} DOFs but the component has {component.n_b} boundary DOFs",
             model="main", dataset="/boundary",

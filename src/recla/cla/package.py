@@ -22,12 +22,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from recla.checks import fault, require_shape
-from recla.cla.coupling import MainStructure, couple, loaded_rows
+from recla.cla.coupling import MainStructure, couple, loaded_rows, time_step
 from recla.cla.residual import ResidualFlexibility, residual_flexibility, with_dropped_modes
 from recla.cms.component import CraigBampton, check_craig_bampton
 from recla.cms.recovery import CaseResponse, case_response
 from recla.dynamics.integrate import solve_modal, static_response
-from recla.dynamics.modal import Modes, normal_modes, warn_if_cluster_split
+from recla.dynamics.modal import Modes, normal_modes, require_rigid_kept, warn_if_cluster_split
 from recla.dynamics.superposition import superpose
 from recla.errors import InputError
 from recla.values import Value
@@ -59,8 +59,8 @@ class ModalLoad(Value):
 
     @property
     def dt(self) -> float:
-        """The time step (s)."""
-        return float(self.time[1] - self.time[0])
+        """The time step (s), the mean step of :attr:`time`."""
+        return time_step(self.time)
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -175,6 +175,11 @@ def run_cla(
     ClaPackage
     """
     check_craig_bampton(component)
+    if not main.loads:
+        raise InputError(
+            "holds no load case: a CLA package needs at least one (/loads/<case>/{time, dofs, "
+            "force})", model="main", dataset="/loads",
+        )
     system = couple(component, main)
     modes: Modes = normal_modes(system.M, system.K, n_modes=n_modes, fmax=fmax, static=static)
     zeta = np.full(modes.omega.size, main.zeta)
@@ -242,6 +247,7 @@ def truncated(
     """
     if not 1 <= n_modes <= package.frequency_hz.size:
         raise fault("n_modes", f"cannot keep {n_modes} of {package.frequency_hz.size} modes")
+    require_rigid_kept(package.omega, n_modes)
     warn_if_cluster_split(package.omega, n_modes)
     n_s = package.n_static if static else 0
     loads = {

@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 from recla.checks import (
     Matrix,
     fault,
+    require_damping_ratios,
     require_finite,
     require_semidefinite,
     require_shape,
@@ -251,11 +252,42 @@ def check_craig_bampton(cb: CraigBampton, model: str = "component") -> None:
         _check(cb)
 
 
+def modal_extent(M: NDArray[np.float64], K: NDArray[np.float64]) -> int:
+    """How many leading coordinates of a CB model look like fixed-interface modes.
+
+    A coordinate ``k`` looks modal when it has unit mass, is mass-orthogonal to the modal
+    coordinates before it, and is uncoupled in ``K`` with a positive stiffness. The count
+    tells a wrong ``@n_modes`` from wrong matrices: it is what ``n_modes`` should be when the
+    matrices are right. Only error messages use it.
+    """
+    scale = float(np.max(np.abs(K), initial=0.0)) or 1.0
+    n = int(M.shape[0])
+    for k in range(n):
+        orthogonal = np.abs(M[k, :k]).max(initial=0.0) <= MASS_NORMAL_RTOL
+        if not (orthogonal and _looks_modal(M, K, k, scale)):
+            return k
+    return n
+
+
+def _looks_modal(M: NDArray[np.float64], K: NDArray[np.float64], k: int, scale: float) -> bool:
+    """Whether coordinate ``k`` alone looks like a fixed-interface mode: unit mass, uncoupled
+    in ``K``, positive stiffness."""
+    coupled = np.abs(np.delete(K[k], k)).max(initial=0.0) > CB_RTOL * scale
+    return bool(abs(M[k, k] - 1.0) <= MASS_NORMAL_RTOL and not coupled and K[k, k] > 0)
+
+
 def _check(cb: CraigBampton) -> None:
     require_structural_pair(cb.M, cb.K, definite=False)
     n_i = cb.n_modes
     M, K = cb.M, cb.K
     scale = float(np.max(np.abs(K))) or 1.0
+    extent = modal_extent(M, K)
+    tail = np.abs(np.diag(M)[extent:n_i] - 1.0)
+    if 0 < extent < n_i and np.all(tail > MASS_NORMAL_RTOL):
+        which = (f"coordinate {n_i} has the mass of a boundary DOF" if extent + 1 == n_i
+                 else f"coordinates {extent + 1} to {n_i} have the masses of boundary DOFs")
+        raise fault("/@n_modes", f"is {n_i}, but the matrices hold {extent} fixed-interface modes"
+                                 f" ({which}, not a mode's unit mass)")
     deviation = float(np.max(np.abs(M[:n_i, :n_i] - np.eye(n_i)), initial=0.0))
     if deviation > MASS_NORMAL_RTOL:
         raise fault("/M", f"modes are not mass-normalised: max|M_qq - I| = {deviation:.3g}")
@@ -279,8 +311,6 @@ def _check(cb: CraigBampton) -> None:
         rigid_mass = la.eigvalsh(R.T @ M[n_i:, n_i:] @ R)
         if rigid_mass[0] <= MASS_NORMAL_RTOL * max(float(rigid_mass[-1]), 0.0):
             raise fault("/M", "a rigid-body mode of K_bb carries no mass")
-    require_finite(cb.zeta, "/zeta")
-    if np.any(cb.zeta < 0):
-        raise fault("/zeta", "has negative damping ratios")
+    require_damping_ratios(cb.zeta, "/zeta")
     for name, rec in cb.recovery.items():
         require_finite(rec.matrix, f"/recovery/{name}/matrix")

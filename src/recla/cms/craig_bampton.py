@@ -20,7 +20,14 @@ import scipy.linalg as la
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from recla.checks import Matrix, as_dense, fault, require_indices, require_structural_pair
+from recla.checks import (
+    Matrix,
+    as_dense,
+    fault,
+    require_damping_ratios,
+    require_indices,
+    require_structural_pair,
+)
 from recla.cms.component import (
     CraigBampton,
     Recovery,
@@ -141,6 +148,7 @@ def craig_bampton(
     require_indices(boundary, n, "boundary")
     if boundary.size == 0:
         raise fault("boundary", "is empty: a Craig-Bampton component needs boundary DOFs")
+    require_damping_ratios(zeta, "zeta")
     interior = np.setdiff1d(np.arange(n), boundary)
     M = sp.csr_array(M) if sp.issparse(M) else np.asarray(M, dtype=float)
     K = sp.csr_array(K) if sp.issparse(K) else np.asarray(K, dtype=float)
@@ -169,7 +177,7 @@ def craig_bampton(
     M_c = T.T @ (M @ T)
     K_bb = as_dense(K[np.ix_(boundary, boundary)]) + K_ob.T @ G
     K_c = la.block_diag(np.diag(lam), (K_bb + K_bb.T) / 2)
-    zeta_i = np.broadcast_to(np.asarray(zeta, dtype=float), (n_i,)).copy()
+    zeta_i = _damping_ratios(zeta, n_i)
     recovery: dict[str, Recovery] = {}
     if outputs is not None and len(outputs):
         outputs = np.asarray(outputs, dtype=np.int64)
@@ -183,6 +191,14 @@ def craig_bampton(
     check_craig_bampton(cb)
     _check_rigid_body_motion(K, T, cb)
     return cb
+
+
+def _damping_ratios(zeta: float | NDArray[np.float64], n_i: int) -> NDArray[np.float64]:
+    """``zeta`` as one ratio per mode (n_i,)."""
+    ratios = np.asarray(zeta, dtype=float)
+    if ratios.ndim > 1 or (ratios.ndim == 1 and ratios.size != n_i):
+        raise fault("zeta", f"has {ratios.size} ratios for {n_i} modes")
+    return np.broadcast_to(ratios, (n_i,)).copy()
 
 
 def _check_rigid_body_motion(K: Matrix, T: NDArray[np.float64], cb: CraigBampton) -> None:

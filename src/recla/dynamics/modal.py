@@ -170,7 +170,9 @@ def _sparse_modes(
     if n_modes is not None and n_modes >= limit:
         raise fault("n_modes", f"asked for {n_modes} modes; the sparse solver finds at most "
                          f"{limit - 1} here")
-    k = n_modes if n_modes is not None else 24
+    # One mode more than asked, where possible: the caller sees whether the cut splits a
+    # cluster (the rigid-body modes included).
+    k = n_modes + 1 if n_modes is not None else 24
     while True:
         k = min(k, limit - 1)
         ncv = min(limit, max(2 * k + 1, 20))
@@ -192,6 +194,18 @@ def splits_cluster(omega: NDArray[np.float64], keep: int) -> bool:
     if not 0 < keep < omega.size:
         return False
     return bool(omega[keep] - omega[keep - 1] <= DEGENERATE_RTOL * omega[keep])
+
+
+def require_rigid_kept(omega: NDArray[np.float64], keep: int) -> None:
+    """Raise (parameter ``n_modes``) if keeping the lowest ``keep`` modes drops a rigid-body mode.
+
+    The rigid-body modes are one cluster at 0 Hz: keeping part of it keeps an arbitrary
+    combination of rigid motions and lets the structure drift freely in the others.
+    """
+    if 0 < keep < omega.size and omega[keep] == 0.0:
+        n_rigid = int(np.count_nonzero(omega == 0.0))
+        raise fault("n_modes", f"keeps {keep} of the {n_rigid} rigid-body modes; keep at least "
+                               f"{n_rigid}")
 
 
 def warn_if_cluster_split(omega: NDArray[np.float64], keep: int) -> None:
@@ -275,6 +289,7 @@ def normal_modes(
                 "n_modes", f"asked for {n_modes} modes but the model has {omega.size} finite modes"
             )
         keep = n_modes
+        require_rigid_kept(omega, keep)
     else:
         keep = int(np.count_nonzero(omega <= 2 * np.pi * fmax))  # type: ignore[operator]
         if keep == 0:

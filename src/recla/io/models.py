@@ -20,10 +20,16 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from recla.checks import as_dense, require_indices, require_structural_pair
+from recla.checks import as_dense, fault, require_indices, require_structural_pair
 from recla.cla.coupling import LoadCase, MainStructure, check_main_structure
-from recla.cms.component import CraigBampton, FEComponent, Recovery, check_craig_bampton
-from recla.errors import inside
+from recla.cms.component import (
+    CraigBampton,
+    FEComponent,
+    Recovery,
+    check_craig_bampton,
+    modal_extent,
+)
+from recla.errors import InputError, inside
 from recla.io.hdf5 import (
     Provenance,
     as_float,
@@ -41,16 +47,57 @@ from recla.io.hdf5 import (
     write_matrix,
 )
 
+# --------------------------------------------------------------------------- file kinds
+
+KIND_NAMES = {
+    "fe": "an FE component file",
+    "component": "a component (Craig-Bampton) file",
+    "main": "a main-structure file",
+    "package": "a CLA package",
+    "result": "a reanalysis result",
+}
+
+
+def file_kind(f: h5py.File) -> str | None:
+    """Which file of the contract ``f`` looks like, from the nodes only that kind has (None:
+    none of them). Readers use it to say that a file was given in the wrong role."""
+    if "modes" in f and "component" in f:
+        return "package"
+    if "method" in f.attrs and "responses" in f:
+        return "result"
+    if "n_modes" in f.attrs:
+        return "component"
+    if "loads" in f:
+        return "main"
+    if "boundary" in f:
+        return "fe"
+    return None
+
+
+def require_kind(f: h5py.File, kind: str) -> None:
+    """Raise InputError (the whole file) if ``f`` is recognisably another kind of file.
+
+    A main-structure file without load cases has exactly the nodes of an FE file, so a main
+    reader takes an FE-looking file for a main structure (and finds no load case later).
+    """
+    found = file_kind(f)
+    if found is not None and found != kind and not (kind == "main" and found == "fe"):
+        raise InputError(f"is {KIND_NAMES[found]}, not {KIND_NAMES[kind]}")
+
+
 # --------------------------------------------------------------------------- FE component
 
 
 def read_fe_component(path: str | Path) -> FEComponent:
     """Read an FE component file (the physical model before reduction)."""
     with open_input(path) as f:
+        require_kind(f, "fe")
         M, K = read_matrix(f, "M"), read_matrix(f, "K")
         n = require_structural_pair(M, K)
         boundary = read_array(f, "boundary", 1, "i")
         require_indices(boundary, n, "/boundary")
+        if boundary.size == 0:
+            raise fault("/boundary", "is empty: a component needs boundary DOFs to be coupled")
         outputs = read_optional_array(f, "outputs", 1, "i")
         outputs = np.zeros(0, dtype=np.int64) if outputs is None else outputs
         require_indices(outputs, n, "/outputs")
@@ -81,6 +128,11 @@ def read_cb_group(group: h5py.Group) -> CraigBampton:
     M, K = as_dense(read_matrix(group, "M")), as_dense(read_matrix(group, "K"))
     n_i = as_integer(read_attribute(group, "n_modes"), f"{prefix}/@n_modes")
     zeta = read_optional_array(group, "zeta", 1)
+    if zeta is not None and zeta.size != n_i and 0 <= n_i <= M.shape[0] == K.shape[0]:
+        if modal_extent(M, K) == zeta.size:
+            raise fault(f"{prefix}/@n_modes", f"is {n_i}, but {prefix}/zeta holds {zeta.size} "
+                                              f"ratios and the matrices hold {zeta.size} "
+                                              "fixed-interface modes")
     recovery: dict[str, Recovery] = {}
     for name, sub in subgroups(group, "recovery").items():
         matrix = read_array(sub, "matrix", 2)
@@ -113,6 +165,7 @@ def write_cb_group(group: h5py.Group, cb: CraigBampton) -> None:
 def read_component(path: str | Path) -> CraigBampton:
     """Read and check a component (Craig-Bampton) file."""
     with open_input(path) as f:
+        require_kind(f, "component")
         return read_cb_group(f)
 
 
@@ -129,6 +182,7 @@ def write_component(path: str | Path, cb: CraigBampton, inputs: Provenance | Non
 def read_main(path: str | Path) -> MainStructure:
     """Read and check a main-structure file with its load cases."""
     with open_input(path) as f:
+        require_kind(f, "main")
         outputs = read_optional_array(f, "outputs", 1, "i")
         loads: dict[str, LoadCase] = {}
         for name, group in subgroups(f, "loads").items():

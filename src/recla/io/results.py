@@ -25,7 +25,13 @@ import h5py
 import numpy as np
 from numpy.typing import NDArray
 
-from recla.checks import fault, require_semidefinite, require_shape, require_symmetric
+from recla.checks import (
+    fault,
+    require_damping_ratios,
+    require_semidefinite,
+    require_shape,
+    require_symmetric,
+)
 from recla.cla.coupling import check_time
 from recla.cla.package import ClaPackage, ModalLoad
 from recla.cla.residual import ResidualFlexibility
@@ -85,6 +91,8 @@ def read_responses(path: str | Path) -> dict[str, CaseResponse]:
     with open_input(path) as f:
         if "responses" not in f:
             raise fault("/responses", "is missing: the file holds no responses")
+        if not subgroups(f, "responses"):
+            raise fault("/responses", "holds no load case: the file holds no responses")
         out: dict[str, CaseResponse] = {}
         for case, group in subgroups(f, "responses").items():
             time = _read_time(f, case)
@@ -187,8 +195,7 @@ def read_package(path: str | Path) -> ClaPackage:
             raise fault("/modes/frequency_hz", "must be non-negative and ascending")
         zeta = read_array(modes, "zeta", 1)
         require_shape(zeta, (n_j,), "/modes/zeta")
-        if np.any(zeta < 0):
-            raise fault("/modes/zeta", "has negative damping ratios")
+        require_damping_ratios(zeta, "/modes/zeta")
         phi_c = read_array(modes, "phi_component", 2)
         require_shape(phi_c, (n_c, n_j), "/modes/phi_component")
         outputs = read_array(f, "outputs", 1, "i") if "outputs" in f else np.zeros(0, np.int64)
@@ -204,6 +211,8 @@ def read_package(path: str | Path) -> ClaPackage:
             static_c, static_o = np.zeros((n_c, 0)), np.zeros((outputs.size, 0))
         loads: dict[str, ModalLoad] = {}
         require_group(f, "loads")
+        if not subgroups(f, "loads"):
+            raise fault("/loads", "holds no load case: a package needs at least one")
         for name, group in subgroups(f, "loads").items():
             where = f"/loads/{name}"
             time = read_array(group, "time", 1)

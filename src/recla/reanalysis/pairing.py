@@ -200,6 +200,10 @@ def pair_modes(
             " pairing is one-to-one",
             model="changed", dataset="/@n_modes",
         )
+    if basis != "mass" and basis not in original.recovery and basis not in changed.recovery:
+        have = ", ".join(sorted(set(original.recovery) | set(changed.recovery))) or "none"
+        raise fault("pair_basis", f"is {basis!r}, but neither component has a recovery matrix "
+                                  f"of that name (they have: {have})")
     A = mode_shapes(original, basis, model="original")
     B = mode_shapes(changed, basis, model="changed")
     if A.shape[0] != B.shape[0]:

@@ -119,15 +119,15 @@ def check_changed(package: ClaPackage, changed: CraigBampton) -> None:
     """
     check_craig_bampton(changed, "changed")
     original = package.component
-    if changed.n_b != original.n_b:
-        raise InputError(
-            f"has {changed.n_b} boundary DOFs but the package's component has {original.n_b}",
-            model="changed", dataset="/M",
-        )
     if changed.n_modes != original.n_modes:
         raise InputError(
             f"is {changed.n_modes} but the package's component has {original.n_modes} modes",
             model="changed", dataset="/@n_modes",
+        )
+    if changed.n_b != original.n_b:
+        raise InputError(
+            f"has {changed.n_b} boundary DOFs but the package's component has {original.n_b}",
+            model="changed", dataset="/M",
         )
 
 
@@ -289,6 +289,9 @@ def reanalyze(
     """
     if damping not in DAMPING_RULES:
         raise fault("damping", f"is {damping!r}; choose from {', '.join(DAMPING_RULES)}")
+    if not package.loads:
+        raise InputError("holds no load case: there is nothing to reanalyze", model="package",
+                         dataset="/loads")
     reduced = reduce_changed_system(package, changed, method)
     responses: dict[str, CaseResponse] = {}
     for name, load in package.loads.items():

@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from recla.checks import fault
 from recla.cms.recovery import CaseResponse
+from recla.errors import InputError
 from recla.values import Value
 
 
@@ -116,10 +117,12 @@ def compare(
     rows: list[Deviation] = []
     for case, response in result.items():
         if case not in reference:
-            raise fault(f"/responses/{case}", "is missing from the reference")
+            raise InputError(f"is missing: the result has load case {case!r}",
+                             model="reference", dataset=f"/responses/{case}")
         ref = reference[case]
         if response.time.shape != ref.time.shape or not np.allclose(response.time, ref.time):
-            raise fault(f"/responses/{case}", "is sampled at other times than the reference")
+            raise InputError("is sampled at other times than the reference", model="result",
+                             dataset=f"/responses/{case}")
         keep = np.ones(ref.time.size, dtype=bool)
         if window is not None:
             keep = (ref.time >= window[0]) & (ref.time <= window[1])
@@ -131,10 +134,8 @@ def compare(
                 continue
             y_ref = ref_groups[group]
             if y.shape != y_ref.shape:
-                raise fault(
-                    f"/responses/{case}/{group}",
-                    f"has shape {y.shape} but the reference has {y_ref.shape}",
-                )
+                raise InputError(f"has shape {y.shape} but the reference has {y_ref.shape}",
+                                 model="result", dataset=f"/responses/{case}/{group}")
             y, y_ref = y[:, keep], y_ref[:, keep]
             if y.size == 0:
                 continue
@@ -148,4 +149,7 @@ def compare(
                     at_row=int(np.argmax(np.max(np.abs(y - y_ref), axis=1))),
                 )
             )
+    if result and not rows:
+        raise InputError("has no response group in common with the reference", model="result",
+                         dataset="/responses")
     return rows
