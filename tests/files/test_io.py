@@ -249,9 +249,9 @@ def _error(call, *args) -> InputError:
 @pytest.mark.parametrize(
     ("value", "problem"),
     [
-        (np.array([["a", "b"], ["c", "d"]], dtype=object), "expected numbers"),
-        (np.ones((2, 2), dtype=complex), "expected numbers"),
-        (np.ones((2, 2), dtype=bool), "expected numbers"),
+        (np.array([["a", "b"], ["c", "d"]], dtype=object), "expected floating-point numbers"),
+        (np.ones((2, 2), dtype=complex), "expected floating-point numbers"),
+        (np.ones((2, 2), dtype=bool), "expected floating-point numbers"),
         (np.ones(4), "expected a 2-D array"),
         (np.array([[1.0, np.inf], [0.0, 1.0]]), "NaN or infinite"),
     ],
@@ -280,12 +280,13 @@ def test_object_datasets_are_rejected_where_numbers_are_expected(tmp_path, beam_
         del f["zeta"]
         f.create_dataset("zeta", data=["0.1"] * 12, dtype=h5py.string_dtype())
     error = _error(read_component, path)
-    assert error.where == f"{path}:/K" and error.problem == "has type object, expected numbers"
+    expected = "has type object, expected floating-point numbers"
+    assert error.where == f"{path}:/K" and error.problem == expected
     with h5py.File(path, "r+") as f:
         del f["K"]
         f["K"] = np.eye(n_c)
     error = _error(read_component, path)
-    assert error.where == f"{path}:/zeta" and error.problem == "has type object, expected numbers"
+    assert error.where == f"{path}:/zeta" and error.problem == expected
 
 
 def test_indices_must_be_integers(tmp_path):

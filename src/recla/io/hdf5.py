@@ -8,6 +8,7 @@ touches an existing file. Nothing is ever unpickled: HDF5 holds plain arrays.
 from __future__ import annotations
 
 import hashlib
+import warnings
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -20,8 +21,12 @@ from numpy.typing import NDArray
 
 from recla.checks import Matrix, fault, require_finite
 from recla.errors import InputError, ReclaError
-from recla.io.atomic import atomic_file
+from recla.io.atomic import atomic_file, checkpoint
 from recla.version import __version__
+
+
+class PrecisionWarning(UserWarning):
+    """A floating-point dataset stored at another precision than float64 (it is upcast)."""
 
 
 def sha256(path: str | Path) -> str:
@@ -55,7 +60,7 @@ def open_input(path: str | Path) -> Iterator[h5py.File]:
         raise InputError(f"cannot be read ({_reason(error)})", file=str(path)) from None
 
 
-def _reason(error: OSError) -> str:
+def _reason(error: Exception) -> str:
     """HDF5's reason for a failed read, without its internals (``sblock->base_addr = ...``)."""
     text = str(error)
     for known in ("truncated file", "file signature not found", "bad object header",
@@ -75,7 +80,9 @@ def atomic_output(path: str | Path) -> Iterator[h5py.File]:
         If the directory does not exist or cannot be written, or ``path`` is a directory.
     """
     with atomic_file(path) as temporary, h5py.File(temporary, "w") as handle:
+        checkpoint("hdf5-open")
         yield handle
+        checkpoint("hdf5-written")
 
 
 def require_group(parent: h5py.Group, name: str) -> h5py.Group:
@@ -122,15 +129,27 @@ def read_array(
         raise fault(where, "is a group, expected a dataset")
     if node.ndim != ndim:
         raise fault(where, f"has shape {node.shape}, expected a {ndim}-D array")
-    if node.dtype.kind not in ("iu" if kind == "i" else "iuf"):
-        expected = "integers" if kind == "i" else "numbers"
-        raise fault(where, f"has type {node.dtype}, expected {expected}")
+    if node.dtype.kind not in ("iu" if kind == "i" else "f"):
+        expected = "integers" if kind == "i" else "floating-point numbers"
+        raise fault(where, f"has type {_type_name(node.dtype)}, expected {expected}")
     try:
         data = np.asarray(node[()], dtype=np.int64 if kind == "i" else np.float64)
-    except OSError as error:
-        raise fault(where, f"cannot be read: {error}") from None
+    except (OSError, ValueError, OverflowError) as error:
+        raise fault(where, f"cannot be read ({_reason(error)})") from None
     require_finite(data, where)
+    if kind == "f" and node.dtype.itemsize != 8:
+        stored = node.dtype.name
+        effect = (f"the values keep {stored}'s precision" if node.dtype.itemsize < 8
+                  else "rounded to float64")
+        warnings.warn(PrecisionWarning(
+            f"{node.file.filename}:{where}: stored as {stored}, read as float64 ({effect})"),
+            stacklevel=2)
     return data
+
+
+def _type_name(dtype: np.dtype[Any]) -> str:
+    """A dataset's type as a reader says it: ``int64``, ``bool``, ``object`` (strings)."""
+    return "object" if dtype.kind == "O" else str(dtype)
 
 
 def read_optional_array(

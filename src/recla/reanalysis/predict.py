@@ -120,5 +120,5 @@ def predict(
         try:
             indicator = assess(package, changed, result)
         except ReclaError as error:
-            indicator = Trust.unavailable(method, f"{error}")
+            indicator = Trust.unavailable(method, error.problem)
     return Prediction(result=result, pairing=pairing, trust=indicator)

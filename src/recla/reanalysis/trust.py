@@ -30,6 +30,7 @@ import numpy as np
 from recla.cla.package import ClaPackage, truncated
 from recla.cms.component import CraigBampton
 from recla.dynamics.modal import splits_cluster
+from recla.errors import NumericalError, ReclaError
 from recla.reanalysis.methods import Method
 from recla.reanalysis.solve import DampingRule, Reanalysis, reanalyze
 from recla.results.compare import compare
@@ -189,12 +190,24 @@ def companion_results(
 ) -> tuple[Reanalysis, Reanalysis | None]:
     """The enriched reanalysis at the package's truncation (``best``, if already computed)
     and at the next coarser one."""
-    best = best or reanalyze(package, changed, method=COMPANION, damping=damping)
+    best = best or _companion(package, changed, damping, "at the package's truncation")
     n_coarse = coarser_truncation(package)
     if not n_coarse:
         return best, None
     coarse_package = truncated(package, n_coarse, static=True)
-    return best, reanalyze(coarse_package, changed, method=COMPANION, damping=damping)
+    return best, _companion(coarse_package, changed, damping, f"cut to {n_coarse} modes")
+
+
+def _companion(
+    package: ClaPackage, changed: CraigBampton, damping: DampingRule, where: str
+) -> Reanalysis:
+    """The enriched reanalysis of ``package``; a failure says which companion failed."""
+    try:
+        return reanalyze(package, changed, method=COMPANION, damping=damping)
+    except ReclaError as error:
+        raise NumericalError(
+            f"the {COMPANION} companion reanalysis {where} failed: {error.problem}"
+        ) from None
 
 
 def assess(
