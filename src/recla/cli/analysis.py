@@ -36,6 +36,9 @@ def _reanalyze(args: argparse.Namespace) -> None:
     prediction = predict(package, changed, method=args.method, damping=args.damping,
                          pair=args.pair, pair_basis=args.pair_basis, trust=not args.no_trust)
     pairing = prediction.pairing
+    result = prediction.result
+    write_result(args.output, result, {"package": args.package, "changed": args.changed},
+                 trust=prediction.trust, pairing=pairing)
     if pairing is not None:
         moved = [k for k in range(pairing.n_modes)
                  if pairing.order[k] != k or pairing.sign[k] < 0]
@@ -43,9 +46,6 @@ def _reanalyze(args: argparse.Namespace) -> None:
               + ("every mode stays in its slot" if not moved else
                  ", ".join(f"slot {k + 1} <- {'-' if pairing.sign[k] < 0 else ''}mode "
                            f"{pairing.order[k] + 1}" for k in moved)))
-    result = prediction.result
-    write_result(args.output, result, {"package": args.package, "changed": args.changed},
-                 trust=prediction.trust, pairing=pairing)
     print(f"{args.output}: {args.method}, damping {args.damping}, "
           f"{result.frequency_hz.size} reduced modes")
     if prediction.trust is not None:
@@ -65,7 +65,9 @@ def register(sub: Any) -> None:
         "package holds the modes at the component's coordinates and the main structure's "
         "outputs, the modal forces, the component and the CLA's own responses. With neither "
         "--modes nor --fmax every mode (and the static modes of massless DOFs) is kept: the "
-        "full CLA, the reference for judging a reanalysis.",
+        "full CLA, the reference for judging a reanalysis. A truncation keeps every "
+        "rigid-body mode, and MAIN.h5 needs at least one load case: a package without loads "
+        "could not be reanalyzed.",
         examples="  recla cla lv.h5 sc.h5 -o cla.h5 --modes 13 --residual-flexibility\n"
                  "  recla cla lv.h5 sc_changed.h5 -o rerun.h5",
         run=_cla,
@@ -91,7 +93,8 @@ def register(sub: Any) -> None:
         help="response of a changed component from a CLA package (the spacecraft's side)",
         description="Predict the coupled response of the system with the CHANGED component, "
         "from the package and the component files alone, and judge the answer (the trust "
-        "verdict). Mode k of the changed component replaces slot k unless --pair mac.\n\n"
+        "verdict). Mode k of the changed component replaces slot k unless --pair mac (modes "
+        "and slots are numbered from 1). The package must hold at least one load case.\n\n"
         f"methods:\n{methods}",
         examples="  recla reanalyze cla.h5 sc_changed.h5 -o conv.h5 --method conversion\n"
                  "  recla reanalyze cla.h5 sc_changed.h5 -o enr.h5 --method enriched --pair mac",
@@ -99,13 +102,13 @@ def register(sub: Any) -> None:
         files={"package": "package", "changed": "changed"},
     )
     p.add_argument("package", type=Path, metavar="CLA.h5",
-                   help="the CLA package that `recla cla` wrote")
+                   help="the CLA package that recla cla wrote")
     p.add_argument("changed", type=Path, metavar="CHANGED.h5",
                    help="the changed component (Craig-Bampton) file, with as many modes and "
                         "boundary DOFs as the package's component")
     add_output(p, "OUT.h5", "the reanalysis result to write")
-    p.add_argument("--method", required=True, choices=list(METHODS),
-                   help="the reanalysis method (see the list above)")
+    p.add_argument("--method", required=True, choices=list(METHODS), metavar="METHOD",
+                   help="the reanalysis method: one of the methods listed above")
     p.add_argument("--damping", default="modal", choices=list(DAMPING_RULES),
                    help="modal (default): each reduced mode gets the damping ratio of the "
                         "original system mode nearest in frequency, as a re-run CLA does; "

@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Callable, Mapping
+import textwrap
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any, NoReturn, TypeVar
 
 from recla.errors import InputError
 
@@ -16,12 +17,55 @@ EXIT_USER_ERROR = 2
 
 Run = Callable[[argparse.Namespace], None]
 
+T = TypeVar("T")
+
+
+class Formatter(argparse.RawDescriptionHelpFormatter):
+    """Help that wraps the description's and epilog's paragraphs to the terminal and keeps
+    indented lines (lists, examples, formulas) as written, wrapping a long one under its
+    own indent."""
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        lines: list[str] = []
+        for paragraph in text.split("\n\n"):
+            if lines:
+                lines.append("")
+            plain: list[str] = []
+            for line in paragraph.splitlines():
+                if line.startswith(" "):
+                    lines.extend(_wrap(" ".join(plain), width, indent, indent))
+                    plain = []
+                    body = line.lstrip()
+                    hang = indent + " " * (len(line) - len(body) + _label_width(body))
+                    lines.extend(_wrap(body, width, indent + line[: len(line) - len(body)],
+                                       hang))
+                else:
+                    plain.append(line)
+            lines.extend(_wrap(" ".join(plain), width, indent, indent))
+        return "\n".join(lines)
+
+
+def _label_width(line: str) -> int:
+    """The width of a list item's label (``name   text``: up to the text), else 2."""
+    head, gap, _ = line.partition("  ")
+    if not gap:
+        return 2
+    rest = line[len(head):]
+    return len(head) + len(rest) - len(rest.lstrip())
+
+
+def _wrap(text: str, width: int, first: str, rest: str) -> list[str]:
+    if not text.strip():
+        return []
+    return textwrap.wrap(text, width, initial_indent=first, subsequent_indent=rest,
+                         break_on_hyphens=False, break_long_words=False)
+
 
 class Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line, and whose help keeps its layout."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
-        kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
+        kwargs.setdefault("formatter_class", Formatter)
         super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> NoReturn:
@@ -56,8 +100,13 @@ def input_files(args: argparse.Namespace) -> dict[str, Path]:
     return {model: getattr(args, attr) for model, attr in args.files.items()}
 
 
-def not_an_input(output: Path, *inputs: Path) -> None:
-    """Refuse an output that is one of the inputs (also through a link or another spelling)."""
+def not_an_input(output: Path, *inputs: Path, folder: bool = False) -> None:
+    """Refuse an output that is one of the inputs (also through a link or another spelling),
+    or that cannot be written (no such directory; a folder where a file goes, or the
+    reverse), before the command computes anything."""
+    from recla.io.atomic import check_destination
+
+    check_destination(output, folder=folder)
     for path in inputs:
         if output.exists() and path.exists() and os.path.samefile(output, path):
             raise InputError(f"is also an input ({path}); refusing to overwrite it",
@@ -67,10 +116,11 @@ def not_an_input(output: Path, *inputs: Path) -> None:
 def add_truncation(parser: argparse.ArgumentParser, what: str) -> None:
     """``--modes N`` or ``--fmax HZ`` (mutually exclusive)."""
     group = parser.add_mutually_exclusive_group()
+    rigid = ", rigid-body modes included (N must keep them all)" if what == "system" else ""
     group.add_argument("--modes", type=int, metavar="N",
-                       help=f"keep the lowest N {what} modes (rigid-body modes included)")
+                       help=f"keep the lowest N {what} modes, N >= 1{rigid}")
     group.add_argument("--fmax", type=float, metavar="HZ",
-                       help=f"keep every {what} mode up to HZ hertz")
+                       help=f"keep every {what} mode up to HZ hertz, a finite HZ > 0")
 
 
 def add_output(parser: argparse.ArgumentParser, metavar: str, what: str) -> None:
@@ -80,10 +130,34 @@ def add_output(parser: argparse.ArgumentParser, metavar: str, what: str) -> None
                              "on success)")
 
 
+def draws_progress() -> bool:
+    """Whether progress is shown: only when stderr is a terminal, so that what a script or a
+    log captures of a failed command is its one error line."""
+    isatty = getattr(sys.stderr, "isatty", None)
+    return bool(isatty and isatty())
+
+
 def progress(tag: str) -> Callable[[str], None]:
-    """A progress callback that prints ``[tag] message`` on stderr."""
+    """A progress callback that prints ``[tag] message`` on stderr when it is a terminal."""
 
     def say(message: str) -> None:
-        print(f"[{tag}] {message}", file=sys.stderr, flush=True)
+        if draws_progress():
+            print(f"[{tag}] {message}", file=sys.stderr, flush=True)
 
     return say
+
+
+def progress_bar(iterable: Iterable[T] | None = None, **options: Any) -> Any:
+    """A tqdm progress bar on stderr, drawn only when stderr is a terminal.
+
+    ``options`` go to :class:`tqdm.tqdm` (``total``, ``desc``, ``unit``, ...); the bar is
+    created disabled otherwise, so it can be used the same way in every case::
+
+        for case in progress_bar(cases, desc="cases"):
+            ...
+    """
+    from tqdm import tqdm
+
+    options.setdefault("file", sys.stderr)
+    options.setdefault("leave", False)
+    return tqdm(iterable, disable=not draws_progress(), **options)

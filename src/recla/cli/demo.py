@@ -6,10 +6,12 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from recla.cli.common import command, progress
+from recla.cli.common import command, not_an_input, progress
 
 
 def _demo(args: argparse.Namespace) -> None:
+    if args.output.parent.is_dir():  # else the demo makes it
+        not_an_input(args.output, folder=True)
     if args.name == "beam":
         from recla.demos import beam_report
 
@@ -33,7 +35,9 @@ def register(sub: Any) -> None:
                  "  recla demo sclv --size small -o /tmp/sclv",
         run=_demo,
     )
-    p.add_argument("name", choices=["beam", "sclv"], help="which demonstration")
+    p.add_argument("name", choices=["beam", "sclv"],
+                   help="which demonstration: beam (the paper's two beams) or sclv (the "
+                        "spacecraft on a launch vehicle; --size small for a quick look)")
     p.add_argument("--size", default="full", choices=["full", "small"],
                    help="sclv: the paper's model size (default), or a coarse one for a quick "
                         "look")

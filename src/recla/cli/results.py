@@ -43,13 +43,17 @@ def register(sub: Any) -> None:
     p = command(
         sub, "compare",
         help="max_dev and peak_err of a result against a reference",
-        description="Compare every response group of RESULT with REFERENCE, case by case. "
-        "Over the time window, with y the result and y_ref the reference, over every row and "
-        "sample of a group:\n"
-        "  max_dev  = max|y - y_ref| / max|y_ref|  (the worst deviation, a fraction of the "
-        "peak)\n"
-        "  peak_err = (max|y| - max|y_ref|) / max|y_ref|  (signed; negative under-predicts)\n"
-        "'at row' is the row (0-based) where the largest deviation occurs.",
+        description="Compare every response group of RESULT with REFERENCE, case by case, "
+        "over the samples in the time window. A group is one response array (component/d, "
+        "outputs/a, recovery/dtm, ...); with y the result and y_ref the reference, its "
+        "maxima run over every row and sample:\n\n"
+        "  max_dev   max|y - y_ref| / max|y_ref|: the worst deviation, as a fraction of the "
+        "reference's peak\n"
+        "  peak_err  (max|y| - max|y_ref|) / max|y_ref|: the error of the peak, signed; "
+        "negative under-predicts it (the unconservative side)\n"
+        "  at row    the row of the group where the deviation is largest, counted from 0 as "
+        "in the file's arrays\n\n"
+        "Both files must hold the same load cases, sampled at the same times.",
         examples="  recla compare conv.h5 rerun.h5\n  recla compare conv.h5 rerun.h5 --json",
         run=_compare,
         files={"result": "result", "reference": "reference"},
@@ -58,6 +62,7 @@ def register(sub: Any) -> None:
                    help="a reanalysis result or a CLA package")
     p.add_argument("reference", type=Path, metavar="REFERENCE.h5",
                    help="the file to compare with, typically the full re-run CLA")
-    p.add_argument("--json", action="store_true", help="print JSON, with per-row max_dev")
+    p.add_argument("--json", action="store_true",
+                   help="print JSON instead of the table, with every row's max_dev")
     p.add_argument("--window", type=float, nargs=2, metavar=("T0", "T1"),
                    help="compare only samples with T0 <= t <= T1 (s)")

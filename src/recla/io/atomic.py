@@ -6,6 +6,23 @@ or interrupt the temporary file or folder is removed, and an existing output is 
 A finished file gets the permissions of an ordinary new file, ``0o666`` less the umask (a
 temporary file would otherwise keep the private ``0o600`` of :func:`tempfile.mkstemp`); a
 finished folder gets ``0o777`` less the umask.
+
+Interrupts
+----------
+Cleanup runs in ``finally`` blocks, so it needs the interrupt to arrive as an exception:
+Python turns SIGINT into :class:`KeyboardInterrupt`, and the ``recla`` command installs a
+SIGTERM handler that raises too (:mod:`recla.cli.main`). The swap of an existing folder for a
+new one runs with SIGINT and SIGTERM held back, so that no interrupt finds the destination
+missing; a signal held back is delivered as soon as the swap is done.
+
+Test hook
+---------
+The environment variable ``RECLA_TEST_HOOK`` makes a writer stop at a named point, so that a
+test can interrupt a real process at a known moment instead of racing it. Its value is
+``POINT:ACTION`` (several separated by commas), where POINT is one of :data:`HOOK_POINTS` and
+ACTION is ``SIGINT`` or ``SIGTERM`` (the process signals itself there) or ``pause`` (it prints
+``recla: test hook: paused at POINT`` on stderr and waits up to a minute for a signal). It is a
+test hook only: unset, it costs one dictionary look-up per point.
 """
 
 from __future__ import annotations
@@ -13,13 +30,64 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import signal
+import sys
 import tempfile
+import threading
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from recla.errors import InputError
+
+HOOK_POINTS = (
+    "created", "hdf5-open", "hdf5-written", "complete",
+    "folder-created", "folder-complete", "folder-swap",
+)
+"""Where ``RECLA_TEST_HOOK`` can stop a writer. A file: its temporary exists (``created``); an
+HDF5 temporary is open, before its first dataset (``hdf5-open``) and after its last, before it
+is closed (``hdf5-written``); the content is complete, before the rename (``complete``). A
+folder: its temporary exists (``folder-created``), is complete (``folder-complete``), the old
+folder has been moved aside (``folder-swap``, with signals held back: use a signal action
+there, not ``pause``). Files written inside a folder pass the file points too."""
+
+_HOOK_VARIABLE = "RECLA_TEST_HOOK"
+
+
+def checkpoint(point: str) -> None:
+    """Act on ``RECLA_TEST_HOOK`` at ``point`` (see the module docstring); else nothing."""
+    spec = os.environ.get(_HOOK_VARIABLE)
+    if not spec:
+        return
+    for entry in spec.split(","):
+        where, _, action = entry.strip().partition(":")
+        if where != point:
+            continue
+        if action in ("SIGINT", "SIGTERM"):
+            os.kill(os.getpid(), getattr(signal, action))
+            time.sleep(0.01)  # the handler runs between bytecodes; give it the chance here
+        elif action == "pause":
+            print(f"recla: test hook: paused at {point}", file=sys.stderr, flush=True)
+            deadline = time.monotonic() + 60.0
+            while time.monotonic() < deadline:
+                time.sleep(0.01)
+
+
+@contextmanager
+def _signals_held() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM back in the block (main thread, POSIX); deliver them after."""
+    mask = getattr(signal, "pthread_sigmask", None)
+    if mask is None or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held = {signal.SIGINT, signal.SIGTERM}
+    previous = mask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        mask(signal.SIG_SETMASK, previous)
 
 
 def _umask() -> int:
@@ -35,7 +103,11 @@ def new_file_mode() -> int:
     return 0o666 & ~_umask()
 
 
-def _check_destination(path: Path, folder: bool) -> None:
+def check_destination(path: str | Path, folder: bool = False) -> None:
+    """Raise InputError unless ``path`` can be written as a file (or a ``folder``): its
+    directory exists and it is not a folder (a file). Writers check it; a command checks it
+    first, to fail before it computes."""
+    path = Path(path)
     if not path.parent.is_dir():
         raise InputError(f"output directory {path.parent} does not exist", file=str(path))
     if folder and path.exists() and not path.is_dir():
@@ -58,21 +130,25 @@ def atomic_file(path: str | Path) -> Iterator[Path]:
         If the directory does not exist or cannot be written, or ``path`` is a directory.
     """
     path = Path(path)
-    _check_destination(path, folder=False)
-    try:
-        descriptor, name = tempfile.mkstemp(
-            prefix=f".{path.name}.", suffix=".tmp", dir=path.parent
-        )
-    except OSError as error:
-        raise _unwritable(path, error) from None
-    os.close(descriptor)
+    check_destination(path, folder=False)
+    with _signals_held():  # an interrupt between mkstemp and the try would leak the file
+        try:
+            descriptor, name = tempfile.mkstemp(
+                prefix=f".{path.name}.", suffix=".tmp", dir=path.parent
+            )
+        except OSError as error:
+            raise _unwritable(path, error) from None
+        os.close(descriptor)
     temporary = Path(name)
     try:
+        checkpoint("created")
         yield temporary
+        checkpoint("complete")
         os.chmod(temporary, new_file_mode())
         os.replace(temporary, path)
     finally:
-        temporary.unlink(missing_ok=True)
+        with _signals_held():  # a second interrupt does not stop the cleanup
+            temporary.unlink(missing_ok=True)
 
 
 @contextmanager
@@ -83,26 +159,33 @@ def atomic_folder(path: str | Path) -> Iterator[Path]:
     aside, the new folder renamed into place, and the old one removed.
     """
     path = Path(path)
-    _check_destination(path, folder=True)
+    check_destination(path, folder=True)
+    with _signals_held():
+        try:
+            temporary = Path(
+                tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            )
+        except OSError as error:
+            raise _unwritable(path, error) from None
     try:
-        temporary = Path(
-            tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        )
-    except OSError as error:
-        raise _unwritable(path, error) from None
-    try:
+        checkpoint("folder-created")
         yield temporary
+        checkpoint("folder-complete")
         os.chmod(temporary, 0o777 & ~_umask())
-        if path.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=path.parent))
-            os.replace(path, old / path.name)
-            os.replace(temporary, path)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(temporary, path)
+        with _signals_held():
+            if path.exists():
+                old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old",
+                                            dir=path.parent))
+                os.replace(path, old / path.name)
+                checkpoint("folder-swap")
+                os.replace(temporary, path)
+                shutil.rmtree(old, ignore_errors=True)
+            else:
+                os.replace(temporary, path)
     finally:
-        if temporary.exists():
-            shutil.rmtree(temporary, ignore_errors=True)
+        with _signals_held():
+            if temporary.exists():
+                shutil.rmtree(temporary, ignore_errors=True)
 
 
 def write_text(path: str | Path, text: str) -> None:
