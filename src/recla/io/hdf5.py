@@ -26,7 +26,33 @@ from recla.version import __version__
 
 
 class PrecisionWarning(UserWarning):
-    """A floating-point dataset stored at another precision than float64 (it is upcast)."""
+    """Floating-point data stored at another precision than float64, upcast on reading.
+
+    :func:`read_array` warns once per dataset; :func:`open_input` gathers a file's warnings
+    into one per stored type, naming the datasets.
+    """
+
+    def __init__(self, file: str, datasets: tuple[str, ...], stored: str, lower: bool) -> None:
+        self.file, self.datasets, self.stored, self.lower = file, datasets, stored, lower
+        names = ", ".join(datasets[:4]) + (f" and {len(datasets) - 4} more"
+                                           if len(datasets) > 4 else "")
+        effect = f"the values keep {stored}'s precision" if lower else "rounded to float64"
+        where = f"{file}:{datasets[0]}" if len(datasets) == 1 else f"{file}: {names}"
+        super().__init__(f"{where}: stored as {stored}, read as float64 ({effect})")
+
+
+def _gathered(caught: list[warnings.WarningMessage]) -> None:
+    """Issue the warnings caught while a file was read, its precision warnings gathered."""
+    groups: dict[tuple[str, str, bool], list[str]] = {}
+    for record in caught:
+        message = record.message
+        if isinstance(message, PrecisionWarning):
+            key = (message.file, message.stored, message.lower)
+            groups.setdefault(key, []).extend(message.datasets)
+        else:
+            warnings.warn_explicit(message, record.category, record.filename, record.lineno)
+    for (file, stored, lower), datasets in groups.items():
+        warnings.warn(PrecisionWarning(file, tuple(datasets), stored, lower), stacklevel=4)
 
 
 def sha256(path: str | Path) -> str:
@@ -40,7 +66,11 @@ def sha256(path: str | Path) -> str:
 
 @contextmanager
 def open_input(path: str | Path) -> Iterator[h5py.File]:
-    """Open an HDF5 file read-only; any error raised inside is located in the file."""
+    """Open an HDF5 file read-only; any error raised inside is located in the file.
+
+    The warnings raised inside are issued when the block ends, a file's precision warnings
+    gathered into one per stored type (:class:`PrecisionWarning`).
+    """
     path = Path(path)
     if not path.exists():
         raise InputError("no such file", file=str(path))
@@ -51,13 +81,19 @@ def open_input(path: str | Path) -> Iterator[h5py.File]:
     except OSError as error:
         reason = _reason(error)
         raise InputError(f"is not a readable HDF5 file ({reason})", file=str(path)) from None
+    caught: list[warnings.WarningMessage] = []
     try:
-        with handle:
-            yield handle
-    except ReclaError as error:
-        raise error.filled(file=str(path)) from None
-    except OSError as error:
-        raise InputError(f"cannot be read ({_reason(error)})", file=str(path)) from None
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")  # the caller's filters apply when they are issued
+            try:
+                with handle:
+                    yield handle
+            except ReclaError as error:
+                raise error.filled(file=str(path)) from None
+            except OSError as error:
+                raise InputError(f"cannot be read ({_reason(error)})", file=str(path)) from None
+    finally:
+        _gathered(caught)
 
 
 def _reason(error: Exception) -> str:
@@ -138,12 +174,8 @@ def read_array(
         raise fault(where, f"cannot be read ({_reason(error)})") from None
     require_finite(data, where)
     if kind == "f" and node.dtype.itemsize != 8:
-        stored = node.dtype.name
-        effect = (f"the values keep {stored}'s precision" if node.dtype.itemsize < 8
-                  else "rounded to float64")
-        warnings.warn(PrecisionWarning(
-            f"{node.file.filename}:{where}: stored as {stored}, read as float64 ({effect})"),
-            stacklevel=2)
+        warnings.warn(PrecisionWarning(node.file.filename, (where,), node.dtype.name,
+                                       node.dtype.itemsize < 8), stacklevel=2)
     return data
 
 

@@ -1,0 +1,162 @@
+"""SIGINT and SIGTERM in the middle of a write leave no partial file, temporaries included.
+
+Real signals on real ``recla`` processes, at known moments: the writer's test hook
+(``RECLA_TEST_HOOK``, :mod:`recla.io.atomic`) makes the process signal itself at a named point
+of the write, or pause there until the test sends the signal from outside.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+from workspace import shared, snapshot
+
+import recla
+from recla.io.atomic import HOOK_POINTS
+from recla.io.hdf5 import sha256
+
+SOURCE = Path(recla.__file__).resolve().parents[1]
+
+FILE_POINTS = [p for p in HOOK_POINTS if not p.startswith("folder-")]
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory) -> dict[str, Path]:
+    return shared(tmp_path_factory)
+
+
+@pytest.fixture
+def d(files, tmp_path) -> Path:
+    for name in ("cla.h5", "sc_stiff.h5"):
+        shutil.copy(files[name], tmp_path / name)
+    return tmp_path
+
+
+def _env(hook: str | None) -> dict[str, str]:
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(SOURCE), *filter(None, [os.environ.get("PYTHONPATH")])])}
+    env.pop("RECLA_TEST_HOOK", None)
+    if hook:
+        env["RECLA_TEST_HOOK"] = hook
+    return env
+
+
+def _reanalyze(d: Path) -> list[str]:
+    return [sys.executable, "-m", "recla", "reanalyze", str(d / "cla.h5"),
+            str(d / "sc_stiff.h5"), "-o", str(d / "out.h5"), "--method", "conversion",
+            "--no-trust"]
+
+
+def _check_clean(d: Path, before: dict[str, str], done: subprocess.CompletedProcess[str],
+                 signum: int, lines_before: int = 0) -> None:
+    name = signal.Signals(signum).name
+    assert done.returncode == 128 + signum, done.stderr
+    assert done.stdout == ""
+    lines = done.stderr.splitlines()[lines_before:]
+    assert lines == [f"recla reanalyze: interrupted by {name}; no partial output is left"]
+    assert snapshot(d) == before  # no output, no temporary, inputs unchanged
+
+
+@pytest.mark.parametrize(("point", "signum"), [
+    pytest.param(point, signum, id=f"{point}-{signum.name}")
+    for point, signum in zip(FILE_POINTS, itertools.cycle([signal.SIGINT, signal.SIGTERM]))])
+def test_a_signal_at_each_point_of_a_write_leaves_nothing(d, point, signum):
+    """Each point of a file's write, SIGINT and SIGTERM in turn (both from outside below)."""
+    before = snapshot(d)
+    hook = f"{point}:{signal.Signals(signum).name}"
+    done = subprocess.run(_reanalyze(d), capture_output=True, text=True, env=_env(hook),
+                          timeout=120)
+    _check_clean(d, before, done, signum)
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_from_outside_while_the_writer_waits(d, signum):
+    """The writer pauses with its HDF5 temporary open and written; the test sees the
+    temporary, sends the signal, and the temporary is gone."""
+    before = snapshot(d)
+    process = subprocess.Popen(_reanalyze(d), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, env=_env("hdf5-written:pause"))
+    try:
+        assert process.stderr is not None
+        line = process.stderr.readline()
+        assert line == "recla: test hook: paused at hdf5-written\n"
+        temporaries = [p for p in d.iterdir() if p.name.startswith(".out.h5.")]
+        assert len(temporaries) == 1 and temporaries[0].stat().st_size > 0
+        process.send_signal(signum)
+        stdout, stderr = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+    done = subprocess.CompletedProcess(process.args, process.returncode, stdout, line + stderr)
+    _check_clean(d, before, done, signum, lines_before=1)
+
+
+def test_an_interrupted_write_keeps_the_existing_output(d):
+    (d / "out.h5").write_bytes(b"the previous result\n")
+    before = snapshot(d)
+    done = subprocess.run(_reanalyze(d), capture_output=True, text=True,
+                          env=_env("complete:SIGTERM"), timeout=120)
+    _check_clean(d, before, done, signal.SIGTERM)
+    assert (d / "out.h5").read_bytes() == b"the previous result\n"
+
+
+def test_the_uninterrupted_run_writes_the_output(d):
+    """The control: without the hook the same command writes its result."""
+    done = subprocess.run(_reanalyze(d), capture_output=True, text=True, env=_env(None),
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert (d / "out.h5").is_file()
+    assert not [p for p in d.iterdir() if p.name.startswith(".")]
+
+
+FOLDER_SCRIPT = textwrap.dedent("""
+    import sys
+    from pathlib import Path
+    from recla.cli.main import Terminated, _sigterm_raises
+    from recla.io.atomic import atomic_folder, write_text
+
+    with _sigterm_raises():
+        try:
+            with atomic_folder(sys.argv[1]) as folder:
+                write_text(Path(folder) / "a.txt", "new")
+                write_text(Path(folder) / "b.txt", "new")
+        except (KeyboardInterrupt, Terminated):
+            sys.exit(3)
+    sys.exit(0)
+""")
+
+
+@pytest.mark.parametrize("point", ["complete", "folder-complete"])
+def test_an_interrupted_folder_leaves_nothing_and_keeps_the_old_one(tmp_path, point):
+    """The folder writer (the demonstrations' outputs), under the CLI's SIGTERM handler."""
+    out = tmp_path / "demo"
+    out.mkdir()
+    (out / "a.txt").write_text("old")
+    before = snapshot(tmp_path)
+    done = subprocess.run([sys.executable, "-c", FOLDER_SCRIPT, str(out)], capture_output=True,
+                          text=True, env=_env(f"{point}:SIGTERM"), timeout=120)
+    assert done.returncode == 3, done.stderr
+    assert snapshot(tmp_path) == before
+    assert sha256(out / "a.txt") == before["demo/a.txt"]
+
+
+def test_a_signal_during_the_folder_swap_waits_until_it_is_whole(tmp_path):
+    """Signals are held back while the old folder is swapped for the new one: the new
+    folder is in place, whole, and nothing else is left."""
+    out = tmp_path / "demo"
+    out.mkdir()
+    (out / "a.txt").write_text("old")
+    done = subprocess.run([sys.executable, "-c", FOLDER_SCRIPT, str(out)], capture_output=True,
+                          text=True, env=_env("folder-swap:SIGTERM"), timeout=120)
+    assert done.returncode == 3, done.stderr  # the signal arrived, after the swap
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["demo"]
+    assert {p.name: p.read_text() for p in out.iterdir()} == {"a.txt": "new", "b.txt": "new"}
