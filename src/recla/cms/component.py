@@ -276,11 +276,10 @@ def _looks_modal(M: NDArray[np.float64], K: NDArray[np.float64], k: int, scale: 
     return bool(abs(M[k, k] - 1.0) <= MASS_NORMAL_RTOL and not coupled and K[k, k] > 0)
 
 
-def _check(cb: CraigBampton) -> None:
-    require_structural_pair(cb.M, cb.K, definite=False)
-    n_i = cb.n_modes
-    M, K = cb.M, cb.K
-    scale = float(np.max(np.abs(K))) or 1.0
+def _blame_n_modes(M: NDArray[np.float64], K: NDArray[np.float64], n_i: int) -> None:
+    """Raise at ``/@n_modes`` if the modal block's defect is an ``n_modes`` too large: the
+    leading coordinates are modes, and those from the first defect up to ``n_i`` all have
+    the mass of boundary DOFs, not a mode's unit mass."""
     extent = modal_extent(M, K)
     tail = np.abs(np.diag(M)[extent:n_i] - 1.0)
     if 0 < extent < n_i and np.all(tail > MASS_NORMAL_RTOL):
@@ -288,8 +287,16 @@ def _check(cb: CraigBampton) -> None:
                  else f"coordinates {extent + 1} to {n_i} have the masses of boundary DOFs")
         raise fault("/@n_modes", f"is {n_i}, but the matrices hold {extent} fixed-interface modes"
                                  f" ({which}, not a mode's unit mass)")
+
+
+def _check(cb: CraigBampton) -> None:
+    require_structural_pair(cb.M, cb.K, definite=False)
+    n_i = cb.n_modes
+    M, K = cb.M, cb.K
+    scale = float(np.max(np.abs(K))) or 1.0
     deviation = float(np.max(np.abs(M[:n_i, :n_i] - np.eye(n_i)), initial=0.0))
     if deviation > MASS_NORMAL_RTOL:
+        _blame_n_modes(M, K, n_i)
         raise fault("/M", f"modes are not mass-normalised: max|M_qq - I| = {deviation:.3g}")
     K_qq = K[:n_i, :n_i]
     off = float(np.max(np.abs(K_qq - np.diag(np.diag(K_qq))), initial=0.0))
