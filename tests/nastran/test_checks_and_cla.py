@@ -129,12 +129,20 @@ def test_precision_is_inferred_from_the_numbers(rounded):
     assert unit_roundoff(values) == DOUBLE
 
 
+def _short(main):
+    """``main`` with a 10-step slice of its first load case: these tests need only modes, and
+    a CLA needs a load case."""
+    case = next(iter(main.loads.values()))
+    short = case.with_(time=case.time[:11], force=case.force[:, :11])
+    return main.with_(loads={"short": short})
+
+
 def test_rounded_data_give_six_rigid_modes_and_the_same_residual_flexibility(rounded, inboard):
     packages = {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", IndefinitePartWarning)
         for name, cb in rounded.items():
-            packages[name] = run_cla(inboard.with_(loads={}), cb, n_modes=26, residual=True)
+            packages[name] = run_cla(_short(inboard), cb, n_modes=26, residual=True)
     G0 = packages["double"].residual.flexibility
     for name, package in packages.items():
         assert package.n_rigid == 6, name
@@ -155,7 +163,8 @@ def test_a_genuine_soft_mode_stays_elastic_with_float32_data(rounded, inboard, s
     mass, stiffness = 0.01, 0.01 * (2 * np.pi * soft_hz) ** 2
     M[-1, -1] = mass
     K[np.ix_([j, n - 1], [j, n - 1])] += stiffness * np.array([[1, -1], [-1, 1]])
-    soft = MainStructure(M=M, K=K, boundary=main.boundary, units=main.units)
+    soft = _short(MainStructure(M=M, K=K, boundary=main.boundary, units=main.units,
+                                loads=main.loads))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", IndefinitePartWarning)
         warnings.simplefilter("ignore", RigidModeWarning)

@@ -6,10 +6,12 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from recla.cli.common import command, progress
+from recla.cli.common import command, not_an_input, progress
 
 
 def _demo(args: argparse.Namespace) -> None:
+    if args.output.parent.is_dir():  # else the demo makes it
+        not_an_input(args.output, folder=True)
     if args.name == "beam":
         from recla.demos import beam_report
 
@@ -41,7 +43,10 @@ def register(sub: Any) -> None:
                  "  recla demo nastran -o demo-output/nastran",
         run=_demo,
     )
-    p.add_argument("name", choices=["beam", "sclv", "nastran"], help="which demonstration")
+    p.add_argument("name", choices=["beam", "sclv", "nastran"],
+                   help="which demonstration: beam (the paper's two beams), sclv (the "
+                        "spacecraft on a launch vehicle; --size small for a quick look) or "
+                        "nastran (pyyeti's real outboard on the real inboard)")
     p.add_argument("--size", default="full", choices=["full", "small"],
                    help="sclv: the paper's model size (default), or a coarse one for a quick "
                         "look")

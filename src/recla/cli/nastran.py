@@ -80,7 +80,6 @@ def register(sub: Any) -> None:
         description="Read Nastran's files (pyyeti's readers) into recla's component and "
         "main-structure files.", epilog="examples:\n  recla import cb sc.op4 --asm sc.asm "
         "--pch sc.pch -o sc.h5\n  recla import main nas2cam --se 101 -o lv.h5",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     kinds = group.add_subparsers(dest="kind", required=True, parser_class=Parser,
                                  metavar="KIND")

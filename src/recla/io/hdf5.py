@@ -8,6 +8,7 @@ touches an existing file. Nothing is ever unpickled: HDF5 holds plain arrays.
 from __future__ import annotations
 
 import hashlib
+import warnings
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -20,8 +21,38 @@ from numpy.typing import NDArray
 
 from recla.checks import Matrix, fault, require_finite
 from recla.errors import InputError, ReclaError
-from recla.io.atomic import atomic_file
+from recla.io.atomic import atomic_file, checkpoint
 from recla.version import __version__
+
+
+class PrecisionWarning(UserWarning):
+    """Floating-point data stored at another precision than float64, upcast on reading.
+
+    :func:`read_array` warns once per dataset; :func:`open_input` gathers a file's warnings
+    into one per stored type, naming the datasets.
+    """
+
+    def __init__(self, file: str, datasets: tuple[str, ...], stored: str, lower: bool) -> None:
+        self.file, self.datasets, self.stored, self.lower = file, datasets, stored, lower
+        names = ", ".join(datasets[:4]) + (f" and {len(datasets) - 4} more"
+                                           if len(datasets) > 4 else "")
+        effect = f"the values keep {stored}'s precision" if lower else "rounded to float64"
+        where = f"{file}:{datasets[0]}" if len(datasets) == 1 else f"{file}: {names}"
+        super().__init__(f"{where}: stored as {stored}, read as float64 ({effect})")
+
+
+def _gathered(caught: list[warnings.WarningMessage]) -> None:
+    """Issue the warnings caught while a file was read, its precision warnings gathered."""
+    groups: dict[tuple[str, str, bool], list[str]] = {}
+    for record in caught:
+        message = record.message
+        if isinstance(message, PrecisionWarning):
+            key = (message.file, message.stored, message.lower)
+            groups.setdefault(key, []).extend(message.datasets)
+        else:
+            warnings.warn_explicit(message, record.category, record.filename, record.lineno)
+    for (file, stored, lower), datasets in groups.items():
+        warnings.warn(PrecisionWarning(file, tuple(datasets), stored, lower), stacklevel=4)
 
 
 def sha256(path: str | Path) -> str:
@@ -35,7 +66,11 @@ def sha256(path: str | Path) -> str:
 
 @contextmanager
 def open_input(path: str | Path) -> Iterator[h5py.File]:
-    """Open an HDF5 file read-only; any error raised inside is located in the file."""
+    """Open an HDF5 file read-only; any error raised inside is located in the file.
+
+    The warnings raised inside are issued when the block ends, a file's precision warnings
+    gathered into one per stored type (:class:`PrecisionWarning`).
+    """
     path = Path(path)
     if not path.exists():
         raise InputError("no such file", file=str(path))
@@ -46,16 +81,22 @@ def open_input(path: str | Path) -> Iterator[h5py.File]:
     except OSError as error:
         reason = _reason(error)
         raise InputError(f"is not a readable HDF5 file ({reason})", file=str(path)) from None
+    caught: list[warnings.WarningMessage] = []
     try:
-        with handle:
-            yield handle
-    except ReclaError as error:
-        raise error.filled(file=str(path)) from None
-    except OSError as error:
-        raise InputError(f"cannot be read ({_reason(error)})", file=str(path)) from None
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")  # the caller's filters apply when they are issued
+            try:
+                with handle:
+                    yield handle
+            except ReclaError as error:
+                raise error.filled(file=str(path)) from None
+            except OSError as error:
+                raise InputError(f"cannot be read ({_reason(error)})", file=str(path)) from None
+    finally:
+        _gathered(caught)
 
 
-def _reason(error: OSError) -> str:
+def _reason(error: Exception) -> str:
     """HDF5's reason for a failed read, without its internals (``sblock->base_addr = ...``)."""
     text = str(error)
     for known in ("truncated file", "file signature not found", "bad object header",
@@ -75,7 +116,9 @@ def atomic_output(path: str | Path) -> Iterator[h5py.File]:
         If the directory does not exist or cannot be written, or ``path`` is a directory.
     """
     with atomic_file(path) as temporary, h5py.File(temporary, "w") as handle:
+        checkpoint("hdf5-open")
         yield handle
+        checkpoint("hdf5-written")
 
 
 def require_group(parent: h5py.Group, name: str) -> h5py.Group:
@@ -122,15 +165,23 @@ def read_array(
         raise fault(where, "is a group, expected a dataset")
     if node.ndim != ndim:
         raise fault(where, f"has shape {node.shape}, expected a {ndim}-D array")
-    if node.dtype.kind not in ("iu" if kind == "i" else "iuf"):
-        expected = "integers" if kind == "i" else "numbers"
-        raise fault(where, f"has type {node.dtype}, expected {expected}")
+    if node.dtype.kind not in ("iu" if kind == "i" else "f"):
+        expected = "integers" if kind == "i" else "floating-point numbers"
+        raise fault(where, f"has type {_type_name(node.dtype)}, expected {expected}")
     try:
         data = np.asarray(node[()], dtype=np.int64 if kind == "i" else np.float64)
-    except OSError as error:
-        raise fault(where, f"cannot be read: {error}") from None
+    except (OSError, ValueError, OverflowError) as error:
+        raise fault(where, f"cannot be read ({_reason(error)})") from None
     require_finite(data, where)
+    if kind == "f" and node.dtype.itemsize != 8:
+        warnings.warn(PrecisionWarning(node.file.filename, (where,), node.dtype.name,
+                                       node.dtype.itemsize < 8), stacklevel=2)
     return data
+
+
+def _type_name(dtype: np.dtype[Any]) -> str:
+    """A dataset's type as a reader says it: ``int64``, ``bool``, ``object`` (strings)."""
+    return "object" if dtype.kind == "O" else str(dtype)
 
 
 def read_optional_array(
