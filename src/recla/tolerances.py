@@ -61,6 +61,11 @@ RIGID_RTOL = 1e-8
 STRAIN_RTOL = 1e-6
 """Largest ``max|K u_rb| / (max|K| max|u_rb|)`` of a rigid-body motion of the FE model."""
 
+RIGID_GEOMETRY_RTOL = 1e-6
+"""Largest ``max|K_bb R| / (max|K_c| max(1, max|R|))`` of the rigid-body motions ``R`` that a
+boundary geometry describes, before the net interface loads warn (:mod:`recla.cms.interface`).
+"""
+
 # --------------------------------------------------------------------------- time series
 
 UNIFORM_RTOL = 1e-6
@@ -90,3 +95,9 @@ ZERO_RTOL = 1e-12
 
 MAC_THRESHOLD = 0.8
 """MAC below which a chosen pair of modes is reported as weak."""
+
+# --------------------------------------------------------------------------- loads reports
+
+PCT_FILTER_RTOL = 1e-6
+"""A row whose reference peak is below this fraction of the largest reference peak of its
+group gets no percent difference (:mod:`recla.results.percent`)."""

@@ -32,7 +32,7 @@ from recla.reanalysis.methods import METHODS
 DT = 1e-2
 INPUTS = ("beam_b.h5", "beam_a.fe.h5", "beam_a_stiff.fe.h5", "beam_a.h5", "beam_a_stiff.h5")
 GROUPS = {"component/d", "component/v", "component/a", "outputs/d", "outputs/v", "outputs/a",
-          "recovery/dtm", "recovery/atm"}
+          "recovery/dtm", "recovery/atm", "recovery/ifl", "recovery/ifl_net"}
 
 
 def run(argv: Sequence[str | Path]) -> tuple[int, str, str]:
@@ -121,13 +121,19 @@ def test_reduce_reproduces_the_demo_component(flow, demo_dir):
     np.testing.assert_allclose(ours.K, demo.K, rtol=0, atol=1e-12 * scale)
     assert ours.n_modes == demo.n_modes == 12
     np.testing.assert_array_equal(ours.zeta, demo.zeta)
-    assert sorted(ours.recovery) == sorted(demo.recovery) == ["atm", "dtm"]
+    assert sorted(ours.recovery) == sorted(demo.recovery) == ["atm", "dtm", "ifl", "ifl_net"]
     for name, rec in demo.recovery.items():
-        np.testing.assert_allclose(ours.recovery[name].matrix, rec.matrix, rtol=0, atol=1e-12)
+        for q, R in rec.terms.items():
+            np.testing.assert_allclose(ours.recovery[name].terms[q], R, rtol=0,
+                                       atol=1e-12 * (scale if q == "d" else 1.0))
         assert ours.recovery[name].on == rec.on
-        assert ours.recovery[name].labels == rec.labels == tuple(
-            f"point 1 {c}" for c in beam.DOF_NAMES
-        )
+        assert ours.recovery[name].labels == rec.labels
+    assert demo.recovery["dtm"].labels == tuple(f"point 1 {c}" for c in beam.DOF_NAMES)
+    assert demo.recovery["ifl"].on == "ad"
+    assert demo.recovery["ifl"].labels == tuple(f"dof {20 + k} {c}" for k, c in
+                                                 enumerate(("T1", "T2", "T3", "R1", "R2")))
+    assert demo.recovery["ifl_net"].labels[0] == "Fx (net)"
+    assert demo.recovery["ifl_net"].labels[3] == "Mx about (0, 0, 0.45)"
 
 
 def test_reduce_reads_a_sparse_fe_file(flow, tmp_path):
@@ -154,15 +160,23 @@ def test_reduce_truncates(flow, tmp_path):
 def test_compare_prints_a_table(flow):
     d: Path = flow["dir"]
     lines = run_ok(["compare", d / "cla7_projection.h5", d / "reference.h5"]).splitlines()
-    assert lines[0].split() == ["case", "group", "max_dev", "peak_err", "at", "row"]
-    rows = [line.split() for line in lines[1:]]
+    assert lines[0].split() == ["case", "group", "max_dev", "peak_err", "at", "row", "label"]
+    rows = [line.split(maxsplit=5) for line in lines[1:]]
     assert {r[1] for r in rows} == GROUPS and {r[0] for r in rows} == {"lateral"}
-    table = {r[1]: (float(r[2]), int(r[4])) for r in rows}
+    table = {r[1]: (float(r[2]), int(r[4]), r[5]) for r in rows}
     parsed = {row["group"]: row for row in
               compare_json(d / "cla7_projection.h5", d / "reference.h5")}
-    for group, (value, at_row) in table.items():
+    for group, (value, at_row, label) in table.items():
         assert value == pytest.approx(parsed[group]["max_dev"], rel=1e-3)
         assert at_row == parsed[group]["at_row"]
+        assert label == parsed[group]["label"] == parsed[group]["rows"][at_row]["label"]
+    # the labels of the component's recovery items, of the LV outputs and CB coordinates
+    assert table["recovery/dtm"][2] == f"point 1 {beam.DOF_NAMES[table['recovery/dtm'][1]]}"
+    assert table["outputs/d"][2] in ("dof 20", "dof 0")
+    assert parsed["component/d"]["rows"][0]["label"] == "q1"
+    assert parsed["component/d"]["rows"][12]["label"] == "dof 20 T1"
+    assert [r["label"] for r in parsed["recovery/ifl_net"]["rows"]][:3] == [
+        "Fx (net)", "Fy (net)", "Fz (net)"]
 
 
 def test_compare_json_conversion_beats_projection(flow):

@@ -16,6 +16,7 @@ import scipy.sparse as sp
 import recla
 from recla.cla.package import ClaPackage, run_cla
 from recla.cms.component import CraigBampton, Recovery
+from recla.cms.interface import with_interface_recovery
 from recla.cms.recovery import CaseResponse
 from recla.demos import beam
 from recla.errors import InputError
@@ -59,7 +60,9 @@ def _same_cb(a: CraigBampton, b: CraigBampton) -> None:
     np.testing.assert_array_equal(a.zeta, b.zeta)
     assert sorted(a.recovery) == sorted(b.recovery)
     for name, rec in a.recovery.items():
-        np.testing.assert_array_equal(rec.matrix, b.recovery[name].matrix)
+        assert sorted(rec.terms) == sorted(b.recovery[name].terms)
+        for q, R in rec.terms.items():
+            np.testing.assert_array_equal(R, b.recovery[name].terms[q])
         assert rec.on == b.recovery[name].on
         assert rec.labels == b.recovery[name].labels
 
@@ -126,12 +129,20 @@ def test_component_round_trip(tmp_path, beam_components):
     vtm = Recovery(matrix=rng.standard_normal((3, cb.n_c)), on="v", labels=("v1", "v2", "v3"))
     cb = replace(cb, zeta=np.linspace(0.01, 0.05, cb.n_modes),
                  recovery={**cb.recovery, "vtm": vtm, "raw": Recovery(matrix=vtm.matrix, on="d")})
+    cb = with_interface_recovery(cb)
     path = tmp_path / "sc.h5"
     write_component(path, cb)
     back = read_component(path)
     _same_cb(back, cb)
     assert back.recovery["vtm"].on == "v" and back.recovery["raw"].labels == ()
     assert back.recovery["dtm"].on == "d" and back.recovery["atm"].on == "a"
+    assert back.recovery["ifl"].on == "ad" and back.recovery["ifl"].matrix is None
+    with h5py.File(path, "r+") as f:  # formats.md's layout: no `matrix`, older readers refuse
+        assert sorted(f["recovery/ifl"]) == ["labels", "matrix_a", "matrix_d"]
+        assert f["recovery/ifl"].attrs["on"] == "ad"
+        del f["recovery/ifl/matrix_d"]
+    with pytest.raises(InputError, match="recovery/ifl/matrix_d: is missing"):
+        read_component(path)
 
 
 def test_component_without_zeta_defaults_to_zero(tmp_path, beam_components):

@@ -10,6 +10,7 @@ import pytest
 
 from recla.cms.component import CraigBampton, check_craig_bampton
 from recla.cms.craig_bampton import craig_bampton
+from recla.cms.interface import with_interface_recovery
 from recla.demos import beam
 from recla.errors import InputError
 from recla.fe.assembly import assemble, dofs_of, line_mesh, remove_dofs
@@ -183,6 +184,7 @@ def test_paired_model_is_P_transpose_M_P_and_passes_the_checks(component):
     order = rng.permutation(component.n_modes).astype(np.int64)
     sign = rng.choice([-1.0, 1.0], component.n_modes)
     pairing = Pairing(order=order, sign=sign, mac=np.ones(12), full_mac=np.eye(12))
+    component = with_interface_recovery(component)
     out = paired(component, pairing)
     P = signed_permutation(pairing, component.n_b)
     np.testing.assert_allclose(P.T @ P, np.eye(component.n_c), atol=0)
@@ -190,6 +192,9 @@ def test_paired_model_is_P_transpose_M_P_and_passes_the_checks(component):
     np.testing.assert_allclose(out.K, P.T @ component.K @ P, rtol=1e-14, atol=0)
     R = component.recovery["atm"].matrix
     np.testing.assert_allclose(out.recovery["atm"].matrix, R @ P, rtol=0, atol=1e-14)
+    for q, R_q in component.recovery["ifl"].terms.items():  # both matrices of an "ad" item
+        np.testing.assert_allclose(out.recovery["ifl"].terms[q], R_q @ P, rtol=0,
+                                   atol=1e-14 * np.abs(R_q).max())
     assert np.any(np.diff(out.k_i) < 0)
     check_craig_bampton(out, "paired")
     np.testing.assert_allclose(out.frequency_hz, component.frequency_hz[order], rtol=1e-14)

@@ -45,7 +45,8 @@ def _reanalyze(args: argparse.Namespace) -> None:
                            f"{pairing.order[k] + 1}" for k in moved)))
     result = prediction.result
     write_result(args.output, result, {"package": args.package, "changed": args.changed},
-                 trust=prediction.trust, pairing=pairing)
+                 trust=prediction.trust, pairing=pairing, component=changed,
+                 outputs=package.outputs)
     print(f"{args.output}: {args.method}, damping {args.damping}, "
           f"{result.frequency_hz.size} reduced modes")
     if prediction.trust is not None:

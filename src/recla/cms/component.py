@@ -12,7 +12,7 @@ boundary stiffness; its null space holds the component's rigid-body motions.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -37,6 +37,12 @@ Quantity = Literal["d", "v", "a"]
 
 QUANTITIES: tuple[Quantity, ...] = ("d", "v", "a")
 
+RecoveryOn = Literal["d", "v", "a", "ad"]
+"""What a recovery item multiplies: one response vector, or ``"ad"``: accelerations and
+displacements together (``y = matrix_a p'' + matrix_d p``, boundary forces, say)."""
+
+RECOVERY_ON: tuple[RecoveryOn, ...] = ("d", "v", "a", "ad")
+
 
 def _int_vector(values: NDArray[np.int64] | None) -> NDArray[np.int64]:
     return np.zeros(0, dtype=np.int64) if values is None else np.asarray(values, dtype=np.int64)
@@ -44,30 +50,89 @@ def _int_vector(values: NDArray[np.int64] | None) -> NDArray[np.int64]:
 
 @dataclass(frozen=True, eq=False, kw_only=True)
 class Recovery(Value):
-    """An output transformation matrix (DTM, ATM, LTM, ...).
+    """An output transformation (DTM, ATM, LTM, interface forces, ...).
+
+    Either one matrix on one response vector (``on`` in ``"d"``, ``"v"``, ``"a"``)::
+
+        y = matrix @ p,    matrix @ p',    or    matrix @ p''
+
+    or, with ``on="ad"``, two matrices on the accelerations and the displacements::
+
+        y = matrix_a @ p'' + matrix_d @ p
+
+    which is what an interface force needs (:mod:`recla.cms.interface`).
 
     Attributes
     ----------
-    matrix : ndarray, shape (n_r, n_c)
-        Maps the CB coordinates' response ``on`` to ``n_r`` outputs.
-    on : {"d", "v", "a"}
-        The response vector the matrix multiplies.
+    matrix : ndarray, shape (n_r, n_c), or None
+        For ``on`` in ``"d"``, ``"v"``, ``"a"``: maps that response of the CB coordinates to
+        ``n_r`` outputs. None for ``on="ad"``.
+    on : {"d", "v", "a", "ad"}
+        The response vector the matrix multiplies, or ``"ad"`` for two matrices.
     labels : tuple of str
         One label per row (may be empty).
+    matrix_a, matrix_d : ndarray, shape (n_r, n_c), or None
+        For ``on="ad"`` only: the acceleration and the displacement parts.
     """
 
-    matrix: NDArray[np.float64]
-    on: Quantity
+    on: RecoveryOn
+    matrix: NDArray[np.float64] | None = None
     labels: tuple[str, ...] = ()
+    matrix_a: NDArray[np.float64] | None = None
+    matrix_d: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
-        require_shape(self.matrix, (None, None), "/matrix")
-        if self.on not in QUANTITIES:
-            raise fault("/@on", f"is {self.on!r}; expected 'd', 'v' or 'a'")
-        if self.labels and len(self.labels) != self.matrix.shape[0]:
-            raise fault(
-                "/labels", f"has {len(self.labels)} labels for {self.matrix.shape[0]} rows"
-            )
+        if self.on not in RECOVERY_ON:
+            raise fault("/@on", f"is {self.on!r}; expected 'd', 'v', 'a' or 'ad'")
+        if self.on == "ad":
+            if self.matrix is not None:
+                raise fault("/matrix", "is given with @on = 'ad'; expected matrix_a and matrix_d")
+            if self.matrix_a is None or self.matrix_d is None:
+                missing = "/matrix_a" if self.matrix_a is None else "/matrix_d"
+                raise fault(missing, "is missing: @on = 'ad' needs matrix_a and matrix_d")
+            require_shape(self.matrix_a, (None, None), "/matrix_a")
+            require_shape(self.matrix_d, np.shape(self.matrix_a), "/matrix_d")
+        else:
+            if self.matrix_a is not None or self.matrix_d is not None:
+                raise fault("/@on", f"is {self.on!r}, but matrix_a or matrix_d is given; "
+                                    "expected 'ad'")
+            if self.matrix is None:
+                raise fault("/matrix", "is missing")
+            require_shape(self.matrix, (None, None), "/matrix")
+        if self.labels and len(self.labels) != self.n_rows:
+            raise fault("/labels", f"has {len(self.labels)} labels for {self.n_rows} rows")
+
+    @property
+    def terms(self) -> dict[Quantity, NDArray[np.float64]]:
+        """``{quantity: matrix}``: one term, or ``{"a": matrix_a, "d": matrix_d}``."""
+        if self.on == "ad":
+            assert self.matrix_a is not None and self.matrix_d is not None
+            return {"a": self.matrix_a, "d": self.matrix_d}
+        assert self.matrix is not None
+        return {self.on: self.matrix}
+
+    @property
+    def n_rows(self) -> int:
+        """n_r, the number of outputs."""
+        return int(next(iter(self.terms.values())).shape[0])
+
+    @property
+    def n_columns(self) -> int:
+        """The number of CB coordinates the matrices multiply."""
+        return int(next(iter(self.terms.values())).shape[1])
+
+    def single(self, name: str = "recovery") -> NDArray[np.float64]:
+        """The one matrix of a single-quantity item; InputError for ``on="ad"``."""
+        if self.matrix is None:
+            raise fault(f"/recovery/{name}", "combines accelerations and displacements "
+                                             "(@on = 'ad'); expected one matrix")
+        return self.matrix
+
+    def mapped(self, f: Callable[[NDArray[np.float64]], NDArray[np.float64]]) -> Recovery:
+        """A new item with ``f`` applied to each of its matrices (a change of coordinates)."""
+        if self.on == "ad":
+            return self.with_(matrix_a=f(self.terms["a"]), matrix_d=f(self.terms["d"]))
+        return self.with_(matrix=f(self.single()))
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -119,6 +184,12 @@ class FEComponent(Value):
         DOFs whose displacement and acceleration recovery matrices the reduction writes.
     output_labels : tuple of str
         Labels of ``outputs`` (may be empty).
+    xyz : ndarray, shape (n, 3), or None
+        Where each DOF's grid sits, in the basic frame (the model's length unit); with
+        ``components``, what the net interface loads need.
+    components : ndarray of int64, shape (n,), or None
+        Which motion each DOF is: 1-6 for translation x, y, z and rotation about x, y, z of
+        the basic frame. Given with ``xyz`` and only with it.
     """
 
     M: Matrix
@@ -126,6 +197,8 @@ class FEComponent(Value):
     boundary: NDArray[np.int64]
     outputs: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     output_labels: tuple[str, ...] = ()
+    xyz: NDArray[np.float64] | None = None
+    components: NDArray[np.int64] | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "boundary", _int_vector(self.boundary))
@@ -133,6 +206,15 @@ class FEComponent(Value):
         if self.output_labels and len(self.output_labels) != self.outputs.size:
             count = f"{len(self.output_labels)} labels for {self.outputs.size} outputs"
             raise fault("/output_labels", f"has {count}")
+        if (self.xyz is None) != (self.components is None):
+            raise fault("/xyz", "and its DOF components come together (both or neither)")
+        if self.xyz is not None and self.components is not None:
+            n = int(np.shape(self.M)[0])
+            require_shape(self.xyz, (n, 3), "/xyz")
+            object.__setattr__(self, "components", _int_vector(self.components))
+            require_shape(self.components, (n,), "/dof_components")
+            if not np.all((self.components >= 1) & (self.components <= 6)):
+                raise fault("/dof_components", "has a component outside 1..6")
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -169,7 +251,9 @@ class CraigBampton(Value):
             raise fault("/@n_modes", f"is {self.n_modes}, outside [0, {n_c}]")
         require_shape(self.zeta, (self.n_modes,), "/zeta")
         for name, rec in self.recovery.items():
-            require_shape(rec.matrix, (None, n_c), f"/recovery/{name}/matrix")
+            for q, R in rec.terms.items():
+                suffix = f"_{q}" if rec.on == "ad" else ""
+                require_shape(R, (None, n_c), f"/recovery/{name}/matrix{suffix}")
         if self.geometry is not None and self.geometry.n_b != n_c - self.n_modes:
             raise fault("/boundary_ids", f"has {self.geometry.n_b} rows for "
                                          f"{n_c - self.n_modes} boundary coordinates")
@@ -283,4 +367,5 @@ def _check(cb: CraigBampton) -> None:
     if np.any(cb.zeta < 0):
         raise fault("/zeta", "has negative damping ratios")
     for name, rec in cb.recovery.items():
-        require_finite(rec.matrix, f"/recovery/{name}/matrix")
+        for q, R in rec.terms.items():
+            require_finite(R, f"/recovery/{name}/matrix" + (f"_{q}" if rec.on == "ad" else ""))

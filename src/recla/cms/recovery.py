@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from recla.checks import require_shape
-from recla.cms.component import CraigBampton
+from recla.cms.component import CraigBampton, Recovery
 from recla.dynamics.integrate import Response
 from recla.values import Value
 
@@ -64,11 +64,16 @@ def recover(component: CraigBampton, response: Response) -> dict[str, NDArray[np
     Returns
     -------
     dict of str to ndarray
-        ``{name: matrix @ response.<on>}``, each (n_r, n_t).
+        ``{name: matrix @ response.<on>}``, each (n_r, n_t); for an item on ``"ad"``,
+        ``matrix_a @ response.a + matrix_d @ response.d``.
     """
-    return {
-        name: rec.matrix @ getattr(response, rec.on) for name, rec in component.recovery.items()
-    }
+    return {name: apply(rec, response) for name, rec in component.recovery.items()}
+
+
+def apply(recovery: Recovery, response: Response) -> NDArray[np.float64]:
+    """One recovery item applied to a CB response: the sum of its terms, (n_r, n_t)."""
+    terms = [R @ getattr(response, q) for q, R in recovery.terms.items()]
+    return terms[0] if len(terms) == 1 else terms[0] + terms[1]
 
 
 def case_response(

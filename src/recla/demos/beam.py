@@ -75,12 +75,16 @@ def component_fe(stiffness: float = 1.0) -> FEComponent:
     """Beam A, the spacecraft: points 1-5, boundary at point 5, outputs at the tip (point 1)."""
     M, K = beam_matrices(stiffness)
     n = len(DOF_NAMES)
+    nodes = np.column_stack([np.zeros((2, N_ELEMENTS + 1)).T,
+                             np.linspace(0.0, LENGTH, N_ELEMENTS + 1)])
     return FEComponent(
         M=M,
         K=K,
         boundary=np.arange(4 * n, 5 * n),
         outputs=np.arange(n),
         output_labels=tuple(f"point 1 {c}" for c in DOF_NAMES),
+        xyz=np.repeat(nodes, n, axis=0),
+        components=np.tile(np.arange(1, n + 1), N_ELEMENTS + 1),
     )
 
 

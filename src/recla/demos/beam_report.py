@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from recla.cms.craig_bampton import craig_bampton
+from recla.cms.interface import with_fe_interface
 from recla.demos.beam import (
     PAPER_COMPONENT_HZ,
     PAPER_SYSTEM_HZ,
@@ -70,8 +71,8 @@ def write_inputs(out: Path) -> list[Path]:
     for stem, stiffness in (("beam_a", 1.0), ("beam_a_stiff", STIFFNESS_CHANGE)):
         fe = component_fe(stiffness)
         write_fe_component(out / f"{stem}.fe.h5", fe)
-        cb = craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs,
-                           output_labels=fe.output_labels)
+        cb = with_fe_interface(craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs,
+                                             output_labels=fe.output_labels), fe)
         write_component(out / f"{stem}.h5", cb)
         written += [out / f"{stem}.fe.h5", out / f"{stem}.h5"]
     return written

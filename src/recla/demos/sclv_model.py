@@ -462,7 +462,8 @@ def spacecraft_fe(change: DesignChange = NO_CHANGE, size: Size = "full") -> FECo
     outputs = np.searchsorted(free, dofs_of(unique, ("ux", "uy", "uz"))).astype(np.int64)
     labels = tuple(f"{name} {c}" for name in unique.values() for c in ("ux", "uy", "uz"))
     boundary = np.searchsorted(free, dofs_of([iface], DOF_NAMES)).astype(np.int64)
-    return FEComponent(M=M_f, K=K_f, boundary=boundary, outputs=outputs, output_labels=labels)
+    return FEComponent(M=M_f, K=K_f, boundary=boundary, outputs=outputs, output_labels=labels,
+                       xyz=np.array(mesh.nodes)[free // 6], components=free % 6 + 1)
 
 
 def _appendage(mesh: MeshBuilder, edge: list[int], app: Appendage, factors: tuple[float, float],

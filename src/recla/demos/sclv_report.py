@@ -10,6 +10,7 @@ import warnings
 from pathlib import Path
 from typing import Any
 
+from recla.cms.interface import with_fe_interface
 from recla.demos import sclv_model as model
 from recla.demos.sclv import SclvStudy, run, summary
 from recla.demos.study_report import (
@@ -83,7 +84,8 @@ def write_inputs(out: Path, size: model.Size = "full") -> list[Path]:
     for stem, change in (("sc", model.NO_CHANGE), ("sc_changed", model.DESIGN_CHANGE)):
         fe = model.spacecraft_fe(change, size)
         write_fe_component(out / f"{stem}.fe.h5", fe)
-        write_component(out / f"{stem}.h5", model.spacecraft_cb(change, size))
+        write_component(out / f"{stem}.h5",
+                        with_fe_interface(model.spacecraft_cb(change, size), fe))
         written += [out / f"{stem}.fe.h5", out / f"{stem}.h5"]
     return written
 

@@ -10,7 +10,9 @@ main structure     :func:`read_main`          :func:`write_main`
 
 Readers validate everything they return: the model checks of the numerical modules run inside
 the open file, so their errors name it and the dataset. Writers are atomic. Extension to the
-contract: ``/output_labels`` in the FE file.
+contract: ``/output_labels``, ``/xyz`` and ``/dof_components`` in the FE file, and recovery
+items on accelerations and displacements together (``@on = "ad"``, ``matrix_a`` and
+``matrix_d``) in a component.
 """
 
 from __future__ import annotations
@@ -19,8 +21,15 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+from numpy.typing import NDArray
 
-from recla.checks import as_dense, require_indices, require_structural_pair
+from recla.checks import (
+    as_dense,
+    fault,
+    require_indices,
+    require_shape,
+    require_structural_pair,
+)
 from recla.cla.coupling import LoadCase, MainStructure, check_main_structure
 from recla.cms.component import CraigBampton, FEComponent, Recovery, check_craig_bampton
 from recla.errors import inside
@@ -54,10 +63,32 @@ def read_fe_component(path: str | Path) -> FEComponent:
         outputs = read_optional_array(f, "outputs", 1, "i")
         outputs = np.zeros(0, dtype=np.int64) if outputs is None else outputs
         require_indices(outputs, n, "/outputs")
+        xyz, components = _read_xyz(f, n)
         return FEComponent(
             M=M, K=K, boundary=boundary, outputs=outputs,
-            output_labels=read_labels(f, "output_labels"),
+            output_labels=read_labels(f, "output_labels"), xyz=xyz, components=components,
         )
+
+
+def _read_xyz(f: h5py.File, n: int) -> tuple[NDArray[np.float64] | None,
+                                            NDArray[np.int64] | None]:
+    """``/xyz`` per DOF with ``/dof_components``, or per node for 6 DOFs a node (formats.md)."""
+    xyz = read_optional_array(f, "xyz", 2)
+    components = read_optional_array(f, "dof_components", 1, "i")
+    if xyz is None:
+        if components is not None:
+            raise fault("/dof_components", "is given without /xyz")
+        return None, None
+    if xyz.shape[1:] != (3,):
+        raise fault("/xyz", f"has shape {xyz.shape}, expected (n_dofs, 3) or (n_nodes, 3)")
+    if components is None:
+        if 6 * xyz.shape[0] != n:
+            raise fault("/xyz", f"has {xyz.shape[0]} rows: per node it needs 6 DOFs a node "
+                                f"({n} / 6), per DOF it needs /dof_components")
+        return np.repeat(xyz, 6, axis=0), np.tile(np.arange(1, 7, dtype=np.int64), xyz.shape[0])
+    require_shape(xyz, (n, 3), "/xyz")
+    require_shape(components, (n,), "/dof_components")
+    return xyz, components
 
 
 def write_fe_component(path: str | Path, fe: FEComponent) -> None:
@@ -69,6 +100,9 @@ def write_fe_component(path: str | Path, fe: FEComponent) -> None:
         if fe.outputs.size:
             f.create_dataset("outputs", data=np.asarray(fe.outputs, dtype=np.int64))
         write_labels(f, "output_labels", fe.output_labels)
+        if fe.xyz is not None and fe.components is not None:
+            f.create_dataset("xyz", data=np.asarray(fe.xyz, dtype=np.float64))
+            f.create_dataset("dof_components", data=np.asarray(fe.components, dtype=np.int64))
 
 
 # --------------------------------------------------------------------------- component
@@ -83,11 +117,12 @@ def read_cb_group(group: h5py.Group) -> CraigBampton:
     zeta = read_optional_array(group, "zeta", 1)
     recovery: dict[str, Recovery] = {}
     for name, sub in subgroups(group, "recovery").items():
-        matrix = read_array(sub, "matrix", 2)
         on = str(read_attribute(sub, "on"))
+        parts = ("matrix_a", "matrix_d") if on == "ad" else ("matrix",)
+        matrices = {part: read_array(sub, part, 2) for part in parts}
         labels = read_labels(sub, "labels")
         with inside(sub.name):
-            recovery[name] = Recovery(matrix=matrix, on=on, labels=labels)  # type: ignore[arg-type]
+            recovery[name] = Recovery(on=on, labels=labels, **matrices)  # type: ignore[arg-type]
     with inside(prefix):
         cb = CraigBampton(
             M=M, K=K, n_modes=n_i, zeta=np.zeros(max(n_i, 0)) if zeta is None else zeta,
@@ -105,7 +140,9 @@ def write_cb_group(group: h5py.Group, cb: CraigBampton) -> None:
     group.create_dataset("zeta", data=np.asarray(cb.zeta, dtype=np.float64))
     for name, rec in cb.recovery.items():
         sub = group.create_group(f"recovery/{name}")
-        sub.create_dataset("matrix", data=np.asarray(rec.matrix, dtype=np.float64))
+        for q, R in rec.terms.items():
+            part = f"matrix_{q}" if rec.on == "ad" else "matrix"
+            sub.create_dataset(part, data=np.asarray(R, dtype=np.float64))
         sub.attrs["on"] = rec.on
         write_labels(sub, "labels", rec.labels)
 

@@ -1,19 +1,21 @@
 """Readers and writers of the result files of FORMATS.md: the CLA package and a reanalysis.
 
-=================  =========================  ============================================
-file               reader                     writer
-=================  =========================  ============================================
-CLA package        :func:`read_package`       :func:`write_package`
-responses          :func:`read_responses`     (in both writers)
-reanalysis result  :func:`read_responses`     :func:`write_result`
-=================  =========================  ============================================
+=================  ==============================  ======================================
+file               reader                          writer
+=================  ==============================  ======================================
+CLA package        :func:`read_package`            :func:`write_package`
+responses          :func:`read_responses`          (in both writers)
+row labels         :func:`read_response_labels`    (in both writers)
+reanalysis result  :func:`read_responses`          :func:`write_result`
+=================  ==============================  ======================================
 
 Extensions to the contract, all optional: ``/modes/static_component``,
 ``/modes/static_outputs`` and ``/loads/<case>/static_force`` (static modes, written when every
 mode is kept); ``/residual/{flexibility,mass,outputs}`` (the truncation's residual vectors,
 :mod:`recla.cla.residual`); ``/responses/<case>/time``; provenance attributes on ``/``; and in
-a result, ``/trust`` (:mod:`recla.reanalysis.trust`) and ``/pairing``
-(:mod:`recla.reanalysis.pairing`).
+a result, ``/trust`` (:mod:`recla.reanalysis.trust`), ``/pairing``
+(:mod:`recla.reanalysis.pairing`) and the row labels (``/recovery/<name>/{@on, labels}``,
+``/component_labels``, ``/outputs``).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from recla.checks import fault, require_semidefinite, require_shape, require_sym
 from recla.cla.coupling import check_time
 from recla.cla.package import ClaPackage, ModalLoad
 from recla.cla.residual import ResidualFlexibility
+from recla.cms.component import RECOVERY_ON, CraigBampton, RecoveryOn
 from recla.cms.recovery import CaseResponse
 from recla.dynamics.integrate import Response
 from recla.io.hdf5 import (
@@ -36,6 +39,8 @@ from recla.io.hdf5 import (
     atomic_output,
     open_input,
     read_array,
+    read_attribute,
+    read_labels,
     read_optional_array,
     require_group,
     stamp,
@@ -46,6 +51,7 @@ from recla.io.models import read_cb_group, write_cb_group
 from recla.reanalysis.pairing import Pairing
 from recla.reanalysis.solve import Reanalysis
 from recla.reanalysis.trust import Trust
+from recla.results.labels import ResponseLabels, component_coordinate_labels, response_labels
 
 # --------------------------------------------------------------------------- responses
 
@@ -78,6 +84,51 @@ def _read_time(f: h5py.File, case: str) -> NDArray[np.float64]:
     if f"loads/{case}/time" in f:
         return read_array(f[f"loads/{case}"], "time", 1)
     raise fault(f"/responses/{case}", "has no sample times (time or /loads/<case>/time)")
+
+
+def _write_labels(
+    f: h5py.File, component: CraigBampton | None, outputs: NDArray[np.int64] | None
+) -> None:
+    """A result's row labels: ``/recovery/<name>/{@on, labels}``, ``/component_labels`` and
+    ``/outputs`` (what :func:`read_response_labels` reads)."""
+    if component is not None:
+        for name, rec in component.recovery.items():
+            sub = f.create_group(f"recovery/{name}")
+            sub.attrs["on"] = rec.on
+            write_labels(sub, "labels", tuple(rec.labels))
+        write_labels(f, "component_labels", component_coordinate_labels(component))
+    if outputs is not None and np.size(outputs):
+        f.create_dataset("outputs", data=np.asarray(outputs, dtype=np.int64))
+
+
+def read_response_labels(path: str | Path) -> ResponseLabels:
+    """The row labels of every response group of a CLA package or a reanalysis result.
+
+    A package's come from its ``/component`` and ``/outputs``; a result's from
+    ``/recovery/<name>/{@on, labels}``, ``/component_labels`` and ``/outputs``. Groups the file
+    says nothing about get ``"row k"`` labels (:meth:`ResponseLabels.of`).
+    """
+    with open_input(path) as f:
+        outputs = read_optional_array(f, "outputs", 1, "i")
+        if "component" in f:
+            component = read_cb_group(require_group(f, "component"))
+            return response_labels(component, outputs)
+        base = response_labels(None, outputs)
+        labels = dict(base.labels)
+        on: dict[str, RecoveryOn] = {}
+        for name, sub in subgroups(f, "recovery").items():
+            value = str(read_attribute(sub, "on"))
+            if value not in RECOVERY_ON:
+                raise fault(f"{sub.name}/@on", f"is {value!r}; expected 'd', 'v', 'a' or 'ad'")
+            on[name] = value
+            names = read_labels(sub, "labels")
+            if names:
+                labels[f"recovery/{name}"] = names
+        coordinates = read_labels(f, "component_labels")
+        if coordinates:
+            for q in ("d", "v", "a"):
+                labels[f"component/{q}"] = coordinates
+        return ResponseLabels(labels=labels, on=on)
 
 
 def read_responses(path: str | Path) -> dict[str, CaseResponse]:
@@ -238,8 +289,13 @@ def write_result(
     inputs: Provenance | None = None,
     trust: Trust | None = None,
     pairing: Pairing | None = None,
+    component: CraigBampton | None = None,
+    outputs: NDArray[np.int64] | None = None,
 ) -> None:
     """Write a reanalysis result: reduced frequencies, responses, method and provenance.
+
+    With ``component`` (the changed one) and ``outputs`` (the package's main-structure output
+    DOFs) the file also holds the row labels of its groups (:func:`read_response_labels`).
 
     With ``trust``, ``/trust`` holds the indicator: attributes ``verdict``, ``estimate``,
     ``explanation`` and ``coarser_modes``, and per case and group (``labels``,
@@ -252,6 +308,7 @@ def write_result(
         _write_responses(f, result.responses)
         f.attrs["method"] = result.method
         f.attrs["damping"] = result.damping
+        _write_labels(f, component, outputs)
         if trust is not None:
             group = f.create_group("trust")
             group.attrs["verdict"] = trust.verdict

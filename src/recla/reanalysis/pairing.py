@@ -117,7 +117,14 @@ def mode_shapes(
             " pair on 'mass' or supply it",
             model=model, dataset=f"/recovery/{basis}",
         )
-    matrix = cb.recovery[basis].matrix
+    rec = cb.recovery[basis]
+    if rec.matrix is None:
+        raise InputError(
+            f"combines accelerations and displacements (@on = {rec.on!r}): its columns are no "
+            "mode shapes; pair on a displacement matrix (dtm) or 'mass'",
+            model=model, dataset=f"/recovery/{basis}",
+        )
+    matrix = rec.matrix
     return np.asarray(matrix[:, :n_i], dtype=float).copy()
 
 
@@ -269,9 +276,10 @@ def paired(changed: CraigBampton, pairing: Pairing) -> CraigBampton:
 
         M' = P^T M P,    K' = P^T K P,    zeta' = zeta[order],    R' = R P
 
-    for every recovery matrix. ``P`` is orthogonal, so ``M_qq' = I`` and ``K_qq'`` stays diagonal
-    (``K_qq' = diag(k_i[order])``, no longer ascending) and the boundary block is untouched; the
-    model passes :func:`recla.cms.craig_bampton.check_craig_bampton` whenever ``changed`` does.
+    for every recovery matrix (both of an item on ``"ad"``). ``P`` is orthogonal, so
+    ``M_qq' = I`` and ``K_qq'`` stays diagonal (``K_qq' = diag(k_i[order])``, no longer ascending)
+    and the boundary block is untouched; the model passes
+    :func:`recla.cms.craig_bampton.check_craig_bampton` whenever ``changed`` does.
     Indexing gives the products exactly, without forming ``P``.
     """
     n_i = changed.n_modes
@@ -281,8 +289,7 @@ def paired(changed: CraigBampton, pairing: Pairing) -> CraigBampton:
     grid = np.ix_(index, index)
     scale = np.outer(s, s)
     recovery = {
-        name: replace(rec, matrix=rec.matrix[:, index] * s)
-        for name, rec in changed.recovery.items()
+        name: rec.mapped(lambda R: R[:, index] * s) for name, rec in changed.recovery.items()
     }
     return replace(
         changed,
