@@ -14,7 +14,7 @@ import recla
 PACKAGE = Path(recla.__file__).parent
 
 LAYERS = (
-    ("errors", "tolerances", "values", "version", "checks"),
+    ("errors", "tolerances", "values", "version", "checks", "progress"),
     ("fe",),
     ("dynamics",),
     ("cms",),

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any, NoReturn, TextIO, TypeVar
 
 from recla.errors import InputError
 
@@ -15,6 +15,7 @@ EXIT_USER_ERROR = 2
 """The exit status of every user error: bad arguments, bad input, a failed computation."""
 
 Run = Callable[[argparse.Namespace], None]
+T = TypeVar("T")
 
 
 class Parser(argparse.ArgumentParser):
@@ -80,10 +81,40 @@ def add_output(parser: argparse.ArgumentParser, metavar: str, what: str) -> None
                              "on success)")
 
 
-def progress(tag: str) -> Callable[[str], None]:
-    """A progress callback that prints ``[tag] message`` on stderr."""
+class TerminalProgress:
+    """Progress on stderr: ``[tag] message`` lines, and a tqdm bar over like steps.
 
-    def say(message: str) -> None:
-        print(f"[{tag}] {message}", file=sys.stderr, flush=True)
+    The bars (with their time estimates) are drawn only when stderr is a terminal; into a
+    file or a pipe only the messages go, one line each, so an error stays one line too.
+    """
 
-    return say
+    def __init__(self, tag: str, stream: TextIO | None = None) -> None:
+        self.tag = tag
+        self.stream = stream
+
+    @property
+    def _stream(self) -> TextIO:
+        return self.stream or sys.stderr
+
+    def __call__(self, message: str) -> None:
+        """Print ``[tag] message`` (above a bar being drawn)."""
+        from tqdm import tqdm
+
+        tqdm.write(f"[{self.tag}] {message}", file=self._stream)
+        self._stream.flush()
+
+    def track(self, items: Sequence[T], what: str) -> Iterable[T]:
+        """``items`` with a progress bar on a terminal; else one message first."""
+        from tqdm import tqdm
+
+        stream = self._stream
+        if not stream.isatty():
+            self(what)
+            return items
+        return tqdm(items, desc=f"[{self.tag}] {what}", file=stream, leave=True,
+                    dynamic_ncols=True, unit="step")
+
+
+def progress(tag: str) -> TerminalProgress:
+    """The progress reporter of a command tagged ``tag`` (:class:`TerminalProgress`)."""
+    return TerminalProgress(tag)

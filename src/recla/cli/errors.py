@@ -23,6 +23,8 @@ OPTIONS: Mapping[str, str] = {
     "damping": "--damping",
     "window": "--window",
     "pair_basis": "--pair-basis",
+    "srs_q": "--srs-q",
+    "srs_band": "--srs-band",
 }
 """The option that sets each library parameter."""
 
@@ -30,6 +32,7 @@ ADVICE: Mapping[tuple[str, str], str] = {
     ("parameter", "damping"): "use --damping modal",
     ("dataset", "/residual"): "the vendor writes it with `recla cla --residual-flexibility`",
     ("parameter", "pair_basis"): "pair on --pair-basis mass, or give both components the matrix",
+    ("parameter", "srs"): "install it, or leave the spectra out with --no-srs",
 }
 """Advice added to an error, by the kind and name of what it locates."""
 

@@ -8,7 +8,8 @@ import math
 from pathlib import Path
 from typing import Any
 
-from recla.cli.common import command
+from recla.cli.common import command, not_an_input, progress
+from recla.errors import InputError
 
 
 def _finite(value: Any) -> Any:
@@ -63,8 +64,54 @@ def _compare(args: argparse.Namespace) -> None:
               f"  {row.at_row:>6}  {name}")
 
 
+def _peaks(args: argparse.Namespace) -> None:
+    from recla.io.results import read_responses
+    from recla.report.loads import (
+        ENVELOPE_HEADER,
+        PEAKS_HEADER,
+        envelope_rows,
+        labelled_peaks,
+        peaks_rows,
+        peaks_text,
+        write_csv,
+    )
+    from recla.results.peaks import envelope
+
+    responses = read_responses(args.result)
+    peaks = labelled_peaks(responses, _labels(args.result))
+    envelopes = envelope(peaks)
+    if args.output is None:
+        print(peaks_text(peaks, envelopes), end="")
+        return
+    envelope_path = args.envelope or args.output.with_name("envelope.csv")
+    not_an_input(args.output, args.result)
+    not_an_input(envelope_path, args.result)
+    if envelope_path.resolve() == args.output.resolve():
+        raise InputError("is also the envelope's file; give --envelope another name",
+                         file=str(args.output))
+    write_csv(args.output, PEAKS_HEADER, peaks_rows(peaks))
+    write_csv(envelope_path, ENVELOPE_HEADER, envelope_rows(envelopes))
+    rows = sum(p.n_rows for p in peaks)
+    print(f"{args.output}: {rows} rows of {len(peaks)} case group(s); {envelope_path}: the "
+          f"envelope over {len(responses)} case(s)")
+
+
+def _report(args: argparse.Namespace) -> None:
+    from recla.report.build import ReportOptions, write_report
+
+    references = list(args.reference or [])
+    not_an_input(args.output, args.result, *references)
+    options = ReportOptions(srs=not args.no_srs, srs_q=tuple(args.srs_q),
+                            srs_band=tuple(args.srs_band) if args.srs_band else None,
+                            srs_rows=args.srs_rows, worst=args.worst, title=args.title or "")
+    report = write_report(args.result, args.output, references, options,
+                          progress=progress("report"))
+    print(f"{report.folder / 'index.html'}: {len(report.figures)} figures; "
+          + ", ".join(p.name for p in report.files[1:]))
+
+
 def register(sub: Any) -> None:
-    """Add ``compare`` to the subcommands."""
+    """Add ``compare``, ``peaks`` and ``report`` to the subcommands."""
     p = command(
         sub, "compare",
         help="max_dev and peak_err of a result against a reference",
@@ -89,3 +136,66 @@ def register(sub: Any) -> None:
                    help="print JSON, with per-row max_dev and labels")
     p.add_argument("--window", type=float, nargs=2, metavar=("T0", "T1"),
                    help="compare only samples with T0 <= t <= T1 (s)")
+
+    p = command(
+        sub, "peaks",
+        help="labelled peak table of every recovered item, with times, and the envelope",
+        description="For each load case, response group and row of RESULT: the label, the "
+        "maximum and its time, the minimum and its time (ties go to the first sample), and "
+        "the envelope over the cases (the largest maximum and the smallest minimum, with the "
+        "case that set each). Without -o the tables are printed; with -o they are written as "
+        "RFC 4180 CSV: PEAKS.csv (case,group,row,label,max,t_max,min,t_min) and the envelope "
+        "(group,row,label,max,case_max,min,case_min). Rows count from 0 within their group.",
+        examples="  recla peaks conv.h5\n  recla peaks conv.h5 -o peaks.csv\n"
+                 "  recla peaks conv.h5 -o out/peaks.csv --envelope out/env.csv",
+        run=_peaks,
+        files={"result": "result"},
+    )
+    p.add_argument("result", type=Path, metavar="RESULT.h5",
+                   help="a reanalysis result or a CLA package")
+    p.add_argument("-o", "--output", type=Path, metavar="PEAKS.csv",
+                   help="write the peak table as CSV (atomically) instead of printing it")
+    p.add_argument("--envelope", type=Path, metavar="ENVELOPE.csv",
+                   help="where the envelope CSV goes with -o (default: envelope.csv beside "
+                        "PEAKS.csv)")
+
+    p = command(
+        sub, "report",
+        help="the loads report: peak tables, percent differences, spectra, as offline HTML",
+        description="Write DIR/index.html, readable offline (no network, no script), with a "
+        "summary (method, trust verdict, inputs and their SHA-256), labelled peak tables per "
+        "group, per-row percent differences against each --reference (pyyeti's rptpct: "
+        "100 (absmax - absmax_ref) / absmax_ref; a row whose reference peak is below 1e-6 of "
+        "its group's largest gets none, flagged), their histogram and magnitude-against-"
+        "percent plot, overlays of the worst rows with their difference, and the shock "
+        "response spectra of the acceleration rows (outputs/a and recovery items on a) over "
+        "the references'. Beside it: peaks.csv, envelope.csv, compare.csv, srs.csv and "
+        "figures/. DIR is built in a temporary folder beside it and renamed into place. See "
+        "docs/report.md.",
+        examples="  recla report conv.h5 -o report\n"
+                 "  recla report conv.h5 --reference rerun.h5 --reference cycle1.h5 -o report\n"
+                 "  recla report conv.h5 --reference rerun.h5 --srs-band 5 100 -o report",
+        run=_report,
+        files={"result": "result"},
+    )
+    p.add_argument("result", type=Path, metavar="RESULT.h5",
+                   help="a reanalysis result or a CLA package")
+    p.add_argument("--reference", type=Path, action="append", metavar="REF.h5",
+                   help="a file to compare with (a previous cycle, a re-run CLA); repeat it "
+                        "for several")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR",
+                   help="the report folder (replaced only when the new one is complete)")
+    p.add_argument("--srs-q", type=float, nargs="+", default=[10.0, 25.0, 50.0], metavar="Q",
+                   help="quality factors of the shock response spectra (default 10 25 50)")
+    p.add_argument("--srs-band", type=float, nargs=2, metavar=("FMIN", "FMAX"),
+                   help="the spectra's band in Hz, 24 frequencies an octave (default: "
+                        "max(2 Hz, 2/T) to min(sr/5, 200 Hz))")
+    p.add_argument("--srs-rows", type=int, default=3, metavar="N",
+                   help="spectrum figures per acceleration group and case, for the rows of "
+                        "largest peak (default 3; srs.csv holds every row)")
+    p.add_argument("--no-srs", action="store_true",
+                   help="leave out the shock response spectra (they need pyyeti)")
+    p.add_argument("--worst", type=int, default=4, metavar="N",
+                   help="history overlays per reference, for the rows of largest |pct_diff| "
+                        "(default 4)")
+    p.add_argument("--title", metavar="TEXT", help="the page's title")

@@ -21,7 +21,9 @@ a result, ``/trust`` (:mod:`recla.reanalysis.trust`), ``/pairing``
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
 import h5py
 import numpy as np
@@ -52,6 +54,7 @@ from recla.reanalysis.pairing import Pairing
 from recla.reanalysis.solve import Reanalysis
 from recla.reanalysis.trust import Trust
 from recla.results.labels import ResponseLabels, component_coordinate_labels, response_labels
+from recla.values import Value
 
 # --------------------------------------------------------------------------- responses
 
@@ -129,6 +132,60 @@ def read_response_labels(path: str | Path) -> ResponseLabels:
             for q in ("d", "v", "a"):
                 labels[f"component/{q}"] = coordinates
         return ResponseLabels(labels=labels, on=on)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class FileSummary(Value):
+    """What a response file says about itself: its kind, method, provenance and trust.
+
+    Attributes
+    ----------
+    kind : {"package", "result"}
+        A CLA package (it holds ``/component``) or a reanalysis result.
+    method, damping : str
+        The reanalysis method and damping rule (``""`` for a package).
+    recla_version : str
+        The version that wrote the file (``""`` if unknown).
+    inputs : mapping of role to (file name, SHA-256)
+        The provenance attributes ``<role>_file`` and ``<role>_sha256``.
+    trust : mapping of str to str
+        ``verdict``, ``estimate`` and ``explanation`` of ``/trust`` (empty without it).
+    """
+
+    kind: Literal["package", "result"]
+    method: str = ""
+    damping: str = ""
+    recla_version: str = ""
+    inputs: Mapping[str, tuple[str, str]] = field(default_factory=dict)
+    trust: Mapping[str, str] = field(default_factory=dict)
+
+
+def read_summary(path: str | Path) -> FileSummary:
+    """The :class:`FileSummary` of a CLA package or a reanalysis result."""
+    with open_input(path) as f:
+        attrs = {key: _text(value) for key, value in f.attrs.items()}
+        roles = sorted(key[: -len("_file")] for key in attrs if key.endswith("_file"))
+        inputs = {role: (attrs[f"{role}_file"], attrs.get(f"{role}_sha256", ""))
+                  for role in roles}
+        trust = {}
+        if "trust" in f:
+            group = require_group(f, "trust")
+            trust = {key: _text(group.attrs[key]) for key in ("verdict", "estimate",
+                                                              "explanation")
+                     if key in group.attrs}
+        return FileSummary(
+            kind="package" if "component" in f else "result",
+            method=attrs.get("method", ""), damping=attrs.get("damping", ""),
+            recla_version=attrs.get("recla_version", ""), inputs=inputs, trust=trust,
+        )
+
+
+def _text(value: object) -> str:
+    if isinstance(value, bytes):
+        return value.decode(errors="replace")
+    if isinstance(value, np.ndarray) and value.size == 1:
+        value = value.item()
+    return str(value)
 
 
 def read_responses(path: str | Path) -> dict[str, CaseResponse]:

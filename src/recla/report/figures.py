@@ -16,11 +16,11 @@ from numpy.typing import NDArray
 from recla.io.atomic import atomic_file
 
 
-def save_figure(fig: Figure, path: str | Path) -> None:
-    """Save a figure atomically (PNG at 130 dpi, or the format of ``path``'s suffix)."""
+def save_figure(fig: Figure, path: str | Path, dpi: int = 130) -> None:
+    """Save a figure atomically (PNG at ``dpi``, or the format of ``path``'s suffix)."""
     path = Path(path)
     with atomic_file(path) as temporary:
-        fig.savefig(temporary, dpi=130, format=path.suffix.lstrip(".") or "png")
+        fig.savefig(temporary, dpi=dpi, format=path.suffix.lstrip(".") or "png")
 
 
 _STYLES = {"reference": dict(color="black", lw=2.2), "default": dict(lw=1.2)}

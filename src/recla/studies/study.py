@@ -20,7 +20,7 @@ modules write them, and ``as_dict`` gives each its ``summary.json`` form.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -31,14 +31,12 @@ from recla.cla.coupling import MainStructure
 from recla.cla.package import ClaPackage, run_cla, truncated
 from recla.cms.component import CraigBampton
 from recla.dynamics.modal import splits_cluster
+from recla.progress import Progress, track
 from recla.reanalysis.methods import METHODS, Method
 from recla.reanalysis.solve import Reanalysis, reanalyze
 from recla.reanalysis.trust import Verdict, assess, companion_results, judged_groups
 from recla.results.compare import compare, frequency_error_pct, max_dev, peak_err
 from recla.values import Value
-
-Progress = Callable[[str], None]
-"""Called with a short message at each step of a study."""
 
 Output = tuple[str, str, int]
 """An output history: ``(load case, recovery matrix name, row)``."""
@@ -344,8 +342,7 @@ def sweep(
     }
     estimate: dict[Method, list[float]] = {m: [] for m in scenario.methods}
     actual: dict[Method, list[float]] = {m: [] for m in scenario.methods}
-    for n_elastic in counts:
-        progress(f"sweep: {n_elastic} of {counts[-1]} elastic modes")
+    for n_elastic in track(progress, counts, f"sweep over {len(counts)} truncations"):
         for static in (False, True):
             package = truncated(full, scenario.n_rigid + n_elastic, static=static, residual=True)
             results = {m: reanalyze(package, scenario.changed, method=m)
@@ -379,9 +376,10 @@ def run_study(
     reference = _histories(rerun, scenario.outputs)
     original_all = _histories(full, scenario.outputs)
     truncations: dict[int, TruncationResult] = {}
-    for n_elastic in scenario.elastic_cases:
-        progress(f"CLA with {scenario.n_rigid} rigid + {n_elastic} elastic modes; "
-                 f"{len(scenario.methods)} methods")
+    cases = scenario.elastic_cases
+    what = (f"CLAs with {scenario.n_rigid} rigid + {', '.join(map(str, cases))} elastic modes, "
+            f"{len(scenario.methods)} methods each")
+    for n_elastic in track(progress, cases, what):
         truncations[n_elastic] = truncation_study(
             scenario, n_elastic, reference, original_all, rerun
         )

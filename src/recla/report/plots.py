@@ -1,0 +1,134 @@
+"""The loads report's figures: percent differences, overlaid histories, shock spectra.
+
+Drawn on :class:`matplotlib.figure.Figure` objects (no pyplot). The percent-difference figure
+is pyyeti's pair (``rptpct1``'s histogram and ``cla.magpct``), drawn here so that it has no
+empty axes: bars and points are blue within 5 %, magenta within 10 %, red beyond.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch
+from numpy.typing import NDArray
+
+from recla.results.percent import histogram
+
+BANDS = ((5.0, "tab:blue", "|diff| ≤ 5 %"), (10.0, "m", "5 % < |diff| ≤ 10 %"),
+         (np.inf, "r", "|diff| > 10 %"))
+"""pyyeti's colours of a percent difference, by its size."""
+
+
+def band_colours(pct: NDArray[np.float64]) -> list[str]:
+    """The colour of each percent difference (:data:`BANDS`)."""
+    out = []
+    for p in np.abs(np.asarray(pct, dtype=float)):
+        out.append(next(colour for limit, colour, _ in BANDS if p <= limit))
+    return out
+
+
+def pct_figure(
+    pct: NDArray[np.float64], reference_peak: NDArray[np.float64], title: str,
+    inc: float = 1.0,
+) -> Figure:
+    """Histogram of the percent differences and the differences against the reference peak.
+
+    Parameters
+    ----------
+    pct, reference_peak : ndarray, shape (n,)
+        The compared rows' differences (%) and reference peak magnitudes.
+    title : str
+    inc : float
+        Histogram bin width (%); bins are centred on multiples of it.
+    """
+    fig = Figure(figsize=(10, 4.2))
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.27, top=0.85, wspace=0.25)
+    left, right = fig.subplots(1, 2)
+    centres, _, share = histogram(pct, inc)
+    left.bar(centres, share, width=inc, color=band_colours(centres), edgecolor="black",
+             linewidth=0.4)
+    span = max(5.0, float(np.max(np.abs(centres), initial=0.0)) + inc)
+    left.set_xlim(-span, span)
+    left.set_xlabel("% difference of result vs reference")
+    left.set_ylabel("percent occurrence (%)")
+    left.set_title("histogram")
+    left.grid(alpha=0.3)
+    right.scatter(reference_peak, pct, c=band_colours(pct), s=14, edgecolors="none")
+    right.axhline(0.0, color="black", lw=0.8)
+    right.set_xlabel("reference peak magnitude")
+    right.set_ylabel("% difference")
+    right.set_title("magnitude against % difference")
+    right.grid(alpha=0.3)
+    fig.legend(handles=[Patch(color=c, label=text) for _, c, text in BANDS],
+               loc="lower center", ncols=3, fontsize="small")
+    fig.suptitle(title)
+    return fig
+
+
+def overlay_figure(
+    time: NDArray[np.float64],
+    y: NDArray[np.float64],
+    references: Mapping[str, tuple[NDArray[np.float64], NDArray[np.float64]]],
+    title: str,
+    name: str = "result",
+) -> Figure:
+    """A history overlaid on reference histories, with their differences in a panel below.
+
+    Parameters
+    ----------
+    time, y : ndarray, shape (n_t,)
+        The result's history.
+    references : mapping of name to (time, history)
+        Each reference, on its own samples; the difference ``y - y_ref`` is taken at the
+        result's samples (the reference interpolated linearly where its samples differ).
+    title : str
+    name : str
+        The result's legend entry.
+    """
+    fig = Figure(figsize=(9, 5.4))
+    fig.subplots_adjust(left=0.11, right=0.98, bottom=0.1, top=0.9, hspace=0.12)
+    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2, 1))
+    for k, (ref_name, (t_ref, y_ref)) in enumerate(references.items()):
+        top.plot(t_ref, y_ref, color="black" if k == 0 else f"C{k + 1}", lw=2.0 if k == 0
+                 else 1.2, label=ref_name)
+        on_result = y_ref if np.array_equal(t_ref, time) else np.interp(time, t_ref, y_ref)
+        bottom.plot(time, y - on_result, color="black" if k == 0 else f"C{k + 1}", lw=1.0,
+                    label=f"{name} - {ref_name}")
+    top.plot(time, y, color="C0", lw=1.2, ls="--", label=name)
+    top.set_ylabel("history")
+    bottom.set_ylabel("difference")
+    bottom.set_xlabel("time (s)")
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize="small", loc="upper right")
+    fig.suptitle(title)
+    return fig
+
+
+def srs_figure(
+    frequency_hz: NDArray[np.float64],
+    series: Mapping[str, NDArray[np.float64]],
+    Q: Sequence[float],
+    title: str,
+) -> Figure:
+    """Shock response spectra of one row, one colour per Q and one line style per source.
+
+    ``series[name]`` is (n_Q, n_f); the first source is drawn solid.
+    """
+    fig = Figure(figsize=(8, 4.8))
+    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.12, top=0.9)
+    ax = fig.subplots()
+    styles = ("-", "--", ":", "-.")
+    for s, (name, srs) in enumerate(series.items()):
+        for q, value in enumerate(Q):
+            ax.loglog(frequency_hz, np.maximum(srs[q], 1e-300), color=f"C{q}",
+                      ls=styles[s % len(styles)], lw=1.6 if s == 0 else 1.1,
+                      label=f"{name}, Q = {value:g}")
+    ax.set_xlabel("natural frequency (Hz)")
+    ax.set_ylabel("peak absolute acceleration")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize="small", ncols=max(1, len(series)))
+    ax.set_title(title)
+    return fig
