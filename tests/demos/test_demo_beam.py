@@ -99,7 +99,9 @@ def test_demo_writes_its_outputs(tmp_path):
     for name in ("fig2_two_elastic.png", "fig3_eight_elastic.png", "error_vs_modes.png",
                  "trust.png", "beyond_eight_elastic.png",
                  "table1.md", "accuracy.md", "beam_b.h5", "beam_a.h5", "beam_a_stiff.h5",
-                 "beam_a.fe.h5", "beam_a_stiff.fe.h5"):
+                 "beam_a.fe.h5", "beam_a_stiff.fe.h5", "cla.h5", "conversion.h5", "rerun.h5",
+                 "report/index.html", "report/peaks.csv", "report/compare.csv",
+                 "report/srs.csv", "report/envelope.csv"):
         assert (out / name).stat().st_size > 0
         # Every output, text, figure or HDF5, has an ordinary new file's permissions.
         assert (out / name).stat().st_mode & 0o777 == new_file_mode(), name
@@ -109,3 +111,9 @@ def test_demo_writes_its_outputs(tmp_path):
     # Without the static modes they are not: the interface rotations' slaving changed.
     assert sweep["projection"][-1] > 0.1 and sweep["conversion"][-1] > 0.01
     assert [p.name for p in tmp_path.iterdir()] == ["beam"]  # no temporary folder left
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == []
+    # the loads report compares the prediction with the re-run and the original CLA
+    page = (out / "report" / "index.html").read_text()
+    assert "conversion.h5" in page and "rerun.h5" in page and "cla.h5" in page
+    compare = (out / "report" / "compare.csv").read_text()
+    assert "rerun.h5,lateral,recovery/ifl_net,3" in compare

@@ -21,6 +21,7 @@ from recla.demos.beam import (
     scenario,
     summary,
 )
+from recla.demos.loads_report import write_loads_report
 from recla.demos.study_report import (
     accuracy_table,
     frequency_table,
@@ -78,7 +79,7 @@ def write_inputs(out: Path) -> list[Path]:
     return written
 
 
-def write_outputs(study: Study, out: Path) -> list[Path]:
+def write_outputs(study: Study, out: Path, progress: Progress | None = None) -> list[Path]:
     """Write everything to the folder ``out``, print the tables; return the files written."""
     texts = {
         "table1.md": "# Table 1: resonance frequencies (Hz)\n\n" + table1(study),
@@ -92,8 +93,11 @@ def write_outputs(study: Study, out: Path) -> list[Path]:
         write_text(out / name, text)
         print(text)
     write_json(out / "summary.json", summary(study))
-    return [out / "summary.json", *(out / n for n in texts), *_figures(study, out),
-            *write_inputs(out)]
+    written = [out / "summary.json", *(out / n for n in texts), *_figures(study, out),
+               *write_inputs(out)]
+    fe = {"original": component_fe(1.0), "changed": component_fe(STIFFNESS_CHANGE)}
+    files = {"main": "beam_b.h5", "component": "beam_a.h5", "changed": "beam_a_stiff.h5"}
+    return written + write_loads_report(out, scenario(), study, fe, files, progress)
 
 
 def main(output: str | Path, progress: Progress | None = None) -> None:
@@ -105,5 +109,5 @@ def main(output: str | Path, progress: Progress | None = None) -> None:
     output.parent.mkdir(parents=True, exist_ok=True)
     study = run(progress=progress)
     with atomic_folder(output) as folder:
-        written = write_outputs(study, folder)
+        written = write_outputs(study, folder, progress)
     print("wrote " + ", ".join(str(output / p.name) for p in written))

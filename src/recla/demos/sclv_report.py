@@ -12,6 +12,7 @@ from typing import Any
 
 from recla.cms.interface import with_fe_interface
 from recla.demos import sclv_model as model
+from recla.demos.loads_report import write_loads_report
 from recla.demos.sclv import SclvStudy, run, summary
 from recla.demos.study_report import (
     accuracy_table,
@@ -60,16 +61,19 @@ def _figures(result: SclvStudy, out: Path) -> list[Path]:
     s, study = result.scenario, result.study
     paths = []
     figures = {
-        "fig5_shock_direction": {"shock_acceleration": "z (shock), ignition: m/s²",
-                                 "meco_shock_acceleration": "z (shock), MECO: m/s²"},
-        "fig6_normal_direction": {"normal_acceleration": "x (normal), ignition: m/s²",
-                                  "normal_displacement": "x (normal), ignition: m"},
+        "fig5_shock_direction": (
+            {"shock_acceleration": "z (shock), ignition: m/s²",
+             "meco_shock_acceleration": "z (shock), MECO: m/s²"},
+            "Spacecraft platform corner, shock-direction acceleration"),
+        "fig6_normal_direction": (
+            {"normal_acceleration": "x (normal), ignition: m/s²",
+             "normal_displacement": "x (normal), ignition: m"},
+            "Spacecraft platform corner, normal direction: acceleration and displacement"),
     }
-    for name, ylabels in figures.items():
+    for name, (ylabels, title) in figures.items():
         names = tuple(name if n == model.N_ELASTIC else f"{name}_{n}_elastic"
                       for n in s.elastic_cases)
-        paths += history_figures(study, s, out, names, ylabels,
-                                 "Spacecraft platform corner, acceleration",
+        paths += history_figures(study, s, out, names, ylabels, title,
                                  methods=("projection", "conversion", "enriched"))
     paths += sweep_figures(study, s, out, "shock_acceleration", "shock-direction acceleration",
                            "SC-LV: truncation error of the reanalysis")
@@ -90,7 +94,9 @@ def write_inputs(out: Path, size: model.Size = "full") -> list[Path]:
     return written
 
 
-def write_outputs(result: SclvStudy, out: Path) -> list[Path]:
+def write_outputs(
+    result: SclvStudy, out: Path, progress: Progress | None = None
+) -> list[Path]:
     """Write everything to the folder ``out`` (the model files at the study's own size), print
     the tables; return the files written."""
     s = result.scenario
@@ -109,8 +115,12 @@ def write_outputs(result: SclvStudy, out: Path) -> list[Path]:
         write_text(out / name, text)
         print(text)
     write_json(out / "summary.json", summary(result))
-    return [out / "summary.json", *(out / n for n in texts), *_figures(result, out),
-            *write_inputs(out, result.size)]
+    written = [out / "summary.json", *(out / n for n in texts), *_figures(result, out),
+               *write_inputs(out, result.size)]
+    fe = {"original": model.spacecraft_fe(model.NO_CHANGE, result.size),
+          "changed": model.spacecraft_fe(model.DESIGN_CHANGE, result.size)}
+    files = {"main": "lv.h5", "component": "sc.h5", "changed": "sc_changed.h5"}
+    return written + write_loads_report(out, s, result.study, fe, files, progress)
 
 
 def main(
@@ -135,5 +145,5 @@ def main(
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
     with atomic_folder(output) as folder:
-        written = write_outputs(result, folder)
+        written = write_outputs(result, folder, progress)
     print("wrote " + ", ".join(str(output / p.name) for p in written))

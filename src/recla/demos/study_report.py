@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -15,7 +14,7 @@ from recla.studies.study import Scenario, Study
 LABELS = {
     "reference": "CLA, re-run, all modes",
     "same_truncation": "CLA, re-run, same modes",
-    "projection": "M.P. (Eq. 12)",
+    "projection": "mode projection (Eq. 12)",
     "conversion": "conversion (Eq. 33)",
     "residual": "residual flexibility (Eq. 8)",
     "residual-guyan": "residual flexibility, Guyan (Eq. 34)",
@@ -96,19 +95,13 @@ def sweep_figures(study: Study, scenario: Scenario, out: Path, output: str, what
     sweep = study.sweep
     if sweep is None:
         return []
-    errors: dict[str, Any] = {}
-    dashed = []
-    for method in scenario.methods:
-        for static in (False, True):
-            if static and not sweep.static_modes:
-                continue
-            label = LABELS[method] + (f" + {sweep.static_modes} static modes" if static else "")
-            errors[label] = sweep.error(output, method, static)
-            if static:
-                dashed.append(label)
+    errors = {LABELS[m]: sweep.error(output, m, False) for m in scenario.methods}
+    variants = ({LABELS[m]: sweep.error(output, m, True) for m in scenario.methods}
+                if sweep.static_modes else {})
     fig = error_figure(np.asarray(sweep.elastic_modes), errors,
                        "elastic system modes kept in the original CLA",
-                       f"{what} max_dev vs full re-run", title, dashed)
+                       f"{what} max_dev vs full re-run", title, variants,
+                       f"+ {sweep.static_modes} static modes")
     paths = [out / "error_vs_modes.png", out / "trust.png"]
     save_figure(fig, paths[0])
     points = {LABELS[m]: (np.asarray(sweep.trust_true_error[m]),

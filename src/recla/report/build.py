@@ -130,6 +130,7 @@ def write_report(
     references: Sequence[str | Path] = (),
     options: ReportOptions | None = None,
     progress: Progress | None = None,
+    names: Sequence[str] | None = None,
 ) -> Report:
     """Write the loads report of ``result`` into the folder ``output`` (module notes).
 
@@ -145,6 +146,9 @@ def write_report(
     options : ReportOptions, optional
     progress : callable, optional
         Called with a message at each long step (:mod:`recla.progress`).
+    names : sequence of str, optional
+        How the result and each reference are named on the page and in ``compare.csv``
+        (default: their paths as given).
 
     Returns
     -------
@@ -152,8 +156,12 @@ def write_report(
     """
     options = options or ReportOptions()
     say = progress or (lambda message: None)
-    main = _read(Path(result))
-    refs = [_read(Path(r), main.labels).with_(name=str(r)) for r in references]
+    given = list(names) if names is not None else [str(p) for p in (result, *references)]
+    if len(given) != 1 + len(references):
+        raise ValueError("names: one for the result and one for each reference")
+    main = _read(Path(result)).with_(name=given[0])
+    refs = [_read(Path(r), main.labels).with_(name=n) for r, n in zip(references, given[1:],
+                                                                       strict=True)]
     envelopes = envelope(main.peaks)
     diffs = {ref.name: tuple(compare_peaks(main.peaks, ref.peaks)) for ref in refs}
     spectra: list[Spectra] = []

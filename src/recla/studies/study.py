@@ -214,6 +214,8 @@ class Study(Value):
         By elastic-mode count.
     sweep : SweepResult or None
         The sweep, if it was run.
+    rerun : ClaPackage or None
+        The full re-run CLA of the changed system (the reference), with its responses.
     """
 
     component_hz: NDArray[np.float64]
@@ -224,6 +226,7 @@ class Study(Value):
     reference: Histories
     truncations: Mapping[int, TruncationResult] = field(default_factory=dict)
     sweep: SweepResult | None = None
+    rerun: ClaPackage | None = None
 
     def cases(self, elastic_cases: Sequence[int]) -> list[dict[str, Any]]:
         """The rows of ``summary.json``'s ``cases``."""
@@ -393,4 +396,5 @@ def run_study(
         reference=reference,
         truncations=truncations,
         sweep=sweep(scenario, full, rerun, progress) if with_sweep else None,
+        rerun=rerun,
     )
