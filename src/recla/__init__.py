@@ -45,6 +45,11 @@ from recla.cla.coupling import LoadCase, MainStructure
 from recla.cla.package import ClaPackage, run_cla, truncated
 from recla.cms.component import CraigBampton, FEComponent, Recovery
 from recla.cms.craig_bampton import craig_bampton
+from recla.cms.interface import (
+    boundary_force_recovery,
+    net_load_recovery,
+    with_interface_recovery,
+)
 from recla.dynamics.integrate import Response, solve_coupled, solve_modal
 from recla.dynamics.modal import Modes, normal_modes
 from recla.errors import InputError, NumericalError, ReclaError
@@ -56,13 +61,24 @@ from recla.io.models import (
     write_fe_component,
     write_main,
 )
-from recla.io.results import read_package, read_responses, write_package, write_result
+from recla.io.results import (
+    read_package,
+    read_response_labels,
+    read_responses,
+    read_summary,
+    write_package,
+    write_result,
+)
 from recla.reanalysis.methods import METHODS, Method
 from recla.reanalysis.pairing import Pairing, pair_modes, paired
 from recla.reanalysis.predict import Prediction, predict
 from recla.reanalysis.solve import DampingRule, Reanalysis, reanalyze
 from recla.reanalysis.trust import Trust, Verdict, assess
 from recla.results.compare import Deviation, compare
+from recla.results.labels import ResponseLabels, response_labels
+from recla.results.peaks import Envelope, Peaks, case_peaks, envelope
+from recla.results.percent import PercentDiff, compare_peaks, pct_diff
+from recla.results.srs import default_frequencies, shock_response_spectra
 from recla.version import __version__
 
 __all__ = [
@@ -71,6 +87,7 @@ __all__ = [
     "CraigBampton",
     "DampingRule",
     "Deviation",
+    "Envelope",
     "FEComponent",
     "InputError",
     "LoadCase",
@@ -79,34 +96,60 @@ __all__ = [
     "Modes",
     "NumericalError",
     "Pairing",
+    "Peaks",
+    "PercentDiff",
     "Prediction",
     "Reanalysis",
     "ReclaError",
     "Recovery",
     "Response",
+    "ResponseLabels",
     "Trust",
     "Verdict",
     "__version__",
     "assess",
+    "boundary_force_recovery",
+    "case_peaks",
     "compare",
+    "compare_peaks",
     "craig_bampton",
+    "default_frequencies",
+    "envelope",
+    "net_load_recovery",
     "normal_modes",
     "pair_modes",
     "paired",
+    "pct_diff",
     "predict",
     "read_component",
     "read_fe_component",
     "read_main",
     "read_package",
+    "read_response_labels",
     "read_responses",
+    "read_summary",
     "reanalyze",
+    "response_labels",
     "run_cla",
+    "shock_response_spectra",
     "solve_coupled",
     "solve_modal",
     "truncated",
+    "with_interface_recovery",
     "write_component",
     "write_fe_component",
     "write_main",
     "write_package",
+    "write_report",
     "write_result",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """``recla.write_report`` (:func:`recla.report.build.write_report`), imported on first use
+    so that ``import recla`` does not load matplotlib."""
+    if name == "write_report":
+        from recla.report.build import write_report
+
+        return write_report
+    raise AttributeError(f"module 'recla' has no attribute {name!r}")
