@@ -155,7 +155,7 @@ def test_report_page_names_the_inputs_and_flags_filtered_rows(beam_flow, beam_re
     assert "http://" not in page and "https://" not in page and "<script" not in page
     assert 'loading="lazy"' not in page
     pictures = sorted(p.name for p in (beam_report / "figures").iterdir())
-    assert pictures == sorted(set(pictures)) and len(pictures) >= 10
+    assert len(pictures) == 2 + 2 * 2 + 2  # pct per reference, worst rows, spectra
     for name in pictures:
         assert f'src="figures/{name}"' in page
 
@@ -174,6 +174,10 @@ def test_a_failed_report_leaves_no_folder_and_the_old_one_intact(beam_flow, tmp_
                             tmp_path / "r2"])
     assert status == 2 and "--srs-band" in err and "Nyquist" in err
     assert not (tmp_path / "r2").exists()
+    status, _, err = recla(["report", beam_flow / "conv.h5", "--worst", "-1", "-o",
+                            tmp_path / "r3"])
+    assert (status, err) == (2, "recla report: error: --worst: is -1; expected 0 or more "
+                                f"({beam_flow / 'conv.h5'})\n")
 
 
 # --------------------------------------------------------------------------- the browser
@@ -259,7 +263,7 @@ def test_report_renders_in_a_real_browser(browser, beam_report, tmp_path):
     found = inspect(browser, beam_report / "index.html", shot)
     assert _problems(found) == []
     figures = sorted((beam_report / "figures").iterdir())
-    assert len(found["images"]) == len(figures) >= 10
+    assert len(found["images"]) == len(figures) == 8
     assert all(i["width"] >= 600 for i in found["images"])
     tables = found["tables"]
     assert {"summary", "inputs", "peaks-lateral_recovery-ifl", "compare-0-lateral_recovery-atm",

@@ -25,6 +25,8 @@ OPTIONS: Mapping[str, str] = {
     "pair_basis": "--pair-basis",
     "srs_q": "--srs-q",
     "srs_band": "--srs-band",
+    "srs_rows": "--srs-rows",
+    "worst": "--worst",
 }
 """The option that sets each library parameter."""
 

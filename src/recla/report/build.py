@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from recla.checks import fault
 from recla.cms.recovery import CaseResponse
 from recla.io.atomic import atomic_folder, write_text
 from recla.io.hdf5 import sha256
@@ -74,7 +75,7 @@ class ReportOptions(Value):
     srs_rows : int
         Spectrum figures per acceleration group and case: the rows of largest peak.
     worst : int
-        History overlays per reference: the rows of largest ``|pct_diff|``.
+        History overlays per reference: the rows of largest ``|pct_diff|`` (3).
     title : str
         The page title (default: the result's file name).
     """
@@ -83,8 +84,15 @@ class ReportOptions(Value):
     srs_q: tuple[float, ...] = DEFAULT_Q
     srs_band: tuple[float, float] | None = None
     srs_rows: int = 3
-    worst: int = 4
+    worst: int = 3
     title: str = ""
+
+    def __post_init__(self) -> None:
+        for name in ("srs_rows", "worst"):
+            if getattr(self, name) < 0:
+                raise fault(name, f"is {getattr(self, name)}; expected 0 or more")
+        if not self.srs_q:
+            raise fault("srs_q", "is empty; give at least one Q")
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -294,9 +302,15 @@ def _comparisons(main: Source, refs: Sequence[Source],
         "pct_diff (flagged ⚑).", "note")]
     for k, ref in enumerate(refs):
         body.append(html.heading(3, f"Against {ref.name}"))
-        for d in diffs[ref.name]:
-            if not is_physical(d.group):
-                continue
+        physical = [d for d in diffs[ref.name] if is_physical(d.group)]
+        if any(d.compared.size for d in physical):
+            src = save(pct_figure(physical, f"{main.path.name} against {ref.path.name}"),
+                       _slug("pct", str(k)))
+            body.append(html.figure(src, "Histogram of the percent differences of every "
+                                         "compared row, and each row's difference against "
+                                         "its reference peak (relative to its group's "
+                                         "largest)"))
+        for d in physical:
             body.append(html.heading(4, f"{d.case}: {d.group}"))
             rows, classes = [], []
             for r in range(len(d.labels)):
@@ -319,13 +333,6 @@ def _comparisons(main: Source, refs: Sequence[Source],
                 f"{compared.size} rows compared, {int(d.filtered.sum())} filtered. "
                 f"[min, max, mean, std] = [{lo:.2f}, {hi:.2f}, {mean:.4f}, {std:.4f}] %. "
                 f"{shares}.", "note"))
-            keep = ~d.filtered
-            src = save(pct_figure(d.pct[keep], d.reference_peak[keep],
-                                  f"{d.case}: {d.group} against {ref.path.name}"),
-                       _slug("pct", str(k), d.case, d.group))
-            body.append(html.figure(src, f"{d.group} ({d.case}): histogram of the percent "
-                                         "differences, and each row's difference against "
-                                         "its reference peak"))
     return body
 
 
@@ -363,12 +370,14 @@ def _spectra(main: Source, refs: Sequence[Source], spectra: Sequence[Spectra],
         f"(outputs/a and recovery items on a), Q = {', '.join(f'{q:g}' for q in s0.Q)}, "
         f"{s0.frequency_hz.size} frequencies from {band} (24 an octave). srs.csv holds "
         f"every row; shown here: the {options.srs_rows} rows of largest peak per group and "
-        "case, over the references' spectra of the same rows (dashed).", "note")]
+        f"case (none below {PCT_FILTER_RTOL:g} of the group's largest), over the references' "
+        "spectra of the same rows (dashed).", "note")]
     for s in spectra:
         response = main.responses[s.case]
         y = response_groups(response)[s.group]
-        order = np.argsort(-np.max(np.abs(y), axis=1), kind="stable")[: options.srs_rows]
-        for r in order:
+        peak = np.max(np.abs(y), axis=1)
+        order = np.argsort(-peak, kind="stable")[: options.srs_rows]
+        for r in order[peak[order] >= PCT_FILTER_RTOL * peak.max(initial=0.0)]:
             series = {main.path.name: s.srs[:, r]}
             for ref in refs:
                 if s.case in ref.responses:

@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 from numpy.typing import NDArray
 
-from recla.results.percent import histogram
+from recla.results.percent import PercentDiff, histogram
 
 BANDS = ((5.0, "tab:blue", "|diff| ≤ 5 %"), (10.0, "m", "5 % < |diff| ≤ 10 %"),
          (np.inf, "r", "|diff| > 10 %"))
@@ -29,40 +29,65 @@ def band_colours(pct: NDArray[np.float64]) -> list[str]:
     return out
 
 
-def pct_figure(
-    pct: NDArray[np.float64], reference_peak: NDArray[np.float64], title: str,
-    inc: float = 1.0,
-) -> Figure:
-    """Histogram of the percent differences and the differences against the reference peak.
+def pct_figure(diffs: Sequence[PercentDiff], title: str, inc: float = 1.0) -> Figure:
+    """Histogram of the percent differences, and each difference against its reference peak.
 
     Parameters
     ----------
-    pct, reference_peak : ndarray, shape (n,)
-        The compared rows' differences (%) and reference peak magnitudes.
+    diffs : sequence of PercentDiff
+        The groups (and cases) to pool; their filtered rows are left out.
     title : str
     inc : float
         Histogram bin width (%); bins are centred on multiples of it.
+
+    Notes
+    -----
+    The groups hold different units, so the right panel's magnitude is each row's reference
+    peak over the largest of its group: rows far below 1 carry little load, and a large
+    difference there matters less. One marker shape per group, colours by :data:`BANDS`.
     """
-    fig = Figure(figsize=(10, 4.2))
-    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.27, top=0.85, wspace=0.25)
+    from matplotlib.artist import Artist
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import LogLocator, NullFormatter
+
+    pooled = np.concatenate([d.compared for d in diffs]) if diffs else np.zeros(0)
+    fig = Figure(figsize=(10, 4.4))
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.3, top=0.86, wspace=0.25)
     left, right = fig.subplots(1, 2)
-    centres, _, share = histogram(pct, inc)
+    centres, _, share = histogram(pooled, inc)
     left.bar(centres, share, width=inc, color=band_colours(centres), edgecolor="black",
              linewidth=0.4)
     span = max(5.0, float(np.max(np.abs(centres), initial=0.0)) + inc)
     left.set_xlim(-span, span)
     left.set_xlabel("% difference of result vs reference")
     left.set_ylabel("percent occurrence (%)")
-    left.set_title("histogram")
+    left.set_title(f"histogram of {pooled.size} rows")
     left.grid(alpha=0.3)
-    right.scatter(reference_peak, pct, c=band_colours(pct), s=14, edgecolors="none")
+    groups = list(dict.fromkeys(d.group for d in diffs))
+    markers = {g: "os^vD<>pXh"[k % 10] for k, g in enumerate(groups)}
+    for d in diffs:
+        keep = ~d.filtered
+        if not keep.any():
+            continue
+        top = float(np.nanmax(d.reference_peak))
+        right.scatter(d.reference_peak[keep] / top, d.pct[keep], c=band_colours(d.pct[keep]),
+                      marker=markers[d.group], s=30, edgecolors="none")
     right.axhline(0.0, color="black", lw=0.8)
-    right.set_xlabel("reference peak magnitude")
+    right.set_xscale("log")
+    right.xaxis.set_major_locator(LogLocator(base=10))
+    right.xaxis.set_minor_formatter(NullFormatter())
+    lows = [float(np.nanmin(d.reference_peak[~d.filtered]) / np.nanmax(d.reference_peak))
+            for d in diffs if (~d.filtered).any()]
+    right.set_xlim(min([*lows, 0.1]) / 2, 2.0)
+    right.set_xlabel("reference peak / largest of its group")
     right.set_ylabel("% difference")
     right.set_title("magnitude against % difference")
-    right.grid(alpha=0.3)
-    fig.legend(handles=[Patch(color=c, label=text) for _, c, text in BANDS],
-               loc="lower center", ncols=3, fontsize="small")
+    right.grid(alpha=0.3, which="both")
+    handles: list[Artist] = [Patch(color=c, label=text) for _, c, text in BANDS]
+    handles += [Line2D([], [], ls="none", marker=markers[g], color="grey", label=g)
+                for g in groups]
+    fig.legend(handles=handles, loc="lower center", ncols=min(5, len(handles)),
+               fontsize="small")
     fig.suptitle(title)
     return fig
 
