@@ -20,13 +20,14 @@ import h5py
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from conftest import free_beam
 
 import recla
 from recla.cli.main import main
 from recla.demos import beam
 from recla.demos.beam_report import write_inputs
 from recla.io.hdf5 import sha256
-from recla.io.models import read_component, write_fe_component, write_main
+from recla.io.models import read_component, read_fe_component, write_fe_component, write_main
 from recla.reanalysis.methods import METHODS
 
 DT = 1e-2
@@ -579,3 +580,33 @@ def test_compare_json_is_strict_json_for_an_all_zero_reference(flow, tmp_path):
     rows = {row["group"]: row for row in json.loads(out, parse_constant=reject)}
     assert rows["recovery/dtm"]["max_dev"] is None
     assert rows["recovery/atm"]["max_dev"] > 0
+
+
+def test_reduce_without_xyz_writes_ifl_only_and_says_so(tmp_path):
+    fe = beam.component_fe().with_(xyz=None, components=None)
+    write_fe_component(tmp_path / "bare.fe.h5", fe)
+    out = run_ok(["reduce", tmp_path / "bare.fe.h5", "-o", tmp_path / "bare.h5"])
+    assert "no /xyz: no net interface loads (ifl_net) written" in out
+    cb = read_component(tmp_path / "bare.h5")
+    assert sorted(cb.recovery) == ["atm", "dtm", "ifl"]
+    assert cb.recovery["ifl"].labels == tuple(f"dof {k}" for k in range(20, 25))
+
+
+def test_fe_xyz_per_node_shorthand(tmp_path):
+    """6 DOFs a node: /xyz (n/6, 3) alone stands for every DOF's location and component."""
+    M, K = free_beam(4)
+    nodes = np.column_stack([np.zeros((2, 5)).T, np.linspace(0, 1, 5)])
+    path = tmp_path / "free.fe.h5"
+    with h5py.File(path, "w") as f:
+        f["M"], f["K"], f["boundary"], f["xyz"] = M, K, np.arange(24, 30), nodes
+    fe = read_fe_component(path)
+    np.testing.assert_array_equal(fe.xyz[6 * 3 + 2], nodes[3])
+    np.testing.assert_array_equal(fe.components[:7], [1, 2, 3, 4, 5, 6, 1])
+    run_ok(["reduce", path, "-o", tmp_path / "free.h5"])
+    net = read_component(tmp_path / "free.h5").recovery["ifl_net"]
+    assert net.labels[3] == "Mx about (0, 0, 1)"
+    with h5py.File(path, "r+") as f:
+        del f["xyz"]  # a wrong row count: neither per node nor per DOF
+        f["xyz"] = nodes[:4]
+    status, _, err = run(["reduce", path, "-o", tmp_path / "bad.h5"])
+    assert status == 2 and "free.fe.h5:/xyz: has 4 rows" in err
