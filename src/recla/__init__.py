@@ -46,6 +46,11 @@ from recla.cla.package import ClaPackage, run_cla, truncated
 from recla.cms.checks import ModelCheck, check_model
 from recla.cms.component import BoundaryGeometry, CraigBampton, FEComponent, Recovery
 from recla.cms.craig_bampton import craig_bampton
+from recla.cms.interface import (
+    boundary_force_recovery,
+    net_load_recovery,
+    with_interface_recovery,
+)
 from recla.dynamics.integrate import Response, solve_coupled, solve_modal
 from recla.dynamics.modal import Modes, normal_modes
 from recla.errors import InputError, NumericalError, ReclaError
@@ -57,7 +62,14 @@ from recla.io.models import (
     write_fe_component,
     write_main,
 )
-from recla.io.results import read_package, read_responses, write_package, write_result
+from recla.io.results import (
+    read_package,
+    read_response_labels,
+    read_responses,
+    read_summary,
+    write_package,
+    write_result,
+)
 from recla.nastran.cb import read_craig_bampton
 from recla.nastran.export import export_csv, export_op4
 from recla.nastran.loads import read_loads
@@ -68,6 +80,10 @@ from recla.reanalysis.predict import Prediction, predict
 from recla.reanalysis.solve import DampingRule, Reanalysis, reanalyze
 from recla.reanalysis.trust import Trust, Verdict, assess
 from recla.results.compare import Deviation, compare
+from recla.results.labels import ResponseLabels, response_labels
+from recla.results.peaks import Envelope, Peaks, case_peaks, envelope
+from recla.results.percent import PercentDiff, compare_peaks, pct_diff
+from recla.results.srs import default_frequencies, shock_response_spectra
 from recla.version import __version__
 
 __all__ = [
@@ -77,6 +93,7 @@ __all__ = [
     "CraigBampton",
     "DampingRule",
     "Deviation",
+    "Envelope",
     "FEComponent",
     "InputError",
     "LoadCase",
@@ -86,23 +103,33 @@ __all__ = [
     "Modes",
     "NumericalError",
     "Pairing",
+    "Peaks",
+    "PercentDiff",
     "Prediction",
     "Reanalysis",
     "ReclaError",
     "Recovery",
     "Response",
+    "ResponseLabels",
     "Trust",
     "Verdict",
     "__version__",
     "assess",
+    "boundary_force_recovery",
+    "case_peaks",
     "check_model",
     "compare",
+    "compare_peaks",
     "craig_bampton",
+    "default_frequencies",
+    "envelope",
     "export_csv",
     "export_op4",
+    "net_load_recovery",
     "normal_modes",
     "pair_modes",
     "paired",
+    "pct_diff",
     "predict",
     "read_component",
     "read_craig_bampton",
@@ -111,15 +138,31 @@ __all__ = [
     "read_main",
     "read_main_structure",
     "read_package",
+    "read_response_labels",
     "read_responses",
+    "read_summary",
     "reanalyze",
+    "response_labels",
     "run_cla",
+    "shock_response_spectra",
     "solve_coupled",
     "solve_modal",
     "truncated",
+    "with_interface_recovery",
     "write_component",
     "write_fe_component",
     "write_main",
     "write_package",
+    "write_report",
     "write_result",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """``recla.write_report`` (:func:`recla.report.build.write_report`), imported on first use
+    so that ``import recla`` does not load matplotlib."""
+    if name == "write_report":
+        from recla.report.build import write_report
+
+        return write_report
+    raise AttributeError(f"module 'recla' has no attribute {name!r}")

@@ -94,6 +94,10 @@ STRAIN_RTOL = 1e-6
 MAX_DAMPING_RATIO = 1.0
 """Damping ratios are refused from this value up (critical damping): a ratio of 2 is almost
 always 2 % typed as a ratio, and the modal damping rule is meant for lightly damped modes."""
+RIGID_GEOMETRY_RTOL = 1e-6
+"""Largest ``max|K_bb R| / (max|K_c| max(1, max|R|))`` of the rigid-body motions ``R`` that a
+boundary geometry describes, before the net interface loads warn (:mod:`recla.cms.interface`).
+"""
 
 # --------------------------------------------------------------------------- time series
 
@@ -130,3 +134,9 @@ ZERO_RTOL = 1e-12
 
 MAC_THRESHOLD = 0.8
 """MAC below which a chosen pair of modes is reported as weak."""
+
+# --------------------------------------------------------------------------- loads reports
+
+PCT_FILTER_RTOL = 1e-6
+"""A row whose reference peak is below this fraction of the largest reference peak of its
+group gets no percent difference (:mod:`recla.results.percent`)."""

@@ -20,19 +20,20 @@ import h5py
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from conftest import free_beam
 
 import recla
 from recla.cli.main import main
 from recla.demos import beam
 from recla.demos.beam_report import write_inputs
 from recla.io.hdf5 import sha256
-from recla.io.models import read_component, write_fe_component, write_main
+from recla.io.models import read_component, read_fe_component, write_fe_component, write_main
 from recla.reanalysis.methods import METHODS
 
 DT = 1e-2
 INPUTS = ("beam_b.h5", "beam_a.fe.h5", "beam_a_stiff.fe.h5", "beam_a.h5", "beam_a_stiff.h5")
 GROUPS = {"component/d", "component/v", "component/a", "outputs/d", "outputs/v", "outputs/a",
-          "recovery/dtm", "recovery/atm"}
+          "recovery/dtm", "recovery/atm", "recovery/ifl", "recovery/ifl_net"}
 
 
 def run(argv: Sequence[str | Path]) -> tuple[int, str, str]:
@@ -121,13 +122,19 @@ def test_reduce_reproduces_the_demo_component(flow, demo_dir):
     np.testing.assert_allclose(ours.K, demo.K, rtol=0, atol=1e-12 * scale)
     assert ours.n_modes == demo.n_modes == 12
     np.testing.assert_array_equal(ours.zeta, demo.zeta)
-    assert sorted(ours.recovery) == sorted(demo.recovery) == ["atm", "dtm"]
+    assert sorted(ours.recovery) == sorted(demo.recovery) == ["atm", "dtm", "ifl", "ifl_net"]
     for name, rec in demo.recovery.items():
-        np.testing.assert_allclose(ours.recovery[name].matrix, rec.matrix, rtol=0, atol=1e-12)
+        for q, R in rec.terms.items():
+            np.testing.assert_allclose(ours.recovery[name].terms[q], R, rtol=0,
+                                       atol=1e-12 * (scale if q == "d" else 1.0))
         assert ours.recovery[name].on == rec.on
-        assert ours.recovery[name].labels == rec.labels == tuple(
-            f"point 1 {c}" for c in beam.DOF_NAMES
-        )
+        assert ours.recovery[name].labels == rec.labels
+    assert demo.recovery["dtm"].labels == tuple(f"point 1 {c}" for c in beam.DOF_NAMES)
+    assert demo.recovery["ifl"].on == "ad"
+    assert demo.recovery["ifl"].labels == tuple(f"dof {20 + k} {c}" for k, c in
+                                                 enumerate(("T1", "T2", "T3", "R1", "R2")))
+    assert demo.recovery["ifl_net"].labels[0] == "Fx (net)"
+    assert demo.recovery["ifl_net"].labels[3] == "Mx about (0, 0, 0.45)"
 
 
 def test_reduce_reads_a_sparse_fe_file(flow, tmp_path):
@@ -154,15 +161,23 @@ def test_reduce_truncates(flow, tmp_path):
 def test_compare_prints_a_table(flow):
     d: Path = flow["dir"]
     lines = run_ok(["compare", d / "cla7_projection.h5", d / "reference.h5"]).splitlines()
-    assert lines[0].split() == ["case", "group", "max_dev", "peak_err", "at", "row"]
-    rows = [line.split() for line in lines[1:]]
+    assert lines[0].split() == ["case", "group", "max_dev", "peak_err", "at", "row", "label"]
+    rows = [line.split(maxsplit=5) for line in lines[1:]]
     assert {r[1] for r in rows} == GROUPS and {r[0] for r in rows} == {"lateral"}
-    table = {r[1]: (float(r[2]), int(r[4])) for r in rows}
+    table = {r[1]: (float(r[2]), int(r[4]), r[5]) for r in rows}
     parsed = {row["group"]: row for row in
               compare_json(d / "cla7_projection.h5", d / "reference.h5")}
-    for group, (value, at_row) in table.items():
+    for group, (value, at_row, label) in table.items():
         assert value == pytest.approx(parsed[group]["max_dev"], rel=1e-3)
         assert at_row == parsed[group]["at_row"]
+        assert label == parsed[group]["label"] == parsed[group]["rows"][at_row]["label"]
+    # the labels of the component's recovery items, of the LV outputs and CB coordinates
+    assert table["recovery/dtm"][2] == f"point 1 {beam.DOF_NAMES[table['recovery/dtm'][1]]}"
+    assert table["outputs/d"][2] in ("dof 20", "dof 0")
+    assert parsed["component/d"]["rows"][0]["label"] == "q1"
+    assert parsed["component/d"]["rows"][12]["label"] == "dof 20 T1"
+    assert [r["label"] for r in parsed["recovery/ifl_net"]["rows"]][:3] == [
+        "Fx (net)", "Fy (net)", "Fz (net)"]
 
 
 def test_compare_json_conversion_beats_projection(flow):
@@ -501,7 +516,7 @@ ERRORS: dict[str, tuple[Callable[[Path], list[str | Path]], tuple[str, ...]]] = 
     "pairing on a recovery matrix the component lacks": (
         lambda d: _reanalyze(d, "--method", "projection", "--pair", "mac", "--pair-basis", "ltm"),
         ("error: --pair-basis: is 'ltm', but neither component has a recovery matrix",
-         "(they have: atm, dtm)")),
+         "(they have: atm, dtm, ifl, ifl_net)")),
     "compare a file without responses": (
         lambda d: ["compare", d / "beam_a.h5", d / "cla7.h5"],
         ("error: {d}/beam_a.h5:/responses: is missing",)),
@@ -566,3 +581,33 @@ def test_compare_json_is_strict_json_for_an_all_zero_reference(flow, tmp_path):
     rows = {row["group"]: row for row in json.loads(out, parse_constant=reject)}
     assert rows["recovery/dtm"]["max_dev"] is None
     assert rows["recovery/atm"]["max_dev"] > 0
+
+
+def test_reduce_without_xyz_writes_ifl_only_and_says_so(tmp_path):
+    fe = beam.component_fe().with_(xyz=None, components=None)
+    write_fe_component(tmp_path / "bare.fe.h5", fe)
+    out = run_ok(["reduce", tmp_path / "bare.fe.h5", "-o", tmp_path / "bare.h5"])
+    assert "no /xyz: no net interface loads (ifl_net) written" in out
+    cb = read_component(tmp_path / "bare.h5")
+    assert sorted(cb.recovery) == ["atm", "dtm", "ifl"]
+    assert cb.recovery["ifl"].labels == tuple(f"dof {k}" for k in range(20, 25))
+
+
+def test_fe_xyz_per_node_shorthand(tmp_path):
+    """6 DOFs a node: /xyz (n/6, 3) alone stands for every DOF's location and component."""
+    M, K = free_beam(4)
+    nodes = np.column_stack([np.zeros((2, 5)).T, np.linspace(0, 1, 5)])
+    path = tmp_path / "free.fe.h5"
+    with h5py.File(path, "w") as f:
+        f["M"], f["K"], f["boundary"], f["xyz"] = M, K, np.arange(24, 30), nodes
+    fe = read_fe_component(path)
+    np.testing.assert_array_equal(fe.xyz[6 * 3 + 2], nodes[3])
+    np.testing.assert_array_equal(fe.components[:7], [1, 2, 3, 4, 5, 6, 1])
+    run_ok(["reduce", path, "-o", tmp_path / "free.h5"])
+    net = read_component(tmp_path / "free.h5").recovery["ifl_net"]
+    assert net.labels[3] == "Mx about (0, 0, 1)"
+    with h5py.File(path, "r+") as f:
+        del f["xyz"]  # a wrong row count: neither per node nor per DOF
+        f["xyz"] = nodes[:4]
+    status, _, err = run(["reduce", path, "-o", tmp_path / "bad.h5"])
+    assert status == 2 and "free.fe.h5:/xyz: has 4 rows" in err

@@ -66,7 +66,8 @@ def test_notall6_import_without_tef1():
     cb = read_craig_bampton(EXT / "reduced_bset_notall6.op4", EXT / "reduced_bset_notall6.asm",
                             EXT / "reduced_bset_notall6.pch")
     assert (cb.n_modes, cb.n_b) == (10, 19)
-    assert sorted(cb.recovery) == ["atm", "dtm"]  # mef1 is a null placeholder, no TEF1
+    # mef1 is a null placeholder (no TEF1); the interface forces come from the CB model itself
+    assert sorted(cb.recovery) == ["atm", "dtm", "ifl", "ifl_net"]
     assert cb.geometry.ids[-1].tolist() == [475, 2]
 
 

@@ -38,7 +38,8 @@ def _reanalyze(args: argparse.Namespace) -> None:
     pairing = prediction.pairing
     result = prediction.result
     write_result(args.output, result, {"package": args.package, "changed": args.changed},
-                 trust=prediction.trust, pairing=pairing, storage=args.store)
+                 trust=prediction.trust, pairing=pairing, component=changed,
+                 outputs=package.outputs, storage=args.store)
     if pairing is not None:
         moved = [k for k in range(pairing.n_modes)
                  if pairing.order[k] != k or pairing.sign[k] < 0]

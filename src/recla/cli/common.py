@@ -6,9 +6,9 @@ import argparse
 import os
 import sys
 import textwrap
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, NoReturn, TypeVar
+from typing import Any, NoReturn, TextIO, TypeVar
 
 from recla.errors import InputError
 
@@ -16,7 +16,6 @@ EXIT_USER_ERROR = 2
 """The exit status of every user error: bad arguments, bad input, a failed computation."""
 
 Run = Callable[[argparse.Namespace], None]
-
 T = TypeVar("T")
 
 
@@ -130,21 +129,50 @@ def add_output(parser: argparse.ArgumentParser, metavar: str, what: str) -> None
                              "on success)")
 
 
-def draws_progress() -> bool:
-    """Whether progress is shown: only when stderr is a terminal, so that what a script or a
-    log captures of a failed command is its one error line."""
-    isatty = getattr(sys.stderr, "isatty", None)
+def draws_progress(stream: TextIO | None = None) -> bool:
+    """Whether progress is shown: only when stderr (or ``stream``) is a terminal, so that
+    what a script or a log captures of a failed command is its one error line."""
+    isatty = getattr(stream or sys.stderr, "isatty", None)
     return bool(isatty and isatty())
 
 
-def progress(tag: str) -> Callable[[str], None]:
-    """A progress callback that prints ``[tag] message`` on stderr when it is a terminal."""
+class TerminalProgress:
+    """Progress on stderr: ``[tag] message`` lines, and a tqdm bar over like steps.
 
-    def say(message: str) -> None:
-        if draws_progress():
-            print(f"[{tag}] {message}", file=sys.stderr, flush=True)
+    Both are drawn only when stderr is a terminal; into a file or a pipe nothing is written,
+    so an error stays one line.
+    """
 
-    return say
+    def __init__(self, tag: str, stream: TextIO | None = None) -> None:
+        self.tag = tag
+        self.stream = stream
+
+    @property
+    def _stream(self) -> TextIO:
+        return self.stream or sys.stderr
+
+    def __call__(self, message: str) -> None:
+        """Print ``[tag] message`` (above a bar being drawn), on a terminal."""
+        if not draws_progress(self._stream):
+            return
+        from tqdm import tqdm
+
+        tqdm.write(f"[{self.tag}] {message}", file=self._stream)
+        self._stream.flush()
+
+    def track(self, items: Sequence[T], what: str) -> Iterable[T]:
+        """``items``, with a progress bar and its time estimate on a terminal."""
+        if not draws_progress(self._stream):
+            return items
+        from tqdm import tqdm
+
+        return tqdm(items, desc=f"[{self.tag}] {what}", file=self._stream, leave=True,
+                    dynamic_ncols=True, unit="step")
+
+
+def progress(tag: str) -> TerminalProgress:
+    """The progress reporter of a command tagged ``tag`` (:class:`TerminalProgress`)."""
+    return TerminalProgress(tag)
 
 
 def progress_bar(iterable: Iterable[T] | None = None, **options: Any) -> Any:

@@ -26,6 +26,10 @@ OPTIONS: Mapping[str, str] = {
     "storage": "--store",
     "export": "--op4/--csv",
     "pyyeti": "pyyeti",
+    "srs_q": "--srs-q",
+    "srs_band": "--srs-band",
+    "srs_rows": "--srs-rows",
+    "worst": "--worst",
 }
 """The option that sets each library parameter."""
 
@@ -34,6 +38,7 @@ ADVICE: Mapping[tuple[str, str], str] = {
     ("dataset", "/residual"): "the vendor writes it with `recla cla --residual-flexibility`",
     ("parameter", "pair_basis"): "pair on --pair-basis mass, or give both components the matrix",
     ("dataset", "/@units"): "import both models with the same --units",
+    ("parameter", "srs"): "install it, or leave the spectra out with --no-srs",
 }
 """Advice added to an error, by the kind and name of what it locates."""
 

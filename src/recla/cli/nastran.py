@@ -18,7 +18,7 @@ def _import_cb(args: argparse.Namespace) -> None:
     cb = read_craig_bampton(args.op4, asm=args.asm, pch=args.pch, units=args.units)
     roles = {"op4": args.op4, "asm": args.asm, "pch": args.pch}
     write_component(args.output, cb, {k: v for k, v in roles.items() if v is not None})
-    recovery = ", ".join(f"{name} ({rec.matrix.shape[0]} rows, on {rec.on})"
+    recovery = ", ".join(f"{name} ({rec.n_rows} rows, on {rec.on})"
                          for name, rec in cb.recovery.items()) or "none"
     print(f"{args.output}: {cb.n_modes} fixed-interface modes up to "
           f"{cb.frequency_hz.max(initial=0.0):.4g} Hz, {cb.n_b} boundary DOFs"
@@ -48,7 +48,7 @@ def _import_main(args: argparse.Namespace) -> None:
 
 
 def _export(args: argparse.Namespace) -> None:
-    from recla.io.results import read_responses, response_labels
+    from recla.io.results import read_response_labels, read_responses
     from recla.nastran.export import export_csv, export_op4
 
     if args.op4 is None and args.csv is None:
@@ -62,7 +62,7 @@ def _export(args: argparse.Namespace) -> None:
         for name, (case, group) in table.items():
             print(f"  {name:<8} {case} {group}")
     if args.csv is not None:
-        written = export_csv(responses, args.csv, response_labels(args.result))
+        written = export_csv(responses, args.csv, read_response_labels(args.result).labels)
         print(f"{args.csv}: {len(written)} CSV files")
 
 

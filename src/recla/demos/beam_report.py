@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from recla.cms.craig_bampton import craig_bampton
+from recla.cms.interface import with_fe_interface
 from recla.demos.beam import (
     PAPER_COMPONENT_HZ,
     PAPER_SYSTEM_HZ,
@@ -20,6 +21,7 @@ from recla.demos.beam import (
     scenario,
     summary,
 )
+from recla.demos.loads_report import write_loads_report
 from recla.demos.study_report import (
     accuracy_table,
     frequency_table,
@@ -70,14 +72,14 @@ def write_inputs(out: Path) -> list[Path]:
     for stem, stiffness in (("beam_a", 1.0), ("beam_a_stiff", STIFFNESS_CHANGE)):
         fe = component_fe(stiffness)
         write_fe_component(out / f"{stem}.fe.h5", fe)
-        cb = craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs,
-                           output_labels=fe.output_labels)
+        cb = with_fe_interface(craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs,
+                                             output_labels=fe.output_labels), fe)
         write_component(out / f"{stem}.h5", cb)
         written += [out / f"{stem}.fe.h5", out / f"{stem}.h5"]
     return written
 
 
-def write_outputs(study: Study, out: Path) -> list[Path]:
+def write_outputs(study: Study, out: Path, progress: Progress | None = None) -> list[Path]:
     """Write everything to the folder ``out``, print the tables; return the files written."""
     texts = {
         "table1.md": "# Table 1: resonance frequencies (Hz)\n\n" + table1(study),
@@ -91,8 +93,11 @@ def write_outputs(study: Study, out: Path) -> list[Path]:
         write_text(out / name, text)
         print(text)
     write_json(out / "summary.json", summary(study))
-    return [out / "summary.json", *(out / n for n in texts), *_figures(study, out),
-            *write_inputs(out)]
+    written = [out / "summary.json", *(out / n for n in texts), *_figures(study, out),
+               *write_inputs(out)]
+    fe = {"original": component_fe(1.0), "changed": component_fe(STIFFNESS_CHANGE)}
+    files = {"main": "beam_b.h5", "component": "beam_a.h5", "changed": "beam_a_stiff.h5"}
+    return written + write_loads_report(out, scenario(), study, fe, files, progress)
 
 
 def main(output: str | Path, sweep: bool = True, progress: Progress | None = None) -> None:
@@ -104,5 +109,5 @@ def main(output: str | Path, sweep: bool = True, progress: Progress | None = Non
     output.parent.mkdir(parents=True, exist_ok=True)
     study = run(sweep=sweep, progress=progress)
     with atomic_folder(output) as folder:
-        written = write_outputs(study, folder)
+        written = write_outputs(study, folder, progress)
     print("wrote " + ", ".join(str(output / p.name) for p in written))

@@ -1,24 +1,27 @@
 """Readers and writers of the result files of FORMATS.md: the CLA package and a reanalysis.
 
-=================  =========================  ============================================
-file               reader                     writer
-=================  =========================  ============================================
-CLA package        :func:`read_package`       :func:`write_package`
-responses          :func:`read_responses`     (in both writers)
-reanalysis result  :func:`read_responses`     :func:`write_result`
-=================  =========================  ============================================
+=================  ==============================  ======================================
+file               reader                          writer
+=================  ==============================  ======================================
+CLA package        :func:`read_package`            :func:`write_package`
+responses          :func:`read_responses`          (in both writers)
+row labels         :func:`read_response_labels`    (in both writers)
+reanalysis result  :func:`read_responses`          :func:`write_result`
+=================  ==============================  ======================================
 
 Extensions to the contract, all optional: ``/modes/static_component``,
 ``/modes/static_outputs`` and ``/loads/<case>/static_force`` (static modes, written when every
 mode is kept); ``/residual/{flexibility,mass,outputs}`` (the truncation's residual vectors,
 :mod:`recla.cla.residual`); ``/responses/<case>/time``; provenance attributes on ``/``; and in
-a result, ``/trust`` (:mod:`recla.reanalysis.trust`) and ``/pairing``
-(:mod:`recla.reanalysis.pairing`).
+a result, ``/trust`` (:mod:`recla.reanalysis.trust`), ``/pairing``
+(:mod:`recla.reanalysis.pairing`) and the row labels (``/recovery/<name>/{@on, labels}``,
+``/component_labels``, ``/outputs``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal, get_args
 
@@ -36,6 +39,7 @@ from recla.checks import (
 from recla.cla.coupling import check_time
 from recla.cla.package import ClaPackage, ModalLoad
 from recla.cla.residual import ResidualFlexibility
+from recla.cms.component import RECOVERY_ON, CraigBampton, RecoveryOn
 from recla.cms.recovery import CaseResponse
 from recla.dynamics.integrate import Response
 from recla.io.hdf5 import (
@@ -43,6 +47,7 @@ from recla.io.hdf5 import (
     atomic_output,
     open_input,
     read_array,
+    read_attribute,
     read_labels,
     read_optional_array,
     require_group,
@@ -55,6 +60,8 @@ from recla.io.models import read_cb_group, write_cb_group
 from recla.reanalysis.pairing import Pairing
 from recla.reanalysis.solve import Reanalysis
 from recla.reanalysis.trust import Trust
+from recla.results.labels import ResponseLabels, component_coordinate_labels, response_labels
+from recla.values import Value
 
 # --------------------------------------------------------------------------- responses
 
@@ -117,6 +124,105 @@ def _read_time(f: h5py.File, case: str) -> NDArray[np.float64]:
     raise fault(f"/responses/{case}", "has no sample times (time or /loads/<case>/time)")
 
 
+def _write_labels(
+    f: h5py.File, component: CraigBampton | None, outputs: NDArray[np.int64] | None
+) -> None:
+    """A result's row labels: ``/recovery/<name>/{@on, labels}``, ``/component_labels`` and
+    ``/outputs`` (what :func:`read_response_labels` reads)."""
+    if component is not None:
+        for name, rec in component.recovery.items():
+            sub = f.create_group(f"recovery/{name}")
+            sub.attrs["on"] = rec.on
+            write_labels(sub, "labels", tuple(rec.labels))
+        write_labels(f, "component_labels", component_coordinate_labels(component))
+    if outputs is not None and np.size(outputs):
+        f.create_dataset("outputs", data=np.asarray(outputs, dtype=np.int64))
+
+
+def read_response_labels(path: str | Path) -> ResponseLabels:
+    """The row labels of every response group of a CLA package or a reanalysis result.
+
+    A package's come from its ``/component`` and ``/outputs``; a result's from
+    ``/recovery/<name>/{@on, labels}``, ``/component_labels`` and ``/outputs``. Groups the file
+    says nothing about get ``"row k"`` labels (:meth:`ResponseLabels.of`).
+    """
+    with open_input(path) as f:
+        outputs = read_optional_array(f, "outputs", 1, "i")
+        if "component" in f:
+            component = read_cb_group(require_group(f, "component"))
+            return response_labels(component, outputs)
+        base = response_labels(None, outputs)
+        labels = dict(base.labels)
+        on: dict[str, RecoveryOn] = {}
+        for name, sub in subgroups(f, "recovery").items():
+            value = str(read_attribute(sub, "on"))
+            if value not in RECOVERY_ON:
+                raise fault(f"{sub.name}/@on", f"is {value!r}; expected 'd', 'v', 'a' or 'ad'")
+            on[name] = value
+            names = read_labels(sub, "labels")
+            if names:
+                labels[f"recovery/{name}"] = names
+        coordinates = read_labels(f, "component_labels")
+        if coordinates:
+            for q in ("d", "v", "a"):
+                labels[f"component/{q}"] = coordinates
+        return ResponseLabels(labels=labels, on=on)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class FileSummary(Value):
+    """What a response file says about itself: its kind, method, provenance and trust.
+
+    Attributes
+    ----------
+    kind : {"package", "result"}
+        A CLA package (it holds ``/component``) or a reanalysis result.
+    method, damping : str
+        The reanalysis method and damping rule (``""`` for a package).
+    recla_version : str
+        The version that wrote the file (``""`` if unknown).
+    inputs : mapping of role to (file name, SHA-256)
+        The provenance attributes ``<role>_file`` and ``<role>_sha256``.
+    trust : mapping of str to str
+        ``verdict``, ``estimate`` and ``explanation`` of ``/trust`` (empty without it).
+    """
+
+    kind: Literal["package", "result"]
+    method: str = ""
+    damping: str = ""
+    recla_version: str = ""
+    inputs: Mapping[str, tuple[str, str]] = field(default_factory=dict)
+    trust: Mapping[str, str] = field(default_factory=dict)
+
+
+def read_summary(path: str | Path) -> FileSummary:
+    """The :class:`FileSummary` of a CLA package or a reanalysis result."""
+    with open_input(path) as f:
+        attrs = {key: _text(value) for key, value in f.attrs.items()}
+        roles = sorted(key[: -len("_file")] for key in attrs if key.endswith("_file"))
+        inputs = {role: (attrs[f"{role}_file"], attrs.get(f"{role}_sha256", ""))
+                  for role in roles}
+        trust = {}
+        if "trust" in f:
+            group = require_group(f, "trust")
+            trust = {key: _text(group.attrs[key]) for key in ("verdict", "estimate",
+                                                              "explanation")
+                     if key in group.attrs}
+        return FileSummary(
+            kind="package" if "component" in f else "result",
+            method=attrs.get("method", ""), damping=attrs.get("damping", ""),
+            recla_version=attrs.get("recla_version", ""), inputs=inputs, trust=trust,
+        )
+
+
+def _text(value: object) -> str:
+    if isinstance(value, bytes):
+        return value.decode(errors="replace")
+    if isinstance(value, np.ndarray) and value.size == 1:
+        value = value.item()
+    return str(value)
+
+
 def read_responses(path: str | Path) -> dict[str, CaseResponse]:
     """Every load case's responses from a CLA package or a reanalysis result."""
     with open_input(path) as f:
@@ -146,18 +252,6 @@ def read_responses(path: str | Path) -> dict[str, CaseResponse]:
                 recovered=recovered, absent=frozenset(absent),
             )
     return out
-
-
-def response_labels(path: str | Path) -> dict[str, tuple[str, ...]]:
-    """Row labels by response group (``"recovery/atm"``), from a package's ``/component``
-    (empty for a file without one)."""
-    with open_input(path) as f:
-        if "component" not in f:
-            return {}
-        out = {}
-        for name, sub in subgroups(require_group(f, "component"), "recovery").items():
-            out[f"recovery/{name}"] = read_labels(sub, "labels")
-        return out
 
 
 # --------------------------------------------------------------------------- CLA package
@@ -296,8 +390,13 @@ def write_result(
     trust: Trust | None = None,
     pairing: Pairing | None = None,
     storage: Storage = "full",
+    component: CraigBampton | None = None,
+    outputs: NDArray[np.int64] | None = None,
 ) -> None:
     """Write a reanalysis result: reduced frequencies, responses, method and provenance.
+
+    With ``component`` (the changed one) and ``outputs`` (the package's main-structure output
+    DOFs) the file also holds the row labels of its groups (:func:`read_response_labels`).
 
     With ``trust``, ``/trust`` holds the indicator: attributes ``verdict``, ``estimate``,
     ``explanation`` and ``coarser_modes``, and per case and group (``labels``,
@@ -311,6 +410,7 @@ def write_result(
         f.attrs["storage"] = storage
         f.attrs["method"] = result.method
         f.attrs["damping"] = result.damping
+        _write_labels(f, component, outputs)
         if trust is not None:
             group = f.create_group("trust")
             group.attrs["verdict"] = trust.verdict

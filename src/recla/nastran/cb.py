@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 
 from recla.checks import fault
 from recla.cms.component import BoundaryGeometry, CraigBampton, Recovery, check_craig_bampton
+from recla.cms.interface import with_interface_recovery
 from recla.errors import InputError, within
 from recla.nastran.lazy import pyyeti
 from recla.tolerances import CB_RTOL, MASS_NORMAL_RTOL
@@ -191,7 +192,8 @@ def read_craig_bampton(
     -------
     CraigBampton
         Checked; ``zeta`` from ``bxx``'s modal diagonal (0 if it is null), the recovery
-        matrices ``dtm`` and ``atm`` (``mug1``) and ``ltm`` (``mef1``) where present.
+        matrices ``dtm`` and ``atm`` (``mug1``) and ``ltm`` (``mef1``) where present, and the
+        interface forces ``ifl`` and ``ifl_net`` (:mod:`recla.cms.interface`).
     """
     op4 = Path(op4)
     mats = _read_op4(op4)
@@ -240,7 +242,7 @@ def read_craig_bampton(
                       geometry=geometry, units=units)
     with within(file=str(op4)):
         check_craig_bampton(cb)
-    return cb
+    return with_interface_recovery(cb)
 
 
 def _zeta(
