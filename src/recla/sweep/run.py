@@ -1,0 +1,265 @@
+"""``recla sweep``: every variant reanalysed from one CLA package, on dask.distributed.
+
+:func:`run_sweep` reads the package and the variants, opens the side folder
+(:mod:`recla.sweep.store`; a resumed sweep skips what is recorded there), sends the variants
+in batches to a dask cluster, records each finished variant as soon as its batch returns,
+and assembles the sweep file when all are recorded.
+
+The cluster is, by default, a ``LocalCluster`` of ``workers`` processes with one thread
+each and BLAS pinned to one thread (``OMP_NUM_THREADS=1`` and the like, and threadpoolctl in
+each task): one worker per core. ``scheduler`` joins an existing cluster instead. dask moves
+the package and the tasks between its own processes by pickling them, so joining a cluster
+trusts it as much as one's own machine; the user's files are only read through the checked
+HDF5 and TOML readers, never unpickled. ``workers=0`` runs everything in this process,
+without dask (for debugging and small sweeps).
+
+The package is read and sent to every worker once; a folder variant's component file is
+read here, so the workers need no access to the files.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from recla.cla.package import ClaPackage
+from recla.cms.component import CraigBampton
+from recla.errors import InputError, ReclaError
+from recla.io.hdf5 import sha256
+from recla.io.models import read_component
+from recla.io.results import read_package
+from recla.sweep.spec import Variant, Variants, read_variants
+from recla.sweep.store import assemble, open_parts, parts_folder, write_part
+from recla.sweep.variant import Outcome, SweepOptions, run_batch
+from recla.values import Value
+
+STOP_AFTER = "RECLA_SWEEP_STOP_AFTER"
+"""Environment variable, a test hook: stop (as on Ctrl-C) after this many variants have been
+recorded in this run."""
+
+BLAS_ENVIRONMENT = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+                    "OPENBLAS_NUM_THREADS": "1"}
+"""Set in every local worker before it starts: one BLAS thread per worker process."""
+
+Progress = Callable[[int], None]
+"""Called with the number of variants just recorded."""
+
+Task = tuple[Variant, CraigBampton | None]
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class SweepSummary(Value):
+    """What a finished sweep did.
+
+    Attributes
+    ----------
+    output : Path
+    n_variants : int
+    resumed : int
+        Variants found recorded in the side folder.
+    failed : dict of str to str
+        The failed variants' errors, by name.
+    verdicts : dict of str to int
+        How many variants got each trust verdict.
+    seconds : float
+        Wall time of the computing phase (this run's variants, recording included).
+    compute_seconds : float
+        Sum of the variants' own compute times in the workers.
+    workers : int
+        The number of workers that computed (0: in this process).
+    outcomes : tuple of Outcome
+        This run's outcomes (not those resumed).
+    """
+
+    output: Path
+    n_variants: int
+    resumed: int
+    failed: dict[str, str]
+    verdicts: dict[str, int]
+    seconds: float
+    compute_seconds: float
+    workers: int
+    outcomes: tuple[Outcome, ...] = field(default=())
+
+
+def _stop_after() -> int | None:
+    value = os.environ.get(STOP_AFTER)
+    if value is None:
+        return None
+    try:
+        return int(value)
+    except ValueError:
+        raise InputError(f"is {value!r}, expected an integer",
+                         parameter=STOP_AFTER) from None
+
+
+def _tasks(variants: Sequence[Variant]) -> list[Task]:
+    """Each variant with its changed component read here (folder variants), or None; a file
+    that cannot be read becomes a failure recorded by the caller."""
+    out: list[Task] = []
+    for v in variants:
+        out.append((v, read_component(v.file) if v.file is not None else None))
+    return out
+
+
+def batches(tasks: Sequence[Task], workers: int, size: int | None = None) -> list[list[Task]]:
+    """Split the tasks into batches: about eight per worker, at most 16 variants each, so
+    that dask's per-task cost is spread and every worker stays busy to the end."""
+    if size is None:
+        size = max(1, min(16, len(tasks) // (8 * max(workers, 1))))
+    return [list(tasks[k:k + size]) for k in range(0, len(tasks), size)]
+
+
+@contextmanager
+def _client(workers: int, scheduler: str | None, client: Any) -> Iterator[tuple[Any, int]]:
+    """A dask client: the given one, one joined to ``scheduler``, or a new LocalCluster's."""
+    if client is not None:
+        yield client, len(client.scheduler_info()["workers"])
+        return
+    from dask import config
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        with Client(scheduler) as joined:
+            yield joined, len(joined.scheduler_info()["workers"])
+        return
+    environ = {**config.get("distributed.nanny.pre-spawn-environ", {}), **BLAS_ENVIRONMENT}
+    with config.set({"distributed.nanny.pre-spawn-environ": environ}), LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+            dashboard_address=None,
+            silence_logs=40) as cluster, Client(cluster) as local:
+        yield local, workers
+
+
+def compute(
+    package: ClaPackage,
+    tasks: Sequence[Task],
+    options: SweepOptions,
+    record: Callable[[Outcome], None],
+    *,
+    workers: int,
+    scheduler: str | None = None,
+    client: Any = None,
+    batch_size: int | None = None,
+) -> int:
+    """Run every task and ``record`` each outcome as its batch returns; the worker count.
+
+    ``workers=0`` (and no scheduler or client) computes in this process, in order.
+    """
+    if workers == 0 and scheduler is None and client is None:
+        for task in tasks:
+            for outcome in run_batch(package, (task,), options):
+                record(outcome)
+        return 0
+    from distributed import as_completed
+
+    with _client(workers, scheduler, client) as (dask, n_workers):
+        shared = dask.scatter(package, broadcast=True)
+        futures = [dask.submit(run_batch, shared, tuple(b), options, pure=False)
+                   for b in batches(tasks, n_workers, batch_size)]
+        try:
+            for future in as_completed(futures):
+                for outcome in future.result():
+                    record(outcome)
+        finally:
+            dask.cancel(futures)
+    return n_workers
+
+
+def run_sweep(
+    package_file: str | Path,
+    variants_path: str | Path,
+    output: str | Path,
+    options: SweepOptions,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    client: Any = None,
+    batch_size: int | None = None,
+    progress: Callable[[int, int], Progress] | None = None,
+) -> SweepSummary:
+    """Reanalyse every variant of ``variants_path`` from the package and write the sweep file.
+
+    Parameters
+    ----------
+    package_file : path
+        The CLA package (``recla cla``).
+    variants_path : path
+        A folder of changed component files, or a TOML spec (:mod:`recla.sweep.spec`).
+    output : path
+        The sweep file; its side folder is ``<output>.parts`` (:mod:`recla.sweep.store`).
+    options : SweepOptions
+        The reanalysis options of every variant.
+    workers : int, optional
+        Local worker processes (default: one per core); 0 computes in this process.
+    scheduler : str, optional
+        The address of an existing dask scheduler to join instead.
+    client : distributed.Client, optional
+        An existing client to use instead (the library's way to reuse a cluster).
+    batch_size : int, optional
+        Variants per dask task (see :func:`batches`).
+    progress : callable, optional
+        ``progress(total, done)`` returns a callback that is told each recorded variant.
+
+    Returns
+    -------
+    SweepSummary
+
+    Raises
+    ------
+    InputError
+        On bad inputs, or a side folder started with other inputs or arguments.
+    KeyboardInterrupt
+        On an interrupt (or the :data:`STOP_AFTER` hook): what was recorded stays in the
+        side folder, and the same call resumes from it.
+    """
+    package_file, output = Path(package_file), Path(output)
+    package = read_package(package_file)
+    variants: Variants = read_variants(variants_path, package.component.n_modes)
+    manifest = {"package_sha256": sha256(package_file), "variants_source": variants.source,
+                "variants_sha256": variants.digest, "variants": len(variants.items),
+                "options": options.as_dict()}
+    folder = parts_folder(output)
+    done = open_parts(output, manifest) & set(variants.names)
+    todo = [v for v in variants.items if v.name not in done]
+    by_name = {v.name: v for v in variants.items}
+    stop_after = _stop_after()
+    tell = progress(len(variants.items), len(done)) if progress else (lambda n: None)
+    outcomes: list[Outcome] = []
+
+    def record(outcome: Outcome) -> None:
+        write_part(folder, by_name[outcome.name], outcome)
+        outcomes.append(outcome)
+        tell(1)
+        if stop_after is not None and len(outcomes) >= stop_after:
+            raise KeyboardInterrupt(f"{STOP_AFTER}={stop_after}")
+
+    tasks: list[Task] = []
+    for v in todo:
+        try:
+            tasks += _tasks([v])
+        except ReclaError as error:
+            record(Outcome.failed(v.name, error))
+    start = time.perf_counter()
+    n_workers = workers if workers is not None else (os.cpu_count() or 1)
+    used = compute(package, tasks, options, record, workers=n_workers, scheduler=scheduler,
+                   client=client, batch_size=batch_size) if tasks else 0
+    seconds = time.perf_counter() - start
+    labels = {f"recovery/{name}": rec.labels for name, rec in package.component.recovery.items()
+              if rec.labels}
+    attributes = {**options.as_dict(), "variants_source": variants.source, "variants_sha256": variants.digest}
+    inputs: dict[str, Path] = {"package": package_file}
+    if variants.source == "spec":
+        inputs["variants"] = variants.path
+    failed, verdicts = assemble(output, variants.items, attributes, inputs, labels)
+    return SweepSummary(
+        output=output, n_variants=len(variants.items), resumed=len(done), failed=failed,
+        verdicts=verdicts, seconds=seconds,
+        compute_seconds=sum(o.seconds for o in outcomes), workers=used,
+        outcomes=tuple(outcomes),
+    )
