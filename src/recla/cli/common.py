@@ -14,6 +14,9 @@ from recla.errors import InputError
 EXIT_USER_ERROR = 2
 """The exit status of every user error: bad arguments, bad input, a failed computation."""
 
+EXIT_INTERRUPTED = 130
+"""The exit status of an interrupted command (as for Ctrl-C in a shell)."""
+
 Run = Callable[[argparse.Namespace], None]
 
 

@@ -23,6 +23,8 @@ OPTIONS: Mapping[str, str] = {
     "damping": "--damping",
     "window": "--window",
     "pair_basis": "--pair-basis",
+    "workers": "--workers",
+    "scheduler": "--scheduler",
 }
 """The option that sets each library parameter."""
 

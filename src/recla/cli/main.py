@@ -2,7 +2,8 @@
 
 Each subcommand reads its inputs, calls the library and writes one output atomically. Any
 library error (:class:`recla.errors.ReclaError`: bad input or a failed computation) and any
-bad argument prints one line on stderr and exits with status 2, leaving no output file.
+bad argument prints one line on stderr and exits with status 2, leaving no output file. An
+interrupt (Ctrl-C) exits with status 130.
 """
 
 from __future__ import annotations
@@ -13,8 +14,8 @@ import warnings
 from collections.abc import Sequence
 from typing import Any
 
-from recla.cli import analysis, demo, model, results
-from recla.cli.common import EXIT_USER_ERROR, Parser, input_files
+from recla.cli import analysis, demo, model, results, sweep
+from recla.cli.common import EXIT_INTERRUPTED, EXIT_USER_ERROR, Parser, input_files
 from recla.cli.errors import describe, describe_warning
 from recla.errors import ReclaError
 from recla.version import __version__
@@ -38,7 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="print recla's version and exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser,
                                 metavar="COMMAND")
-    for module in (model, analysis, results, demo):
+    for module in (model, analysis, results, sweep, demo):
         module.register(sub)
     return parser
 
@@ -63,6 +64,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"recla {args.command}: error: {describe(error, files, context)}",
               file=sys.stderr)
         return EXIT_USER_ERROR
+    except KeyboardInterrupt:
+        return EXIT_INTERRUPTED
     except BrokenPipeError:  # e.g. `recla compare ... | head`: the reader left, nothing to say
         sys.stderr.close()
         return 0

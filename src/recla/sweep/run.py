@@ -223,7 +223,7 @@ def run_sweep(
     variants: Variants = read_variants(variants_path, package.component.n_modes)
     manifest = {"package_sha256": sha256(package_file), "variants_source": variants.source,
                 "variants_sha256": variants.digest, "variants": len(variants.items),
-                "options": options.as_dict()}
+                **options.as_dict()}
     folder = parts_folder(output)
     done = open_parts(output, manifest) & set(variants.names)
     todo = [v for v in variants.items if v.name not in done]
@@ -252,7 +252,8 @@ def run_sweep(
     seconds = time.perf_counter() - start
     labels = {f"recovery/{name}": rec.labels for name, rec in package.component.recovery.items()
               if rec.labels}
-    attributes = {**options.as_dict(), "variants_source": variants.source, "variants_sha256": variants.digest}
+    attributes = {**options.as_dict(), "variants_source": variants.source,
+                  "variants_sha256": variants.digest}
     inputs: dict[str, Path] = {"package": package_file}
     if variants.source == "spec":
         inputs["variants"] = variants.path

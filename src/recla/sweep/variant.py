@@ -148,7 +148,7 @@ def run_variant(
             prediction = predict(package, changed, method=options.method,
                                  damping=options.damping, pair=options.pair,
                                  pair_basis=options.pair_basis, trust=True)
-    except Exception as error:  # noqa: BLE001 - any failure is recorded, the sweep goes on
+    except Exception as error:  # any failure is recorded, and the sweep goes on
         return Outcome.failed(variant.name, error, time.perf_counter() - start)
     result, trust = prediction.result, prediction.trust
     labels = {f"recovery/{name}": rec.labels for name, rec in changed.recovery.items()}

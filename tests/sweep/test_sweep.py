@@ -1,0 +1,285 @@
+"""``recla sweep`` on variants of the beam demonstration.
+
+Most sweeps run in this process (``--workers 0``); one module-scoped dask LocalCluster of two
+worker processes checks that the cluster gives the same file, whatever the batching.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from collections.abc import Sequence
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import scipy.linalg as la
+
+from recla.cla.package import run_cla
+from recla.cli.main import main
+from recla.cms.craig_bampton import craig_bampton
+from recla.demos import beam
+from recla.io.models import write_component
+from recla.io.results import read_responses, write_package
+from recla.results.peaks import extremes
+from recla.sweep.run import STOP_AFTER, run_sweep
+from recla.sweep.spec import draw_generator, read_spec, scaled_component
+from recla.sweep.store import parts_folder
+from recla.sweep.variant import SweepOptions
+
+DT = 1e-2
+N_MODES = 13
+"""5 rigid + 8 elastic system modes kept by the beam CLA."""
+
+SPEC = """
+[[variant]]
+name = "soft-2"
+stiffness = { 2 = 0.7 }
+
+[[series]]
+name = "heavy"
+quantity = "mass"
+modes = [1, 3]
+factors = [1.2, 0.8]
+
+[[monte_carlo]]
+name = "mc"
+count = 5
+seed = 7
+stiffness = { modes = "all", distribution = "uniform", low = 0.7, high = 1.4 }
+mass = { modes = [1, 2], distribution = "lognormal", sigma = 0.1 }
+"""
+
+
+def run(argv: Sequence[str | Path]) -> tuple[int, str, str]:
+    """``recla ARGV`` in this process: exit status, stdout, stderr."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        status = main([str(a) for a in argv])
+    return status, out.getvalue(), err.getvalue()
+
+
+def _cb(stiffness: float, n_modes: int | None = None):
+    fe = beam.component_fe(stiffness)
+    return craig_bampton(fe.M, fe.K, fe.boundary, n_modes=n_modes, outputs=fe.outputs,
+                         output_labels=fe.output_labels)
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory) -> Path:
+    """The beam CLA package, a folder of changed beams (one bad) and a spec."""
+    d = tmp_path_factory.mktemp("sweep")
+    original = _cb(1.0)
+    package = run_cla(beam.main_structure(dt=DT), original, n_modes=N_MODES)
+    write_package(d / "cla.h5", package)
+    (d / "beams").mkdir()
+    for stem, stiffness in (("stiff-1.5", 1.5), ("stiff-2", 2.0), ("soft-0.8", 0.8)):
+        write_component(d / "beams" / f"{stem}.h5", _cb(stiffness))
+    (d / "spec.toml").write_text(SPEC, encoding="utf-8")
+    return d
+
+
+def _contents(path: Path) -> dict[str, object]:
+    """Every dataset's and attribute's value in an HDF5 file, by path."""
+    out: dict[str, object] = {}
+    with h5py.File(path, "r") as f:
+        def visit(name: str, node: object) -> None:
+            if isinstance(node, h5py.Dataset):
+                out[name] = node[()]
+            for key, value in node.attrs.items():  # type: ignore[attr-defined]
+                out[f"{name}/@{key}"] = value
+        f.visititems(visit)
+        for key, value in f.attrs.items():
+            out[f"/@{key}"] = value
+    return out
+
+
+def assert_same_file(a: Path, b: Path) -> None:
+    ca, cb = _contents(a), _contents(b)
+    assert ca.keys() == cb.keys()
+    for key, value in ca.items():
+        np.testing.assert_array_equal(value, cb[key], err_msg=key)
+
+
+def test_spec_names_factors_and_draws(inputs):
+    variants = read_spec(inputs / "spec.toml", n_modes=12)
+    assert variants.names == ("soft-2", "heavy-1", "heavy-2", "mc-0", "mc-1", "mc-2", "mc-3",
+                              "mc-4")
+    soft = variants.items[0]
+    assert soft.stiffness[1] == 0.7 and np.all(np.delete(soft.stiffness, 1) == 1)
+    assert np.all(soft.mass == 1)
+    np.testing.assert_array_equal(variants.items[2].mass[[0, 2]], [0.8, 0.8])
+    # Draw k comes from its own generator: stiffness for every mode, then mass for 1 and 2.
+    for k, v in enumerate(variants.items[3:]):
+        rng = draw_generator(7, k)
+        np.testing.assert_array_equal(v.stiffness, rng.uniform(0.7, 1.4, 12))
+        np.testing.assert_array_equal(v.mass[:2], np.exp(0.1 * rng.standard_normal(2)))
+        assert np.all(v.mass[2:] == 1)
+    # More draws leave the first ones alone: a draw depends on its index only.
+    (inputs / "more.toml").write_text(SPEC.replace("count = 5", "count = 11"), encoding="utf-8")
+    more = read_spec(inputs / "more.toml", n_modes=12)
+    assert more.names[3:5] == ("mc-00", "mc-01")
+    for a, b in zip(variants.items[3:], more.items[3:8], strict=True):
+        np.testing.assert_array_equal(a.stiffness, b.stiffness)
+        np.testing.assert_array_equal(a.mass, b.mass)
+
+
+@pytest.mark.parametrize("text, problem", [
+    ("[[variant]]\nname = 'a'\nstiffness = { 13 = 1.1 }", "mode 13; the component has 12"),
+    ("[[variant]]\nname = 'a/b'", "variant name"),
+    ("[[variant]]\nname = 'a'\nmass = { 1 = -1.0 }", "factor > 0"),
+    ("[[monte_carlo]]\nname = 'm'\ncount = 2\nseed = 1", "draws nothing"),
+    ("[[variant]]\nname = 'a'\n[[variant]]\nname = 'a'", "more than once"),
+    ("[[oops]]", "unknown key(s) oops"),
+    ("nonsense = [", "is not a TOML spec"),
+])
+def test_bad_specs_name_the_entry(inputs, tmp_path, text, problem):
+    (tmp_path / "bad.toml").write_text(text, encoding="utf-8")
+    status, _out, err = run(["sweep", inputs / "cla.h5", tmp_path / "bad.toml", "-o",
+                            tmp_path / "s.h5", "--method", "conversion", "--workers", "0"])
+    assert status == 2 and problem in err and "bad.toml" in err, err
+    assert not (tmp_path / "s.h5").exists() and not parts_folder(tmp_path / "s.h5").exists()
+
+
+def test_scaled_mode_keeps_the_residual_mass_and_scales_the_frequency():
+    cb = _cb(1.0)
+    n_i = cb.n_modes
+    s, f = np.linspace(0.6, 1.5, n_i), np.linspace(1.4, 0.7, n_i)
+    changed = scaled_component(cb, s, f)
+    q, b = slice(0, n_i), slice(n_i, None)
+    np.testing.assert_allclose(changed.M[q, q], np.eye(n_i), atol=1e-12)
+    np.testing.assert_allclose(changed.omega, cb.omega * np.sqrt(s / f), rtol=1e-12)
+    residual = cb.M[b, b] - cb.M[q, b].T @ cb.M[q, b]
+    np.testing.assert_allclose(changed.M[b, b] - changed.M[q, b].T @ changed.M[q, b], residual,
+                               atol=1e-12 * np.abs(cb.M).max())
+    # Each mode's effective mass (its share of the rigid boundary mass) scales by f.
+    effective = np.einsum("ib,ib->i", cb.M[q, b], cb.M[q, b])
+    np.testing.assert_allclose(np.einsum("ib,ib->i", changed.M[q, b], changed.M[q, b]),
+                               f * effective, rtol=1e-12)
+    # The recovered shape of a mode is the mass-normalised shape: divided by sqrt(f).
+    np.testing.assert_allclose(changed.recovery["dtm"].matrix[:, q],
+                               cb.recovery["dtm"].matrix[:, q] / np.sqrt(f), rtol=1e-12)
+    assert la.eigvalsh(changed.M).min() > -1e-12 * np.abs(changed.M).max()
+
+
+def test_peaks_equal_a_single_reanalysis_of_each_variant(inputs, tmp_path):
+    status, out, err = run(["sweep", inputs / "cla.h5", inputs / "beams", "-o",
+                            tmp_path / "s.h5", "--method", "conversion", "--workers", "0"])
+    assert status == 0 and err == "", err
+    assert "3 variants (0 resumed), 3 ok, 0 failed" in out
+    assert not parts_folder(tmp_path / "s.h5").exists()
+    with h5py.File(tmp_path / "s.h5", "r") as f:
+        assert sorted(f["variants"]) == ["soft-0.8", "stiff-1.5", "stiff-2"]
+        for name in f["variants"]:
+            status, _, err = run(["reanalyze", inputs / "cla.h5", inputs / "beams" /
+                                  f"{name}.h5", "-o", tmp_path / "r.h5", "--method",
+                                  "conversion"])
+            assert status == 0, err
+            with h5py.File(tmp_path / "r.h5", "r") as r:
+                assert f[f"variants/{name}"].attrs["trust"] == r["trust"].attrs["verdict"]
+                assert f[f"variants/{name}"].attrs["trust_estimate"] == pytest.approx(
+                    r["trust"].attrs["estimate"], rel=1e-10)
+            groups = 0
+            for case, response in read_responses(tmp_path / "r.h5").items():
+                histories = {"recovery/atm": response.recovered["atm"],
+                             "recovery/dtm": response.recovered["dtm"],
+                             "outputs/a": response.outputs.a, "component/d": response.component.d}
+                for group, y in histories.items():
+                    node = f[f"variants/{name}/peaks/{case}/{group}"]
+                    top, t_top, bottom, t_bottom = extremes(response.time, y)
+                    scale = np.abs(y).max()
+                    np.testing.assert_allclose(node["max"][()], top, rtol=1e-12,
+                                               atol=1e-12 * scale)
+                    np.testing.assert_allclose(node["min"][()], bottom, rtol=1e-12,
+                                               atol=1e-12 * scale)
+                    np.testing.assert_array_equal(node["t_max"][()], t_top)
+                    np.testing.assert_array_equal(node["t_min"][()], t_bottom)
+                    groups += 1
+            assert groups == 4
+        # The envelope is the largest maximum (smallest minimum) of the variants, row by row.
+        env = f["envelope/lateral/recovery/atm"]
+        tops = np.vstack([f[f"variants/{n}/peaks/lateral/recovery/atm/max"][()]
+                          for n in sorted(f["variants"])])
+        np.testing.assert_array_equal(env["max"][()], tops.max(axis=0))
+        winners = [sorted(f["variants"])[k] for k in tops.argmax(axis=0)]
+        assert list(env["variant_max"].asstr()[()]) == winners
+        assert next(iter(env["labels"].asstr()[()])) == "point 1 ux"
+
+
+def test_a_failing_variant_is_recorded_and_the_sweep_goes_on(inputs, tmp_path):
+    folder = tmp_path / "beams"
+    folder.mkdir()
+    for name in ("stiff-1.5", "stiff-2"):
+        (folder / f"{name}.h5").write_bytes((inputs / "beams" / f"{name}.h5").read_bytes())
+    write_component(folder / "few-modes.h5", _cb(1.2, n_modes=4))
+    (folder / "broken.h5").write_bytes(b"not HDF5")
+    status, out, err = run(["sweep", inputs / "cla.h5", folder, "-o", tmp_path / "s.h5",
+                            "--method", "conversion", "--workers", "0"])
+    assert status == 0, err
+    assert "4 variants (0 resumed), 2 ok, 2 failed" in out
+    assert "failed: few-modes: changed /@n_modes: is 4 but the package's component has 12" in out
+    assert "failed: broken: " in out and "not a readable HDF5 file" in out
+    with h5py.File(tmp_path / "s.h5", "r") as f:
+        assert f.attrs["n_failed"] == 2
+        bad = f["variants/few-modes"]
+        assert bad.attrs["status"] == "failed" and "n_modes" in bad.attrs["error"]
+        assert "peaks" not in bad
+        assert f["variants/stiff-2"].attrs["status"] == "ok"
+        env = f["envelope/lateral/recovery/dtm/max"][()]
+        ok = np.vstack([f[f"variants/{n}/peaks/lateral/recovery/dtm/max"][()]
+                        for n in ("stiff-1.5", "stiff-2")])
+        np.testing.assert_array_equal(env, ok.max(axis=0))
+
+
+def test_an_interrupted_sweep_resumes_to_the_same_file(inputs, tmp_path, monkeypatch):
+    args = [inputs / "cla.h5", inputs / "spec.toml", "--method", "conversion", "--workers",
+            "0"]
+    status, _, err = run(["sweep", *args, "-o", tmp_path / "whole.h5"])
+    assert status == 0, err
+    monkeypatch.setenv(STOP_AFTER, "3")
+    status, _, err = run(["sweep", *args, "-o", tmp_path / "resumed.h5"])
+    assert status == 130 and "interrupted" in err and "resume" in err
+    folder = parts_folder(tmp_path / "resumed.h5")
+    assert not (tmp_path / "resumed.h5").exists()
+    assert sorted(p.name for p in folder.iterdir()) == [
+        "heavy-1.h5", "heavy-2.h5", "soft-2.h5", "sweep.json"]
+    # A changed argument or input is refused, and the recorded variants stay.
+    status, _, err = run(["sweep", *args[:3], "projection", "--workers", "0", "-o",
+                          tmp_path / "resumed.h5"])
+    assert status == 2 and "method differ" in err and str(folder) in err
+    (tmp_path / "other.toml").write_text(SPEC.replace("seed = 7", "seed = 8"), encoding="utf-8")
+    status, _, err = run(["sweep", args[0], tmp_path / "other.toml", *args[2:], "-o",
+                          tmp_path / "resumed.h5"])
+    assert status == 2 and "variants_sha256 differ" in err
+    assert len(list(folder.glob("*.h5"))) == 3
+    monkeypatch.delenv(STOP_AFTER)
+    status, out, err = run(["sweep", *args, "-o", tmp_path / "resumed.h5"])
+    assert status == 0, err
+    assert "8 variants (3 resumed)" in out
+    assert not folder.exists()
+    assert_same_file(tmp_path / "whole.h5", tmp_path / "resumed.h5")
+
+
+@pytest.fixture(scope="module")
+def cluster_client():
+    """One LocalCluster of two single-threaded worker processes for the module."""
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None,
+                                  silence_logs=40) as cluster, distributed.Client(
+                                      cluster) as client:
+        yield client
+
+
+def test_a_cluster_gives_the_in_process_file_whatever_the_batches(inputs, tmp_path,
+                                                                   cluster_client):
+    options = SweepOptions(method="conversion")
+    reference = run_sweep(inputs / "cla.h5", inputs / "spec.toml", tmp_path / "here.h5",
+                          options, workers=0)
+    assert reference.workers == 0 and not reference.failed
+    for size in (1, 3):
+        summary = run_sweep(inputs / "cla.h5", inputs / "spec.toml", tmp_path / f"{size}.h5",
+                            options, client=cluster_client, batch_size=size)
+        assert summary.workers == 2 and summary.n_variants == 8
+        assert_same_file(tmp_path / "here.h5", tmp_path / f"{size}.h5")
