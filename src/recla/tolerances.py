@@ -22,7 +22,23 @@ negative directions of a reduced mass or damping."""
 DENSE_LIMIT = 3000
 """Above this order, sparse factorisations take over from dense eigen-decompositions: in the
 definiteness check (an LDL^T inertia count) and in truncated eigen-solutions (shift-invert
-Lanczos)."""
+Lanczos), whose dense path would need several n x n matrices. At or below it, a truncated
+eigen-solution takes the path of lower estimated cost (:mod:`recla.dynamics.eigencost`)."""
+
+# --------------------------------------------------------------------------- eigen-solver cost
+
+DENSE_FLOPS = 10.0
+"""Flops of the dense eigen-path per ``n^3``: condensation, ``eigh`` with vectors, and the
+sharpening of the low end (:mod:`recla.dynamics.eigencost`)."""
+
+DENSE_FLOP_RATE = 5e9
+"""Flops per second of the dense path (LAPACK, one core of the project's machine)."""
+
+SPARSE_FLOP_RATE = 1e9
+"""Flops per second of the sparse path (SuperLU solves and ARPACK, memory-bound)."""
+
+SPARSE_OVERHEAD = 2e-3
+"""Seconds of the sparse path's fixed set-up (SuperLU, ARPACK, the purification)."""
 
 # --------------------------------------------------------------------------- modes
 

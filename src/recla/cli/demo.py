@@ -14,6 +14,10 @@ def _demo(args: argparse.Namespace) -> None:
         from recla.demos import beam_report
 
         beam_report.main(args.output, progress=progress("beam"))
+    elif args.name == "lv":
+        from recla.demos import lv_report
+
+        lv_report.main(args.output, dof=args.dof, progress=progress("lv"))
     else:
         from recla.demos import sclv_report
 
@@ -28,14 +32,22 @@ def register(sub: Any) -> None:
         description="beam: the paper's two-beam example (Tables 1-2, Figs. 2-3). sclv: the "
         "spacecraft on a launch vehicle (Tables 3-4, Figs. 5-6). Each writes its tables, "
         "summary.json, figures and model files into DIR, built in a temporary folder beside "
-        "it and renamed into place when complete.",
+        "it and renamed into place when complete. lv: a launch vehicle at scale, a shell "
+        "model of about --dof DOFs carrying the SC-LV spacecraft, with two load cases; it "
+        "writes the model files (lv.h5, sc.h5, sc_changed.h5) and summary.json, ready for "
+        "recla cla and recla reanalyze.",
         examples="  recla demo beam -o demo-output/beam\n"
-                 "  recla demo sclv --size small -o /tmp/sclv",
+                 "  recla demo sclv --size small -o /tmp/sclv\n"
+                 "  recla demo lv --dof 100000 -o /tmp/lv && "
+                 "recla cla /tmp/lv/lv.h5 /tmp/lv/sc.h5 -o /tmp/cla.h5 --modes 100",
         run=_demo,
     )
-    p.add_argument("name", choices=["beam", "sclv"], help="which demonstration")
+    p.add_argument("name", choices=["beam", "sclv", "lv"], help="which demonstration")
     p.add_argument("--size", default="full", choices=["full", "small"],
                    help="sclv: the paper's model size (default), or a coarse one for a quick "
                         "look")
+    p.add_argument("--dof", type=int, default=100_000, metavar="N",
+                   help="lv: the launch vehicle's size in DOFs, about (default 100000; "
+                        "1000 to 2000000)")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR",
                    help="the folder to write (replaced only when the new one is complete)")

@@ -24,6 +24,7 @@ OPTIONS: Mapping[str, str] = {
     "window": "--window",
     "pair_basis": "--pair-basis",
     "workers": "--workers",
+    "dof": "--dof",
     "scheduler": "--scheduler",
 }
 """The option that sets each library parameter."""

@@ -2,12 +2,19 @@
 
 Two solvers stand behind :func:`normal_modes`:
 
-* **dense** (small models, or every mode): exact condensation of the massless directions of
-  ``M`` (:mod:`recla.dynamics.condensation`), then ``scipy.linalg.eigh`` on the condensed pencil.
-* **sparse** (large models, a truncated set): ``scipy.sparse.linalg.eigsh`` in shift-invert mode
-  about a small negative shift, with one sparse LU factorisation of ``K - sigma M``. The shift
-  makes the factor non-singular with rigid-body modes present, and ARPACK's shift-invert mode
-  accepts a semidefinite (massless-DOF) ``M``.
+* **dense** (every mode, static modes, or a truncated set where it is cheaper): exact
+  condensation of the massless directions of ``M`` (:mod:`recla.dynamics.condensation`), then
+  ``scipy.linalg.eigh`` on the condensed pencil.
+* **sparse** (a truncated set where it is cheaper): ``scipy.sparse.linalg.eigsh`` in
+  shift-invert mode about a small negative shift, with one sparse LU factorisation of
+  ``K - sigma M``. The shift makes the factor non-singular with rigid-body modes present, and
+  ARPACK's shift-invert mode accepts a semidefinite (massless-DOF) ``M``.
+
+For a truncated set the path is chosen by an estimate of each one's cost from the order, the
+sparsity of ``K + M`` and the number of modes wanted (:mod:`recla.dynamics.eigencost`);
+above :data:`~recla.tolerances.DENSE_LIMIT` the dense path's n x n matrices are not formed.
+The sparse path solves for one mode more than asked, so that both paths warn alike when the
+truncation splits a degenerate cluster.
 
 Static modes
 ------------
@@ -30,6 +37,7 @@ from numpy.typing import NDArray
 
 from recla.checks import Matrix, as_dense, fault
 from recla.dynamics.condensation import condense_massless
+from recla.dynamics.eigencost import EigenPath, estimate
 from recla.tolerances import (
     DEGENERATE_RTOL,
     DENSE_LIMIT,
@@ -160,7 +168,13 @@ def _sparse_modes(
     import scipy.sparse.linalg as spla
 
     n = K.shape[0]
-    lu = spla.splu(sp.csc_array(K - SHIFT * M))
+    shifted = sp.csc_array(K - SHIFT * M)
+    try:
+        # K - sigma M is positive definite: a symmetric fill-reducing order, no pivoting.
+        lu = spla.splu(shifted, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                       options={"SymmetricMode": True})
+    except RuntimeError:
+        lu = spla.splu(shifted)
     OPinv = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
     # Start in the range of OPinv M: with a singular M, a start vector with components in
     # null(M) breaks ARPACK's M-inner-product Lanczos (Ericsson & Ruhe's purification).
@@ -170,7 +184,9 @@ def _sparse_modes(
     if n_modes is not None and n_modes >= limit:
         raise fault("n_modes", f"asked for {n_modes} modes; the sparse solver finds at most "
                          f"{limit - 1} here")
-    k = n_modes if n_modes is not None else 24
+    # One mode more than asked, when there is one, shows whether the truncation splits a
+    # degenerate cluster.
+    k = min(n_modes + 1, limit - 1) if n_modes is not None else 24
     while True:
         k = min(k, limit - 1)
         ncv = min(limit, max(2 * k + 1, 20))
@@ -180,11 +196,14 @@ def _sparse_modes(
         if n_modes is not None or lam[-1] > (2 * np.pi * fmax) ** 2 or k == limit - 1:  # type: ignore[operator]
             break
         k *= 2
-    # Purify once more (x <- OPinv M x, scaled back by the eigenvalue), then renormalise:
-    # this removes any null(M) component and ARPACK's small drift from M-orthonormality.
-    V = lu.solve(M @ V) * (lam - SHIFT)
-    V = V / np.sqrt(np.einsum("ij,ij->j", V, M @ V))
-    return lam, V
+    # Purify once more (x <- OPinv M x): this removes any null(M) component. Then a
+    # Rayleigh-Ritz step on the purified vectors makes them M-orthonormal and gives
+    # eigenvalues accurate to the square of the vectors' error, which ARPACK's own Ritz
+    # values are not on a graded spectrum (a consistent-mass beam: 1e-7 against 1e-12).
+    V = lu.solve(M @ V)
+    K_r, M_r = V.T @ (K @ V), V.T @ (M @ V)
+    lam, W = la.eigh((K_r + K_r.T) / 2, (M_r + M_r.T) / 2)
+    return lam, V @ W
 
 
 def splits_cluster(omega: NDArray[np.float64], keep: int) -> bool:
@@ -216,6 +235,7 @@ def normal_modes(
     fmax: float | None = None,
     rigid_hz: float = RIGID_HZ,
     static: bool = False,
+    solver: EigenPath | None = None,
 ) -> Modes:
     """Solve ``K phi = omega^2 M phi`` for the lowest modes, or for all of them.
 
@@ -236,6 +256,9 @@ def normal_modes(
         Modes below this frequency are rigid-body modes (their frequency is set to 0), and so is
         any mode whose eigenvalue is within ``FLOOR_FACTOR`` times the rounding floor of ``K``
         along its shape, ``eps |phi|^T |K| |phi|``: such a frequency is rounding noise.
+    solver : {"dense", "sparse"}, optional
+        Force a path for a truncated set (benchmarks, tests); by default the cheaper one by
+        :func:`recla.dynamics.eigencost.estimate`, and sparse above ``DENSE_LIMIT``.
 
     Returns
     -------
@@ -261,7 +284,17 @@ def normal_modes(
     keep_all = n_modes is None and fmax is None
     if static and not keep_all and n > DENSE_LIMIT:
         raise fault("static", f"static modes need the dense solver (order <= {DENSE_LIMIT})")
-    if keep_all or static or n <= DENSE_LIMIT:
+    if solver not in (None, "dense", "sparse"):
+        raise fault("solver", f"is {solver!r}, expected 'dense' or 'sparse'")
+    if keep_all or static:
+        path: EigenPath = "dense"
+    elif solver is not None:
+        path = solver
+    elif n > DENSE_LIMIT:
+        path = "sparse"
+    else:
+        path = estimate(M, K, n_modes).path
+    if path == "dense":
         lam, Phi, Psi = _dense_modes(as_dense(M), as_dense(K))
     else:
         lam, Phi = _sparse_modes(sp.csr_array(M), sp.csr_array(K), n_modes, fmax)

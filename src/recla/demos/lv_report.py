@@ -1,0 +1,72 @@
+"""Writing the launch vehicle at scale: ``recla demo lv --dof N -o DIR``.
+
+The folder holds the model files of a CLA at scale, and ``summary.json`` describing them::
+
+    DIR/lv.h5           the shell LV (:mod:`recla.demos.lv_model`), sparse, with its loads
+    DIR/sc.h5           the SC-LV demo's spacecraft, 13 fixed-interface modes
+    DIR/sc_changed.h5   the same after the SC-LV demo's design change, paired by MAC
+    DIR/summary.json    sizes, mass, and the eigen-solver cost estimate for 100 modes
+
+then, for example::
+
+    recla cla DIR/lv.h5 DIR/sc.h5 -o cla.h5 --modes 100
+    recla reanalyze cla.h5 DIR/sc_changed.h5 -o conv.h5 --method conversion
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from recla.cla.coupling import couple
+from recla.demos import lv_model, sclv
+from recla.dynamics.eigencost import estimate
+from recla.io.atomic import atomic_folder, write_json
+from recla.io.models import write_component, write_main
+from recla.studies.study import Progress
+
+N_MODES = 100
+"""The system modes of the CLA the summary's cost estimate is for."""
+
+
+def summary(model: lv_model.LaunchVehicleModel, n_system: int, cost: Any) -> dict[str, Any]:
+    """The contents of ``summary.json``."""
+    main = model.main
+    return {
+        "lv_dofs": int(main.n_dofs),
+        "system_dofs": n_system,
+        "nodes": len(model.nodes),
+        "facets_round": model.n_circ,
+        "quads": model.n_quads,
+        "beams": model.n_beams,
+        "nonzeros_K": int(main.K.nnz),
+        "lv_mass_kg": model.mass,
+        "load_cases": {name: {"dofs": int(case.dofs.size), "samples": int(case.time.size)}
+                       for name, case in main.loads.items()},
+        "eigen_cost_100_modes": {"path": cost.path, "dense_s": cost.dense_seconds,
+                                 "sparse_s": cost.sparse_seconds, "lu_fill": cost.fill},
+    }
+
+
+def main(output: str | Path, dof: int = 100_000, progress: Progress | None = None) -> None:
+    """``recla demo lv --dof N -o DIR``: build the models and write them to ``DIR``.
+
+    ``DIR`` is built in a temporary sibling folder and renamed into place when complete.
+    """
+    say = progress or (lambda message: None)
+    say(f"shell launch vehicle of about {dof} DOFs")
+    model = lv_model.launch_vehicle(dof)
+    say(f"{model.main.n_dofs} DOFs: {model.n_quads} shells, {model.n_beams} beams; "
+        "reduce the SC-LV spacecraft before and after its change, pair by MAC")
+    parts = sclv.components("full")
+    system = couple(parts.original, model.main)
+    cost = estimate(system.M, system.K, N_MODES)
+    output = Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_folder(output) as folder:
+        write_main(folder / "lv.h5", model.main)
+        write_component(folder / "sc.h5", parts.original)
+        write_component(folder / "sc_changed.h5", parts.paired)
+        write_json(folder / "summary.json", summary(model, int(system.K.shape[0]), cost))
+    print(f"wrote {output}/lv.h5 ({model.main.n_dofs} DOFs), sc.h5, sc_changed.h5, "
+          "summary.json")
