@@ -24,9 +24,10 @@ sits at the adapter's apex, on spokes from every node of its top ring; its ``rz`
 has 5 rigid-body modes.
 
 The mesh density follows the DOF count asked for (:func:`mesh_size`): ``n_circ`` facets round
-(a multiple of 8) and rings about as far apart as the facets are wide (0.5 to 1 times). Every quad of one ring
-band is the first one rotated about z, so each band's element matrices are computed once and
-rotated (:func:`band_matrices`), exactly; assembly of 100k DOFs so takes seconds.
+(a multiple of 8) and rings about as far apart as the facets are wide (0.5 to 1 times).
+Every quad of one ring band is the first one rotated about z, so each band's element
+matrices are computed once and rotated (:func:`band_matrices`), exactly; assembly of 100k
+DOFs so takes seconds.
 
 Two load cases (``DT`` = 2 ms, 2 s): ``liftoff``, the engines' thrust rising to
 :data:`THRUST` in 0.2 s with a side force of 1 % of it; and ``gust``, a lateral 1 - cos gust

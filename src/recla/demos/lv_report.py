@@ -18,9 +18,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import scipy.sparse as sp
+
 from recla.cla.coupling import couple
 from recla.demos import lv_model, sclv
-from recla.dynamics.eigencost import estimate
+from recla.dynamics.eigencost import EigenCost, estimate
 from recla.io.atomic import atomic_folder, write_json
 from recla.io.models import write_component, write_main
 from recla.studies.study import Progress
@@ -29,7 +31,8 @@ N_MODES = 100
 """The system modes of the CLA the summary's cost estimate is for."""
 
 
-def summary(model: lv_model.LaunchVehicleModel, n_system: int, cost: Any) -> dict[str, Any]:
+def summary(model: lv_model.LaunchVehicleModel, n_system: int,
+            cost: EigenCost) -> dict[str, Any]:
     """The contents of ``summary.json``."""
     main = model.main
     return {
@@ -39,7 +42,7 @@ def summary(model: lv_model.LaunchVehicleModel, n_system: int, cost: Any) -> dic
         "facets_round": model.n_circ,
         "quads": model.n_quads,
         "beams": model.n_beams,
-        "nonzeros_K": int(main.K.nnz),
+        "nonzeros_K": int(sp.csr_array(main.K).nnz),
         "lv_mass_kg": model.mass,
         "load_cases": {name: {"dofs": int(case.dofs.size), "samples": int(case.time.size)}
                        for name, case in main.loads.items()},
