@@ -83,16 +83,10 @@ def sparse_vs_dense_modes(n_elements: int = 600, n_modes: int = 30) -> dict[str,
     section = BeamSection(EA=2e8, EIy=4e5, EIz=4e5, GJ=3e5, mass_per_length=50.0,
                           polar_inertia_per_length=1.0)
     K, M = assemble(line_mesh([0, 0, 0], [0, 0, 30.0], n_elements, section, mass="consistent"))
-    from recla import modal
-
-    limit = modal.DENSE_LIMIT
-    try:
-        modal.DENSE_LIMIT = 10
-        t_sparse, sparse_modes = best_of(lambda: normal_modes(M, K, n_modes=n_modes), 1)
-        modal.DENSE_LIMIT = 10**9
-        t_dense, dense_modes = best_of(lambda: normal_modes(M, K, n_modes=n_modes), 1)
-    finally:
-        modal.DENSE_LIMIT = limit
+    t_sparse, sparse_modes = best_of(
+        lambda: normal_modes(M, K, n_modes=n_modes, solver="sparse"), 1)
+    t_dense, dense_modes = best_of(
+        lambda: normal_modes(M, K, n_modes=n_modes, solver="dense"), 1)
     elastic = dense_modes.omega > 0
     err = np.abs(sparse_modes.omega[elastic] / dense_modes.omega[elastic] - 1).max()
     return {"case": f"lowest {n_modes} modes, beam of order {K.shape[0]}",

@@ -15,11 +15,16 @@ of the changed structure from those truncated modes and the changed component's 
     prediction = recla.predict(package, changed, method="conversion")    # the spacecraft
     prediction.trust.verdict
 
+Many variants at once, on dask.distributed (``recla sweep``; the ``sweep`` extra)::
+
+    summary = recla.run_sweep("cla.h5", "variants.toml", "sweep.h5",
+                              recla.SweepOptions(method="conversion"), workers=2)
+
 The package is a stack of subpackages along the pipeline; each imports only from those
 before it (docs/architecture.md)::
 
     errors, tolerances, checks, values -> fe -> dynamics -> cms -> cla -> results
-        -> reanalysis -> studies -> io -> report -> cli, demos
+        -> reanalysis -> studies -> io -> nastran -> report -> sweep -> demos -> cli
 
 Sets and coordinates
 --------------------
@@ -45,6 +50,8 @@ from recla.cla.coupling import LoadCase, MainStructure
 from recla.cla.package import ClaPackage, run_cla, truncated
 from recla.cms.component import CraigBampton, FEComponent, Recovery
 from recla.cms.craig_bampton import craig_bampton
+from recla.demos.lv_model import launch_vehicle
+from recla.dynamics.eigencost import EigenCost
 from recla.dynamics.integrate import Response, solve_coupled, solve_modal
 from recla.dynamics.modal import Modes, normal_modes
 from recla.errors import InputError, NumericalError, ReclaError
@@ -63,6 +70,9 @@ from recla.reanalysis.predict import Prediction, predict
 from recla.reanalysis.solve import DampingRule, Reanalysis, reanalyze
 from recla.reanalysis.trust import Trust, Verdict, assess
 from recla.results.compare import Deviation, compare
+from recla.sweep.run import SweepSummary, run_sweep
+from recla.sweep.spec import Variants, read_variants, scaled_component
+from recla.sweep.variant import SweepOptions
 from recla.version import __version__
 
 __all__ = [
@@ -71,6 +81,7 @@ __all__ = [
     "CraigBampton",
     "DampingRule",
     "Deviation",
+    "EigenCost",
     "FEComponent",
     "InputError",
     "LoadCase",
@@ -84,12 +95,16 @@ __all__ = [
     "ReclaError",
     "Recovery",
     "Response",
+    "SweepOptions",
+    "SweepSummary",
     "Trust",
+    "Variants",
     "Verdict",
     "__version__",
     "assess",
     "compare",
     "craig_bampton",
+    "launch_vehicle",
     "normal_modes",
     "pair_modes",
     "paired",
@@ -99,8 +114,11 @@ __all__ = [
     "read_main",
     "read_package",
     "read_responses",
+    "read_variants",
     "reanalyze",
     "run_cla",
+    "run_sweep",
+    "scaled_component",
     "solve_coupled",
     "solve_modal",
     "truncated",

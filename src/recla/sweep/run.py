@@ -67,9 +67,14 @@ class SweepSummary(Value):
     verdicts : dict of str to int
         How many variants got each trust verdict.
     seconds : float
-        Wall time of the computing phase (this run's variants, recording included).
+        Wall time of the computing phase, from the first task sent to the last variant
+        recorded (this run's variants).
+    startup_seconds : float
+        Wall time to start or join the cluster and send it the package.
     compute_seconds : float
         Sum of the variants' own compute times in the workers.
+    record_seconds : float
+        Time spent here writing the finished variants' part files.
     workers : int
         The number of workers that computed (0: in this process).
     outcomes : tuple of Outcome
@@ -82,7 +87,9 @@ class SweepSummary(Value):
     failed: dict[str, str]
     verdicts: dict[str, int]
     seconds: float
+    startup_seconds: float
     compute_seconds: float
+    record_seconds: float
     workers: int
     outcomes: tuple[Outcome, ...] = field(default=())
 
@@ -146,20 +153,23 @@ def compute(
     scheduler: str | None = None,
     client: Any = None,
     batch_size: int | None = None,
-) -> int:
-    """Run every task and ``record`` each outcome as its batch returns; the worker count.
+) -> tuple[int, float, float]:
+    """Run every task and ``record`` each outcome as its batch returns.
 
-    ``workers=0`` (and no scheduler or client) computes in this process, in order.
+    ``workers=0`` (and no scheduler or client) computes in this process, in order. Returns
+    the number of workers, the start-up time (cluster and package) and the compute time.
     """
+    begin = time.perf_counter()
     if workers == 0 and scheduler is None and client is None:
         for task in tasks:
             for outcome in run_batch(package, (task,), options):
                 record(outcome)
-        return 0
+        return 0, 0.0, time.perf_counter() - begin
     from distributed import as_completed
 
     with _client(workers, scheduler, client) as (dask, n_workers):
         shared = dask.scatter(package, broadcast=True)
+        start = time.perf_counter()
         futures = [dask.submit(run_batch, shared, tuple(b), options, pure=False)
                    for b in batches(tasks, n_workers, batch_size)]
         try:
@@ -168,7 +178,8 @@ def compute(
                     record(outcome)
         finally:
             dask.cancel(futures)
-    return n_workers
+        end = time.perf_counter()
+    return n_workers, start - begin, end - start
 
 
 def run_sweep(
@@ -232,8 +243,12 @@ def run_sweep(
     tell = progress(len(variants.items), len(done)) if progress else (lambda n: None)
     outcomes: list[Outcome] = []
 
+    writing = [0.0]
+
     def record(outcome: Outcome) -> None:
+        began = time.perf_counter()
         write_part(folder, by_name[outcome.name], outcome)
+        writing[0] += time.perf_counter() - began
         outcomes.append(outcome)
         tell(1)
         if stop_after is not None and len(outcomes) >= stop_after:
@@ -245,11 +260,10 @@ def run_sweep(
             tasks += _tasks([v])
         except ReclaError as error:
             record(Outcome.failed(v.name, error))
-    start = time.perf_counter()
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
-    used = compute(package, tasks, options, record, workers=n_workers, scheduler=scheduler,
-                   client=client, batch_size=batch_size) if tasks else 0
-    seconds = time.perf_counter() - start
+    used, startup, seconds = compute(
+        package, tasks, options, record, workers=n_workers, scheduler=scheduler,
+        client=client, batch_size=batch_size) if tasks else (0, 0.0, 0.0)
     labels = {f"recovery/{name}": rec.labels for name, rec in package.component.recovery.items()
               if rec.labels}
     attributes = {**options.as_dict(), "variants_source": variants.source,
@@ -260,7 +274,8 @@ def run_sweep(
     failed, verdicts = assemble(output, variants.items, attributes, inputs, labels)
     return SweepSummary(
         output=output, n_variants=len(variants.items), resumed=len(done), failed=failed,
-        verdicts=verdicts, seconds=seconds,
-        compute_seconds=sum(o.seconds for o in outcomes), workers=used,
+        verdicts=verdicts, seconds=seconds, startup_seconds=startup,
+        compute_seconds=sum(o.seconds for o in outcomes), record_seconds=writing[0],
+        workers=used,
         outcomes=tuple(outcomes),
     )
