@@ -69,3 +69,11 @@ def test_rigid_motions_are_strain_free_but_torsion_is_held(small):
 
     modes = normal_modes(main.M, main.K, n_modes=8)
     assert modes.n_rigid == 5
+
+
+def test_demo_lv_refuses_a_bad_size(tmp_path, capsys):
+    from recla.cli.main import main
+
+    assert main(["demo", "lv", "--dof", "10", "-o", str(tmp_path / "lv")]) == 2
+    assert "--dof: is 10, expected a DOF count from 1000 to 2000000" in capsys.readouterr().err
+    assert not (tmp_path / "lv").exists()

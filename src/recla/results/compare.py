@@ -120,7 +120,7 @@ def compare(
         ref = reference[case]
         if response.time.shape != ref.time.shape or not np.allclose(response.time, ref.time):
             raise fault(f"/responses/{case}", "is sampled at other times than the reference")
-        keep = np.ones(ref.time.size, dtype=bool)
+        keep: slice | NDArray[np.bool_] = slice(None)
         if window is not None:
             keep = (ref.time >= window[0]) & (ref.time <= window[1])
             if not keep.any():
@@ -138,14 +138,18 @@ def compare(
             y, y_ref = y[:, keep], y_ref[:, keep]
             if y.size == 0:
                 continue
+            # One pass over each array: the group's maxima are the largest of the rows'.
+            deviation = np.max(np.abs(y - y_ref), axis=1)
+            peak, peak_ref = np.max(np.abs(y), axis=1), np.max(np.abs(y_ref), axis=1)
+            top_ref = peak_ref.max()
             rows.append(
                 Deviation(
                     case=case,
                     group=group,
-                    max_dev=max_dev(y, y_ref),
-                    peak_err=peak_err(y, y_ref),
-                    row_max_dev=tuple(float(v) for v in row_max_dev(y, y_ref)),
-                    at_row=int(np.argmax(np.max(np.abs(y - y_ref), axis=1))),
+                    max_dev=float(_ratio(deviation.max(), top_ref)),
+                    peak_err=float(_ratio(np.asarray(peak.max() - top_ref), top_ref)),
+                    row_max_dev=tuple(float(v) for v in _ratio(deviation, peak_ref)),
+                    at_row=int(np.argmax(deviation)),
                 )
             )
     return rows

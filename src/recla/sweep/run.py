@@ -170,11 +170,16 @@ def compute(
     with _client(workers, scheduler, client) as (dask, n_workers):
         shared = dask.scatter(package, broadcast=True)
         start = time.perf_counter()
-        futures = [dask.submit(run_batch, shared, tuple(b), options, pure=False)
-                   for b in batches(tasks, n_workers, batch_size)]
+        sent = {dask.submit(run_batch, shared, tuple(b), options, pure=False): b
+                for b in batches(tasks, n_workers, batch_size)}
+        futures = list(sent)
         try:
             for future in as_completed(futures):
-                for outcome in future.result():
+                try:
+                    outcomes = future.result()
+                except Exception as error:  # a worker died (run_batch itself never raises)
+                    outcomes = [Outcome.failed(v.name, error) for v, _ in sent[future]]
+                for outcome in outcomes:
                     record(outcome)
         finally:
             dask.cancel(futures)
