@@ -283,3 +283,18 @@ def test_a_cluster_gives_the_in_process_file_whatever_the_batches(inputs, tmp_pa
                             options, client=cluster_client, batch_size=size)
         assert summary.workers == 2 and summary.n_variants == 8
         assert_same_file(tmp_path / "here.h5", tmp_path / f"{size}.h5")
+
+
+def test_histories_only_on_request(inputs, tmp_path):
+    options = SweepOptions(method="projection", histories=True)
+    run_sweep(inputs / "cla.h5", inputs / "beams", tmp_path / "h.h5", options, workers=0)
+    run_sweep(inputs / "cla.h5", inputs / "beams", tmp_path / "p.h5",
+              options.with_(histories=False), workers=0)
+    status, _, err = run(["reanalyze", inputs / "cla.h5", inputs / "beams" / "stiff-2.h5",
+                          "-o", tmp_path / "r.h5", "--method", "projection"])
+    assert status == 0, err
+    reference = read_responses(tmp_path / "r.h5")["lateral"].recovered["atm"]
+    with h5py.File(tmp_path / "h.h5", "r") as f, h5py.File(tmp_path / "p.h5", "r") as g:
+        y = f["variants/stiff-2/responses/lateral/recovery/atm"][()]
+        np.testing.assert_allclose(y, reference, rtol=1e-12, atol=1e-12 * np.abs(reference).max())
+        assert bool(f.attrs["histories"]) and "responses" not in g["variants/stiff-2"]
