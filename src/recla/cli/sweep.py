@@ -63,7 +63,7 @@ def register(sub: Any) -> None:
         "variants. VARIANTS is a folder of changed component files (each a variant named by "
         "its file's stem) or a TOML spec of scale factors on the package component's modes, "
         "fixed or Monte Carlo draws (docs/sweep.md).\n\n"
-        "Each finished variant is recorded at once in the side folder OUT.h5.parts/; an "
+        "Each finished variant is recorded at once in the side folder SWEEP.h5.parts/; an "
         "interrupted sweep run again with the same arguments computes only what is missing "
         "(and refuses if an input or argument changed). A variant that fails is recorded "
         "with its error and the sweep goes on.\n\n"
@@ -72,7 +72,7 @@ def register(sub: Any) -> None:
         examples="  recla sweep cla.h5 variants/ -o sweep.h5 --method conversion\n"
                  "  recla sweep cla.h5 mc.toml -o mc.h5 --method conversion --workers 2\n"
                  "  recla sweep cla.h5 mc.toml -o mc.h5 --method conversion "
-                 "--scheduler tcp://10.0.0.5:8786",
+                 "--scheduler tcp://scheduler.example:8786",
         run=_sweep,
         files={"package": "package"},
     )
