@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -265,10 +266,12 @@ def test_an_interrupted_sweep_resumes_to_the_same_file(inputs, tmp_path, monkeyp
 def cluster_client():
     """One LocalCluster of two single-threaded worker processes for the module."""
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None,
-                                  silence_logs=40) as cluster, distributed.Client(
-                                      cluster) as client:
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Port .* is already in use")
+        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                           host="127.0.0.1", dashboard_address=None,
+                                           silence_logs=40)
+    with cluster, distributed.Client(cluster) as client:
         yield client
 
 

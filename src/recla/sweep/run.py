@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import os
 import time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -136,10 +137,13 @@ def _client(workers: int, scheduler: str | None, client: Any) -> Iterator[tuple[
             yield joined, len(joined.scheduler_info()["workers"])
         return
     environ = {**config.get("distributed.nanny.pre-spawn-environ", {}), **BLAS_ENVIRONMENT}
-    with config.set({"distributed.nanny.pre-spawn-environ": environ}), LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-            dashboard_address=None,
-            silence_logs=40) as cluster, Client(cluster) as local:
+    with warnings.catch_warnings():
+        # The scheduler's HTTP routes move to another port when 8787 is taken: no matter.
+        warnings.filterwarnings("ignore", message="Port .* is already in use")
+        with config.set({"distributed.nanny.pre-spawn-environ": environ}):
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address=None, silence_logs=40)
+    with cluster, Client(cluster) as local:
         yield local, workers
 
 

@@ -84,11 +84,30 @@ def open_parts(output: str | Path, manifest: Mapping[str, Any]) -> set[str]:
     return {p.stem for p in folder.glob("*.h5") if not p.name.startswith(".")}
 
 
+COMPACT_BYTES = 32_768
+"""Datasets up to this size are stored in their object header (HDF5's compact layout): a
+sweep file holds a few hundred thousand small peak vectors, and this halves the cost of
+creating and copying each."""
+
+
+def small_dataset(group: h5py.Group, name: str, data: np.ndarray) -> None:
+    """A float64 dataset, in the compact layout when it is small."""
+    data = np.ascontiguousarray(data, dtype=np.float64)
+    if data.nbytes > COMPACT_BYTES or data.size == 0:
+        group.create_dataset(name, data=data)
+        return
+    space = h5py.h5s.create_simple(data.shape)
+    dcpl = h5py.h5p.create(h5py.h5p.DATASET_CREATE)
+    dcpl.set_layout(h5py.h5d.COMPACT)
+    dataset = h5py.h5d.create(group.id, name.encode(), h5py.h5t.IEEE_F64LE, space, dcpl=dcpl)
+    dataset.write(h5py.h5s.ALL, h5py.h5s.ALL, data)
+
+
 def _write_peaks(group: h5py.Group, outcome: Outcome) -> None:
     for p in outcome.peaks:
         sub = group.create_group(f"peaks/{p.case}/{p.group}")
         for name in ("max", "min", "t_max", "t_min"):
-            sub.create_dataset(name, data=getattr(p, name))
+            small_dataset(sub, name, getattr(p, name))
 
 
 def _write_responses(group: h5py.Group, outcome: Outcome) -> None:
@@ -114,8 +133,9 @@ def write_part(folder: Path, variant: Variant, outcome: Outcome) -> None:
     with atomic_output(part_file(folder, variant.name)) as f:
         f.attrs["status"] = outcome.status
         if variant.stiffness is not None and variant.mass is not None:
-            f.create_dataset("factors/stiffness", data=variant.stiffness)
-            f.create_dataset("factors/mass", data=variant.mass)
+            factors = f.create_group("factors")
+            small_dataset(factors, "stiffness", variant.stiffness)
+            small_dataset(factors, "mass", variant.mass)
         elif variant.file is not None:
             f.attrs["component_file"] = variant.file.name
             f.attrs["component_sha256"] = sha256(variant.file)
@@ -126,7 +146,7 @@ def write_part(folder: Path, variant: Variant, outcome: Outcome) -> None:
         f.attrs["trust_estimate"] = outcome.trust_estimate
         f.attrs["trust_explanation"] = outcome.trust_explanation
         write_labels(f, "warnings", outcome.warnings)
-        f.create_dataset("modes/frequency_hz", data=outcome.frequency_hz)
+        small_dataset(f.create_group("modes"), "frequency_hz", outcome.frequency_hz)
         _write_peaks(f, outcome)
         _write_responses(f, outcome)
 
