@@ -74,36 +74,44 @@ def report(summary: SweepSummary, total: float) -> str:
             f"{len(summary.failed)} failed")
 
 
+def scaling(package: Path, folder: Path, count: int) -> None:
+    """One worker against two on ``count`` variants; the two files must agree."""
+    times = {}
+    for workers in (1, 2):
+        print(f"# {load()}", flush=True)
+        start = time.perf_counter()
+        summary = sweep(package, folder, count, workers, f"w{workers}")
+        times[workers] = summary.seconds
+        print(report(summary, time.perf_counter() - start), flush=True)
+    with h5py.File(folder / "w1.h5") as a, h5py.File(folder / "w2.h5") as b:
+        for name in a["variants"]:
+            for case in a[f"variants/{name}/peaks"]:
+                x = a[f"variants/{name}/peaks/{case}/recovery/atm/max"][()]
+                y = b[f"variants/{name}/peaks/{case}/recovery/atm/max"][()]
+                assert np.array_equal(x, y), name
+    print(f"2 workers against 1 on {count} variants: {times[1] / times[2]:.2f}x (computing "
+          "phases; files identical)", flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--variants", type=int, default=10_000)
-    parser.add_argument("--scaling", type=int, default=200)
+    parser.add_argument("--variants", type=int, default=10_000,
+                        help="variants of the large sweep (0: skip it)")
+    parser.add_argument("--scaling", type=int, default=200,
+                        help="variants of the 1-against-2-workers row (0: skip it)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         print(f"# {load()}: building the SC-LV package", flush=True)
         package = package_file(folder)
-        times = {}
-        for workers in (1, 2):
+        if args.scaling:
+            scaling(package, folder, args.scaling)
+        if args.variants:
             print(f"# {load()}", flush=True)
             start = time.perf_counter()
-            summary = sweep(package, folder, args.scaling, workers, f"w{workers}")
-            times[workers] = summary.seconds
+            summary = sweep(package, folder, args.variants, 2, "big")
             print(report(summary, time.perf_counter() - start), flush=True)
-        with h5py.File(folder / "w1.h5") as a, h5py.File(folder / "w2.h5") as b:
-            for name in a["variants"]:
-                for case in a[f"variants/{name}/peaks"]:
-                    x = a[f"variants/{name}/peaks/{case}/recovery/atm/max"][()]
-                    y = b[f"variants/{name}/peaks/{case}/recovery/atm/max"][()]
-                    assert np.array_equal(x, y), name
-        print(f"2 workers against 1 on {args.scaling} variants: "
-              f"{times[1] / times[2]:.2f}x (computing phases; files identical)", flush=True)
-        print(f"# {load()}", flush=True)
-        start = time.perf_counter()
-        summary = sweep(package, folder, args.variants, 2, "big")
-        total = time.perf_counter() - start
-        print(report(summary, total), flush=True)
-        print(f"# {load()}", flush=True)
+            print(f"# {load()}", flush=True)
 
 
 if __name__ == "__main__":
