@@ -239,6 +239,10 @@ def run_sweep(
         side folder, and the same call resumes from it.
     """
     package_file, output = Path(package_file), Path(output)
+    if output.is_dir() or not output.parent.is_dir():
+        problem = ("is a directory, expected an output file name" if output.is_dir() else
+                   f"output directory {output.parent} does not exist")
+        raise InputError(problem, file=str(output))
     package = read_package(package_file)
     variants: Variants = read_variants(variants_path, package.component.n_modes)
     manifest = {"package_sha256": sha256(package_file), "variants_source": variants.source,
