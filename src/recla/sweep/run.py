@@ -19,6 +19,7 @@ read here, so the workers need no access to the files.
 
 from __future__ import annotations
 
+import logging
 import os
 import time
 import warnings
@@ -142,7 +143,8 @@ def _client(workers: int, scheduler: str | None, client: Any) -> Iterator[tuple[
         warnings.filterwarnings("ignore", message="Port .* is already in use")
         with config.set({"distributed.nanny.pre-spawn-environ": environ}):
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   host="127.0.0.1", dashboard_address=None, silence_logs=40)
+                                   host="127.0.0.1", dashboard_address=None,
+                                   silence_logs=logging.CRITICAL)
     with cluster, Client(cluster) as local:
         yield local, workers
 
