@@ -6,6 +6,7 @@ The folder holds the model files of a CLA at scale, and ``summary.json`` describ
     DIR/sc.h5           the SC-LV demo's spacecraft, 13 fixed-interface modes
     DIR/sc_changed.h5   the same after the SC-LV demo's design change, paired by MAC
     DIR/summary.json    sizes, mass, and the eigen-solver cost estimate for 100 modes
+    DIR/mesh.png        the mesh seen from the side, and the load cases
 
 then, for example::
 
@@ -25,6 +26,7 @@ from recla.demos import lv_model, sclv
 from recla.dynamics.eigencost import EigenCost, estimate
 from recla.io.atomic import atomic_folder, write_json
 from recla.io.models import write_component, write_main
+from recla.report.figures import save_figure
 from recla.studies.study import Progress
 
 N_MODES = 100
@@ -51,6 +53,33 @@ def summary(model: lv_model.LaunchVehicleModel, n_system: int,
     }
 
 
+def mesh_figure(model: lv_model.LaunchVehicleModel) -> Any:
+    """The nodes seen along y, each section in its colour, and the two load cases' forces."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(9, 6), layout="constrained")
+    ax, loads = fig.subplots(1, 2, width_ratios=[1, 1.6])
+    xyz = model.nodes
+    front = xyz[:, 1] <= 1e-9
+    for s in lv_model.SECTIONS:
+        inside = front & (xyz[:, 2] >= s.z0 - 1e-9) & (xyz[:, 2] <= s.z1 + 1e-9)
+        ax.plot(xyz[inside, 0], xyz[inside, 2], ".", markersize=1.5, label=s.name)
+    ax.set_aspect("equal")
+    ax.set_xticks([-2, 0, 2])
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+    ax.set_title(f"{model.main.n_dofs} DOFs, {model.n_quads} shells, {model.n_beams} beams",
+                 fontsize=9)
+    ax.legend(fontsize=8, markerscale=6, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    for name, case in model.main.loads.items():
+        loads.plot(case.time, case.force.sum(axis=0) / 1e3, label=f"{name} (sum of forces)")
+    loads.set_xlabel("time (s)")
+    loads.set_ylabel("force (kN)")
+    loads.set_yscale("symlog", linthresh=10.0)
+    loads.legend(fontsize=8)
+    return fig
+
+
 def main(output: str | Path, dof: int = 100_000, progress: Progress | None = None) -> None:
     """``recla demo lv --dof N -o DIR``: build the models and write them to ``DIR``.
 
@@ -71,5 +100,6 @@ def main(output: str | Path, dof: int = 100_000, progress: Progress | None = Non
         write_component(folder / "sc.h5", parts.original)
         write_component(folder / "sc_changed.h5", parts.paired)
         write_json(folder / "summary.json", summary(model, int(system.K.shape[0]), cost))
+        save_figure(mesh_figure(model), folder / "mesh.png")
     print(f"wrote {output}/lv.h5 ({model.main.n_dofs} DOFs), sc.h5, sc_changed.h5, "
-          "summary.json")
+          "summary.json, mesh.png")
