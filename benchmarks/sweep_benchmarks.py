@@ -6,7 +6,9 @@ sweeps Monte Carlo variants of its spacecraft (every mode's stiffness uniform in
 modes 1-3's mass lognormal with sigma 0.05) by the conversion method, with the trust verdict:
 
 1. 200 variants on one worker, then on two (``LocalCluster``, one thread each): the ratio of
-   the computing phases (cluster start-up reported apart);
+   the computing phases (cluster start-up reported apart), beside the control: what two
+   pure-Python processes get against one on the machine at that moment (2.0 on two free
+   cores);
 2. ``--variants`` variants on two workers, end to end (reading, cluster, computing, recording,
    assembly), with the time per variant and dask's overhead: the workers' wall time not spent
    in the variants themselves, per variant.
@@ -19,6 +21,8 @@ from __future__ import annotations
 
 import argparse
 import os
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -45,6 +49,21 @@ mass = {{ modes = [1, 2, 3], distribution = "lognormal", sigma = 0.05 }}
 def load() -> str:
     one, five, fifteen = os.getloadavg()
     return f"load average {one:.1f}, {five:.1f}, {fifteen:.1f} on {os.cpu_count()} cores"
+
+
+SPIN = "import time\nt = time.perf_counter()\ns = 0\nfor i in range(20_000_000): s += i\n" \
+       "print(time.perf_counter() - t)"
+
+
+def parallelism() -> float:
+    """What two processes get against one on this machine now: a pure-Python loop run alone,
+    then two at once; 2.0 on two free cores."""
+    alone = float(subprocess.run([sys.executable, "-c", SPIN], capture_output=True, text=True,
+                                 check=True).stdout)
+    pair = [subprocess.Popen([sys.executable, "-c", SPIN], stdout=subprocess.PIPE, text=True)
+            for _ in range(2)]
+    both = max(float(p.communicate()[0]) for p in pair)
+    return 2 * alone / both
 
 
 def package_file(folder: Path) -> Path:
@@ -90,7 +109,8 @@ def scaling(package: Path, folder: Path, count: int) -> None:
                 y = b[f"variants/{name}/peaks/{case}/recovery/atm/max"][()]
                 assert np.array_equal(x, y), name
     print(f"2 workers against 1 on {count} variants: {times[1] / times[2]:.2f}x (computing "
-          "phases; files identical)", flush=True)
+          f"phases; files identical); two processes against one on this machine now: "
+          f"{parallelism():.2f}x", flush=True)
 
 
 def main() -> None:
