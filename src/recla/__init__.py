@@ -15,11 +15,16 @@ of the changed structure from those truncated modes and the changed component's 
     prediction = recla.predict(package, changed, method="conversion")    # the spacecraft
     prediction.trust.verdict
 
+Many variants at once, on dask.distributed (``recla sweep``; the ``sweep`` extra)::
+
+    summary = recla.run_sweep("cla.h5", "variants.toml", "sweep.h5",
+                              recla.SweepOptions(method="conversion"), workers=2)
+
 The package is a stack of subpackages along the pipeline; each imports only from those
 before it (docs/architecture.md)::
 
     errors, tolerances, checks, values -> fe -> dynamics -> cms -> cla -> results
-        -> reanalysis -> studies -> io -> nastran -> report -> cli, demos
+        -> reanalysis -> studies -> io -> nastran -> report -> sweep -> demos -> cli
 
 Sets and coordinates
 --------------------
@@ -51,6 +56,8 @@ from recla.cms.interface import (
     net_load_recovery,
     with_interface_recovery,
 )
+from recla.demos.lv_model import launch_vehicle
+from recla.dynamics.eigencost import EigenCost
 from recla.dynamics.integrate import Response, solve_coupled, solve_modal
 from recla.dynamics.modal import Modes, normal_modes
 from recla.errors import InputError, NumericalError, ReclaError
@@ -84,6 +91,9 @@ from recla.results.labels import ResponseLabels, response_labels
 from recla.results.peaks import Envelope, Peaks, case_peaks, envelope
 from recla.results.percent import PercentDiff, compare_peaks, pct_diff
 from recla.results.srs import default_frequencies, shock_response_spectra
+from recla.sweep.run import SweepSummary, run_sweep
+from recla.sweep.spec import Variants, read_variants, scaled_component
+from recla.sweep.variant import SweepOptions
 from recla.version import __version__
 
 __all__ = [
@@ -93,6 +103,7 @@ __all__ = [
     "CraigBampton",
     "DampingRule",
     "Deviation",
+    "EigenCost",
     "Envelope",
     "FEComponent",
     "InputError",
@@ -111,7 +122,10 @@ __all__ = [
     "Recovery",
     "Response",
     "ResponseLabels",
+    "SweepOptions",
+    "SweepSummary",
     "Trust",
+    "Variants",
     "Verdict",
     "__version__",
     "assess",
@@ -125,6 +139,7 @@ __all__ = [
     "envelope",
     "export_csv",
     "export_op4",
+    "launch_vehicle",
     "net_load_recovery",
     "normal_modes",
     "pair_modes",
@@ -141,9 +156,12 @@ __all__ = [
     "read_response_labels",
     "read_responses",
     "read_summary",
+    "read_variants",
     "reanalyze",
     "response_labels",
     "run_cla",
+    "run_sweep",
+    "scaled_component",
     "shock_response_spectra",
     "solve_coupled",
     "solve_modal",

@@ -20,6 +20,10 @@ def _demo(args: argparse.Namespace) -> None:
         from recla.demos import nastran_report
 
         nastran_report.main(args.output, sweep=args.sweep, progress=progress("nastran"))
+    elif args.name == "lv":
+        from recla.demos import lv_report
+
+        lv_report.main(args.output, dof=args.dof, progress=progress("lv"))
     else:
         from recla.demos import sclv_report
 
@@ -37,21 +41,30 @@ def register(sub: Any) -> None:
         "(a Nastran CB set) on the real inboard, a 30 % stiffer outboard under TOES (needs "
         "pyyeti). Each writes its tables, "
         "summary.json, figures and model files into DIR, built in a temporary folder beside "
-        "it and renamed into place when complete.",
+        "it and renamed into place when complete. lv: a launch vehicle at scale, a shell "
+        "model of about --dof DOFs carrying the SC-LV spacecraft, with two load cases; it "
+        "writes the model files (lv.h5, sc.h5, sc_changed.h5) and summary.json, ready for "
+        "recla cla and recla reanalyze.",
         examples="  recla demo beam -o demo-output/beam\n"
                  "  recla demo sclv --size small -o /tmp/sclv\n"
-                 "  recla demo nastran -o demo-output/nastran",
+                 "  recla demo nastran -o demo-output/nastran\n"
+                 "  recla demo lv --dof 100000 -o /tmp/lv && "
+                 "recla cla /tmp/lv/lv.h5 /tmp/lv/sc.h5 -o /tmp/cla.h5 --modes 100",
         run=_demo,
     )
-    p.add_argument("name", choices=["beam", "sclv", "nastran"],
+    p.add_argument("name", choices=["beam", "sclv", "nastran", "lv"],
                    help="which demonstration: beam (the paper's two beams), sclv (the "
-                        "spacecraft on a launch vehicle; --size small for a quick look) or "
-                        "nastran (pyyeti's real outboard on the real inboard)")
+                        "spacecraft on a launch vehicle; --size small for a quick look), "
+                        "nastran (pyyeti's real outboard on the real inboard) or lv (a shell "
+                        "launch vehicle of --dof DOFs, for scale)")
     p.add_argument("--size", default="full", choices=["full", "small"],
                    help="sclv: the paper's model size (default), or a coarse one for a quick "
                         "look")
     p.add_argument("--sweep", action=argparse.BooleanOptionalAction, default=True,
                    help="also sweep the number of retained modes, for the error and trust "
                         "figures (default; --no-sweep skips it, the slow part)")
+    p.add_argument("--dof", type=int, default=100_000, metavar="N",
+                   help="lv: the launch vehicle's size in DOFs, about (default 100000; "
+                        "1000 to 2000000)")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR",
                    help="the folder to write (replaced only when the new one is complete)")

@@ -30,6 +30,9 @@ OPTIONS: Mapping[str, str] = {
     "srs_band": "--srs-band",
     "srs_rows": "--srs-rows",
     "worst": "--worst",
+    "workers": "--workers",
+    "dof": "--dof",
+    "scheduler": "--scheduler",
 }
 """The option that sets each library parameter."""
 

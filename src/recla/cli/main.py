@@ -25,7 +25,7 @@ from contextlib import contextmanager
 from types import FrameType
 from typing import Any
 
-from recla.cli import analysis, demo, model, nastran, results
+from recla.cli import analysis, demo, model, nastran, results, sweep
 from recla.cli.common import EXIT_USER_ERROR, Parser, input_files
 from recla.cli.errors import describe, describe_warning
 from recla.errors import ReclaError
@@ -54,7 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="print recla's version and exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser,
                                 metavar="COMMAND")
-    for module in (nastran, model, analysis, results, demo):
+    for module in (nastran, model, analysis, results, sweep, demo):
         module.register(sub)
     return parser
 
@@ -124,8 +124,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     except (KeyboardInterrupt, Terminated) as interrupt:
         signum = interrupt.signum if isinstance(interrupt, Terminated) else signal.SIGINT
-        print(f"{name}: interrupted by {signal.Signals(signum).name}; no partial output is "
-              "left", file=sys.stderr)
+        note = getattr(args, "interrupt_note", "no partial output is left")
+        print(f"{name}: interrupted by {signal.Signals(signum).name}; {note}", file=sys.stderr)
         return 128 + int(signum)
     except Exception as bug:
         if os.environ.get("RECLA_TRACEBACK"):
