@@ -80,6 +80,23 @@ DEPENDENT_RTOL = 1e-10
 """Basis directions whose Jacobi-scaled ``M + K`` eigenvalue is below this fraction of the
 largest are linearly dependent."""
 
+ENRICH_RTOL = 1e-12
+"""An enrichment direction whose energy norm, after orthogonalisation against the basis before
+it (Jacobi-scaled), is below this is already in that basis and is dropped
+(:mod:`recla.reanalysis.orthogonal`). Such a direction's main-structure part is a difference
+of numbers of order 1 (``I - phi_c^T M_c phi_c``), known to about ``eps``; at ``1e-12`` it is
+still known to about ``2e-4`` of itself. On the real model, directions down to ``1e-13``
+carry real information (measured against an exact projection of the whole system)."""
+
+NOISE_FACTOR = 100.0
+"""An enrichment direction must also exceed this multiple of the rounding level seen in the
+data (the most negative eigenvalue of a Gram matrix that must be semidefinite)."""
+
+QUASI_STATIC_FACTOR = 10.0
+"""Modes of a reduced changed system above this multiple of the highest frequency the data
+describe (the changed component's highest fixed-interface mode, the package's highest mode)
+are solved quasi-statically (:func:`recla.reanalysis.solve.reduce_changed_system`)."""
+
 DAMPING_ON_STATIC_RTOL = 1e-12
 """Projected damping on massless coordinates above this fraction of ``max|C|`` is refused."""
 

@@ -10,7 +10,7 @@ import pytest
 from recla.cli.main import main as recla
 from recla.demos import beam
 from recla.io.atomic import new_file_mode
-from recla.reanalysis.methods import METHODS
+from recla.studies.study import STUDY_METHODS as METHODS
 from recla.studies.study import Study
 
 N_CASES = len(beam.ELASTIC_CASES) * len(METHODS) * 2 * 2  # outputs x references

@@ -13,7 +13,7 @@ from recla.cli.main import main as recla
 from recla.demos import sclv
 from recla.demos import sclv_model as model
 from recla.demos.sclv_report import write_inputs
-from recla.reanalysis.methods import METHODS
+from recla.studies.study import STUDY_METHODS as METHODS
 
 N_J = model.N_RIGID + model.N_ELASTIC
 

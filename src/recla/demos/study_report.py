@@ -21,6 +21,8 @@ LABELS = {
     "residual-guyan": "residual flexibility, Guyan (Eq. 34)",
     "residual-vectors": "residual vectors (Eq. 8 + residual mass)",
     "enriched": "enriched (component modes)",
+    "enriched-residual": "enriched + residual vectors (auto)",
+    "auto": "auto",
 }
 """Legend labels of the histories and methods."""
 

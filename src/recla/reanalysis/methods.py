@@ -43,11 +43,19 @@ from numpy.typing import NDArray
 from recla.cla.package import ClaPackage
 from recla.cms.component import CraigBampton
 from recla.errors import InputError
+from recla.reanalysis.orthogonal import orthogonal_blocks
 from recla.tolerances import RESIDUAL_RTOL
 from recla.values import Value
 
 Method = Literal[
-    "projection", "conversion", "residual", "residual-guyan", "residual-vectors", "enriched"
+    "projection",
+    "conversion",
+    "residual",
+    "residual-guyan",
+    "residual-vectors",
+    "enriched",
+    "enriched-residual",
+    "auto",
 ]
 """The name of a reanalysis method (:data:`METHODS`)."""
 
@@ -179,21 +187,14 @@ def _residual_basis(
     package: ClaPackage, changed: CraigBampton, residual_mass: bool, condense: bool
 ) -> Galerkin:
     """The package's modes plus the residual vectors (module notes, "Residual flexibility")."""
-    if package.residual is None:
-        raise InputError(
-            "is missing: the residual methods need the vendor's residual flexibility",
-            model="package", dataset="/residual",
-        )
+    X, X_o, H = _residual_vectors(package)
     B, O, M0, K0, C0 = _package_basis(package)
-    G = package.residual.flexibility
-    g, U = la.eigh(G)
-    keep = g > RESIDUAL_RTOL * max(float(g.max(initial=0.0)), 1e-300)
-    V = U[:, keep] / np.sqrt(g[keep])
-    n_w = V.shape[1]
-    H = V.T @ package.residual.mass @ V if residual_mass else np.zeros((n_w, n_w))
-    B = np.hstack([B, G @ V])
+    n_w = X.shape[1]
+    if not residual_mass:
+        H = np.zeros((n_w, n_w))
+    B = np.hstack([B, X])
     M0, K0, C0 = la.block_diag(M0, H), la.block_diag(K0, np.eye(n_w)), la.block_diag(C0, 0 * H)
-    O = np.hstack([O, package.residual.outputs @ V])
+    O = np.hstack([O, X_o])
     n_m = B.shape[1] - n_w
     force = np.vstack([np.eye(n_m), np.zeros((n_w, n_m))])
     main_M, main_K, main_C = _minus_component(package, B, (M0, K0, C0))
@@ -203,24 +204,98 @@ def _residual_basis(
     )
 
 
-def _enriched_basis(package: ClaPackage, changed: CraigBampton) -> Galerkin:
-    """``[phi_hat, E]``: the modes with their q rows zeroed, plus unit vectors on q."""
-    B0, O, M0, K0, C0 = _package_basis(package)
-    n_i, n_r = changed.n_modes, B0.shape[1]
-    main_M, main_K, main_C = _minus_component(package, B0, (M0, K0, C0))
-    B = np.hstack([B0, np.vstack([np.eye(n_i), np.zeros((changed.n_b, n_i))])])
-    B[:n_i, :n_r] = 0.0
-    force = np.vstack([np.eye(n_r), np.zeros((n_i, n_r))])
-    zero = np.zeros((n_i, n_i))
+def _residual_vectors(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
+    """The residual vectors ``X = G V`` at c and o, with unit stiffness, and their mass
+    ``H = V^T mass V`` (module notes, "Residual flexibility")."""
+    if package.residual is None:
+        raise InputError(
+            "is missing: the residual methods need the vendor's residual flexibility",
+            model="package", dataset="/residual",
+        )
+    G = package.residual.flexibility
+    g, U = la.eigh(G)
+    keep = g > RESIDUAL_RTOL * max(float(g.max(initial=0.0)), 1e-300)
+    V = U[:, keep] / np.sqrt(g[keep])
+    return G @ V, package.residual.outputs @ V, V.T @ package.residual.mass @ V
+
+
+def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool) -> Galerkin:
+    """``[Phi, Psi] + E_perp (+ X_perp)``: the package's modes, unit vectors on q and (with
+    ``residual``) the residual vectors, orthogonalised in that order.
+
+    Notes
+    -----
+    The raw columns are the modes ``[Phi, Psi]``, the unit vectors ``E`` on the component's
+    modal coordinates and the residual vectors ``X``. The original system's mass and
+    stiffness in them are known from the package without the main structure: ``I`` and
+    ``diag(omega^2)`` on the modes, ``M_c`` and ``K_c`` on ``E`` (only the component has q),
+    ``H`` and ``I`` on ``X``, and zero between modes and ``X`` (``X`` is the residual of the
+    dropped modes). :func:`~recla.reanalysis.orthogonal.orthogonal_blocks` makes them
+    orthogonal in ``N = M + K / max(k_i)`` block by block: ``E`` against the modes, then ``X``
+    against both, keeping the modes whole (see that module for why).
+
+    Forces: a load on the main structure does nothing to ``E`` (``E^T F = 0``), so the
+    orthogonalised ``E`` get the exact generalised force ``-a^T f_j``. The part of ``X``
+    outside the modes and ``E`` would need the dropped modes' forces, which the package does
+    not hold: like every residual method, it gets none.
+    """
+    c = package.component
+    n_i = c.n_modes
+    B0, O0, M0, K0, C0 = _package_basis(package)
+    n_p = B0.shape[1]
+    E = np.vstack([np.eye(n_i), np.zeros((c.n_b, n_i))])
+    parts_c, parts_o = [B0, E], [O0, np.zeros((O0.shape[0], n_i))]
+    sizes = [n_p, n_i]
+    M0x, K0x, C0x = M0, K0, C0
+    if residual:
+        X, X_o, H = _residual_vectors(package)
+        parts_c.append(X)
+        parts_o.append(X_o)
+        sizes.append(X.shape[1])
+        M0x, K0x, C0x = la.block_diag(M0, H), la.block_diag(K0, np.eye(H.shape[0])), \
+            la.block_diag(C0, 0 * H)
+    R_c, R_o = np.hstack(parts_c), np.hstack(parts_o)
+    known = np.r_[np.arange(n_p), n_p + n_i + np.arange(R_c.shape[1] - n_p - n_i)]
+    e = n_p + np.arange(n_i)
+    n = R_c.shape[1]
+    main = []
+    for system, comp in ((M0x, c.M), (K0x, c.K), (C0x, c.C)):
+        A = np.zeros((n, n))
+        A[np.ix_(known, known)] = system - R_c[:, known].T @ comp @ R_c[:, known]
+        main.append(A)  # the main structure does not see q: zero on E
+    scale = float(np.max(c.k_i, initial=1.0)) or 1.0
+    N = np.zeros((n, n))
+    N[np.ix_(known, known)] = M0x + K0x / scale
+    N[:, e] = R_c.T @ (c.M + c.K / scale) @ E
+    N[e, :] = N[:, e].T
+    blocks = np.split(np.arange(n), np.cumsum(sizes)[:-1])
+    T, kept = orthogonal_blocks((N + N.T) / 2, blocks)
+    force = T[:n_p].T.copy()
+    force[kept[0] + kept[1]:] = 0.0
+    main_M, main_K = (_semidefinite(T.T @ A @ T) for A in main[:2])
+    main_C = T.T @ main[2] @ T  # modal damping seen through the basis may be indefinite
     return Galerkin(
-        B=B,
-        main_M=la.block_diag(main_M, zero),
-        main_K=la.block_diag(main_K, zero),
-        main_C=la.block_diag(main_C, zero),
-        to_outputs=np.hstack([O, np.zeros((O.shape[0], n_i))]),
-        force=force,
-        coords=projection(package.component, changed),
+        B=R_c @ T, main_M=main_M, main_K=main_K, main_C=main_C, to_outputs=R_o @ T,
+        force=force, coords=projection(package.component, changed),
     )
+
+
+def _semidefinite(A: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``A`` with its negative eigenvalues set to zero.
+
+    The main structure's mass and stiffness seen through a basis are semidefinite;
+    through an enriched basis they are differences like ``I - phi_c^T M_c phi_c`` scaled up
+    in nearly dependent directions, whose rounding can show as small negative eigenvalues
+    (-6e-7 of the largest on the paper's beam, in a massless direction).
+    """
+    lam, U = la.eigh((A + A.T) / 2)
+    return (U * np.maximum(lam, 0.0)) @ U.T
+
+
+def chosen_method(package: ClaPackage) -> Method:
+    """The method ``auto`` runs on ``package``: the most complete basis it allows,
+    ``enriched-residual`` with the vendor's residual flexibility, else ``enriched``."""
+    return "enriched-residual" if package.residual is not None else "enriched"
 
 
 METHODS: Mapping[Method, Callable[[ClaPackage, CraigBampton], Galerkin]] = {
@@ -229,11 +304,15 @@ METHODS: Mapping[Method, Callable[[ClaPackage, CraigBampton], Galerkin]] = {
     "residual": lambda package, changed: _residual_basis(package, changed, False, False),
     "residual-guyan": lambda package, changed: _residual_basis(package, changed, False, True),
     "residual-vectors": lambda package, changed: _residual_basis(package, changed, True, False),
-    "enriched": _enriched_basis,
+    "enriched": lambda package, changed: _enriched_basis(package, changed, residual=False),
+    "enriched-residual": lambda package, changed: _enriched_basis(package, changed, True),
+    "auto": lambda package, changed: METHODS[chosen_method(package)](package, changed),
 }
 """Reanalysis methods by name: each builds its Galerkin basis from the package (a hook)."""
 
-NEEDS_RESIDUAL: tuple[Method, ...] = ("residual", "residual-guyan", "residual-vectors")
+NEEDS_RESIDUAL: tuple[Method, ...] = (
+    "residual", "residual-guyan", "residual-vectors", "enriched-residual"
+)
 """Methods that need the vendor's residual flexibility in the package."""
 
 
@@ -245,5 +324,9 @@ DESCRIPTIONS: Mapping[Method, str] = {
     "residual-guyan": "residual flexibility in its Guyan form, Eq. 34",
     "residual-vectors": "Eq. 8 plus the residual vectors' own inertia (Engels' residual mass)",
     "enriched": "the system modes plus unit vectors on the component's modal coordinates",
+    "enriched-residual": "enriched plus the vendor's residual vectors (the main structure's "
+    "missing flexibility at the interface)",
+    "auto": "the most complete basis the package allows: enriched-residual with residual "
+    "flexibility, else enriched",
 }
 """One line on each method, for help texts and reports."""

@@ -35,8 +35,13 @@ from recla.dynamics.integrate import Response, solve_coupled, solve_modal, stati
 from recla.dynamics.modal import Modes, normal_modes
 from recla.dynamics.superposition import superpose
 from recla.errors import InputError, NumericalError
-from recla.reanalysis.methods import METHODS, Method
-from recla.tolerances import DAMPING_ON_STATIC_RTOL, DEPENDENT_RTOL, SEMIDEFINITE_RTOL
+from recla.reanalysis.methods import METHODS, Method, chosen_method
+from recla.tolerances import (
+    DAMPING_ON_STATIC_RTOL,
+    DEPENDENT_RTOL,
+    QUASI_STATIC_FACTOR,
+    SEMIDEFINITE_RTOL,
+)
 from recla.values import Value
 
 DampingRule = Literal["modal", "projected"]
@@ -97,7 +102,7 @@ class Reanalysis(Value):
     Attributes
     ----------
     method : Method
-        The method used.
+        The method asked for.
     damping : {"modal", "projected"}
         The damping rule used.
     frequency_hz : ndarray
@@ -110,6 +115,13 @@ class Reanalysis(Value):
     damping: DampingRule
     frequency_hz: NDArray[np.float64]
     responses: Mapping[str, CaseResponse]
+    chosen_method: Method | None = None
+    """For ``"auto"``, the method it chose (:func:`recla.reanalysis.methods.chosen_method`)."""
+
+    @property
+    def basis(self) -> Method:
+        """The method whose basis was used: ``chosen_method`` for ``"auto"``, else ``method``."""
+        return self.chosen_method or self.method
 
 
 def check_changed(package: ClaPackage, changed: CraigBampton) -> None:
@@ -198,15 +210,40 @@ def reduce_changed_system(
             IndefiniteMassWarning,
             stacklevel=2,
         )
+    cutoff = QUASI_STATIC_FACTOR * max(
+        float(changed.frequency_hz.max(initial=0.0)), float(package.frequency_hz.max(initial=0.0))
+    )
     return ReducedSystem(
         M=M_r,
         C=C_r,
         K=K_r,
-        modes=normal_modes(M_r, K_r),
+        modes=quasi_static_above(normal_modes(M_r, K_r), cutoff),
         to_component=c.T @ g.B @ T,
         to_outputs=g.to_outputs @ T,
         force=T.T @ g.force,
     )
+
+
+def quasi_static_above(modes: Modes, cutoff_hz: float) -> Modes:
+    """The modes above ``cutoff_hz`` moved to the static modes, as ``phi / omega``.
+
+    Notes
+    -----
+    A static mode ``psi`` with ``psi^T K psi = 1`` follows its force, ``q = psi^T F``
+    (:func:`recla.dynamics.integrate.static_response`), so ``psi = phi / omega`` gives the
+    mode's quasi-static response ``phi phi^T F / omega^2`` and its acceleration from the
+    force's second derivative. A reduced basis can hold directions of almost no mass (the
+    residual vectors of massless beam rotations): their Ritz frequencies are thousands of
+    times above anything the package or the component describes (7 MHz on the paper's beam,
+    whose highest mode is 2.2 kHz), and a load that starts with a step makes them ring at
+    the amplitude of the load over their tiny mass. Above :data:`QUASI_STATIC_FACTOR` times the
+    highest frequency of the data they are solved quasi-statically instead.
+    """
+    high = modes.omega > 2 * np.pi * cutoff_hz
+    if not high.any():
+        return modes
+    Psi = np.hstack([modes.Psi, modes.Phi[:, high] / modes.omega[high]])
+    return Modes(modes.omega[~high], modes.Phi[:, ~high], Psi)
 
 
 def nearest_damping(
@@ -275,7 +312,10 @@ def reanalyze(
         * ``"residual"``, ``"residual-guyan"``, ``"residual-vectors"``: the modes plus the
           vendor's residual vectors (Eq. 8; its Guyan form, Eq. 34; with their own residual
           mass); they need the package's residual flexibility;
-        * ``"enriched"``: the modes plus unit vectors on the component's modal coordinates.
+        * ``"enriched"``: the modes plus unit vectors on the component's modal coordinates;
+          ``"enriched-residual"`` adds the residual vectors (needs the residual flexibility);
+        * ``"auto"``: the most complete of these the package allows
+          (:func:`recla.reanalysis.methods.chosen_method`), recorded in ``chosen_method``.
     damping : {"modal", "projected"}
         ``"modal"`` gives each mode of the reduced system the damping ratio of the original
         mode nearest in frequency, the rule the re-run CLA follows. ``"projected"`` uses the
@@ -298,5 +338,6 @@ def reanalyze(
             changed, load.time, x.map(reduced.to_component), x.map(reduced.to_outputs)
         )
     return Reanalysis(
-        method=method, damping=damping, frequency_hz=reduced.frequency_hz, responses=responses
+        method=method, damping=damping, frequency_hz=reduced.frequency_hz, responses=responses,
+        chosen_method=chosen_method(package) if method == "auto" else None,
     )

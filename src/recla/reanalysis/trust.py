@@ -1,22 +1,25 @@
 """How far to trust a reanalysis, from the spacecraft side's data alone.
 
 The true error of a reanalysis is its deviation from the re-run CLA, which needs the launch
-vehicle. The indicator here needs only the package and the changed component. It adds two
-estimates, group by group, both measured in ``max_dev`` against the enriched reanalysis
-(the most complete basis the package allows, :data:`recla.reanalysis.methods.METHODS`):
+vehicle. The indicator here needs only the package and the changed component. Group by group
+it adds three terms, in ``max_dev`` units (fractions of the peak), all measured on the
+companion: the ``auto`` reanalysis, the most complete basis the package allows
+(:func:`recla.reanalysis.methods.chosen_method`):
 
-* **method spread** ``|y_method - y_enriched|``: what the method's own basis misses beyond
-  the enriched one. Zero for the enriched method itself.
-* **truncation** ``|y_enriched(n_j) - y_enriched(n_j')|``: how much the enriched answer
-  moves when the package is cut back to about half its elastic modes, ``n_j'`` (whole clusters,
-  every rigid-body mode kept). It stands in for what the modes the vendor did not keep would
-  change, including the original CLA's own truncation error, on the assumption that the
-  response converges at least as fast over the modes beyond ``n_j`` as over the last half of
-  those kept.
+* **method spread** ``|y_method - y_auto|``: what the method's own basis misses beyond the
+  companion's. Zero for the companion's own method.
+* **truncation** ``|y_auto(n_j) - y_auto(n_j')|``: how much the companion's answer moves when
+  the package is cut back to about half its elastic modes, ``n_j'`` (whole clusters, every
+  rigid-body mode kept): the convergence seen over the modes kept.
+* **tail** (:func:`recla.reanalysis.convergence.octave_tail`): what modes like the top
+  retained octave, moved up octave by octave and driven by the actual loads, would add: the
+  convergence not yet seen.
 
-``estimate = spread + truncation``, in ``max_dev`` units (a fraction of the peak). The verdict
-reads it on the spacecraft's recovered outputs (:func:`judged_groups`) against :data:`GOOD` and
-:data:`FAIR`. How well it tracks the true error on both demonstrations is in docs/trust.md.
+``estimate = max(spread + truncation + tail, RESOLUTION)``. The verdict reads it on the
+spacecraft's recovered outputs (:func:`judged_groups`) against :data:`GOOD` and :data:`FAIR`.
+The share of the load resultants' spectrum above the highest retained mode
+(:func:`recla.reanalysis.convergence.load_above`) is reported beside it. How well it tracks
+the true error on the accuracy case set is in docs/accuracy.md.
 """
 
 from __future__ import annotations
@@ -30,7 +33,8 @@ import numpy as np
 from recla.cla.package import ClaPackage, truncated
 from recla.cms.component import CraigBampton
 from recla.dynamics.modal import splits_cluster
-from recla.reanalysis.methods import Method
+from recla.reanalysis.convergence import load_above, octave_tail
+from recla.reanalysis.methods import Method, chosen_method
 from recla.reanalysis.solve import DampingRule, Reanalysis, reanalyze
 from recla.results.compare import compare
 from recla.values import Value
@@ -44,8 +48,17 @@ GOOD = 0.05
 FAIR = 0.20
 """An estimate up to this fraction of the peak response reads "fair"; above it, "poor"."""
 
-COMPANION: Method = "enriched"
+COMPANION: Method = "auto"
 """The method every other method is measured against."""
+
+RESOLUTION = 1e-3
+"""The estimate never reads below this fraction of the peak: the indicator does not resolve
+smaller errors (on the SC-LV model at 5+8 modes the displacement errors of 1.3e-4 of the
+peak, drift-dominated, were underestimated by up to 5 times)."""
+
+LOAD_ABOVE_NOTE = 0.2
+"""A share of the load spectrum above the highest retained mode beyond this is reported in
+the verdict's explanation."""
 
 COARSER_FRACTION = 0.5
 """The coarser truncation keeps this fraction of the package's elastic modes."""
@@ -64,11 +77,12 @@ class TrustRow(Value):
     group: str
     spread: float
     truncation: float
+    tail: float = 0.0
 
     @property
     def estimate(self) -> float:
-        """``spread + truncation``."""
-        return self.spread + self.truncation
+        """``max(spread + truncation + tail, RESOLUTION)``."""
+        return max(self.spread + self.truncation + self.tail, RESOLUTION)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -85,12 +99,19 @@ class Trust(Value):
     failure : str or None
         Why the indicator could not be formed (a companion reanalysis failed); the verdict is
         then "unknown".
+    load_above : float
+        The largest share of the load resultants' amplitude spectrum above ``highest_hz``
+        (:func:`recla.reanalysis.convergence.load_above`).
+    highest_hz : float
+        The package's highest retained mode (Hz).
     """
 
     method: Method
     coarser_modes: int
     rows: tuple[TrustRow, ...]
     failure: str | None = None
+    load_above: float = 0.0
+    highest_hz: float = 0.0
 
     @classmethod
     def unavailable(cls, method: Method, reason: str) -> Trust:
@@ -135,19 +156,24 @@ class Trust(Value):
             )
         where = f"{worst.group} of case {worst.case!r}"
         pct = f"{100 * self.estimate:.3g} %"
+        note = ""
+        if self.load_above > LOAD_ABOVE_NOTE:
+            note = (f"; {100 * self.load_above:.0f} % of the load spectrum lies above the "
+                    f"highest retained mode ({self.highest_hz:.4g} Hz), where the estimate "
+                    "cannot see")
         if self.verdict == "good":
             return (
                 f"good: estimated error up to {pct} of the peak ({where}); the reanalysis can "
-                "stand in for a re-run CLA at this level"
+                f"stand in for a re-run CLA at this level{note}"
             )
         if self.verdict == "fair":
             return (
                 f"fair: estimated error up to {pct} of the peak ({where}); use it for trends "
-                "and design choices, and confirm the final loads with a re-run CLA"
+                f"and design choices, and confirm the final loads with a re-run CLA{note}"
             )
         return (
             f"poor: estimated error up to {pct} of the peak ({where}); do not use these "
-            "loads; ask the vendor for more modes, residual flexibility or a re-run CLA"
+            f"loads; ask the vendor for more modes, residual flexibility or a re-run CLA{note}"
         )
 
 
@@ -187,13 +213,15 @@ def companion_results(
     damping: DampingRule = "modal",
     best: Reanalysis | None = None,
 ) -> tuple[Reanalysis, Reanalysis | None]:
-    """The enriched reanalysis at the package's truncation (``best``, if already computed)
-    and at the next coarser one."""
+    """The companion reanalysis at the package's truncation (``best``, if already computed)
+    and at the next coarser one (with the residual flexibility of that truncation, where the
+    package has it)."""
     best = best or reanalyze(package, changed, method=COMPANION, damping=damping)
     n_coarse = coarser_truncation(package)
     if not n_coarse:
         return best, None
-    coarse_package = truncated(package, n_coarse, static=True)
+    coarse_package = truncated(package, n_coarse, static=True,
+                               residual=package.residual is not None)
     return best, reanalyze(coarse_package, changed, method=COMPANION, damping=damping)
 
 
@@ -227,7 +255,7 @@ def assess(
         Uses two (one for the enriched method) more reanalyses, with the result's damping
         rule.
     """
-    own = result if result.method == COMPANION else None
+    own = result if result.basis == chosen_method(package) else None
     best, coarse = companions or companion_results(package, changed, result.damping, own)
     if own is not None:
         best = own
@@ -238,13 +266,17 @@ def assess(
     if coarse is not None:
         moved = {(r.case, r.group): r.max_dev for r in compare(coarse.responses,
                                                                 best.responses, window)}
+    tail = octave_tail(package, best.responses)
     rows = tuple(
         TrustRow(
             case=case,
             group=group,
             spread=0.0 if best is result else value,
             truncation=moved.get((case, group), np.nan),
+            tail=tail.get((case, group), 0.0),
         )
         for (case, group), value in spread.items()
     )
-    return Trust(method=result.method, coarser_modes=n_coarse, rows=rows)
+    f = package.frequency_hz
+    return Trust(method=result.method, coarser_modes=n_coarse, rows=rows,
+                 load_above=load_above(package), highest_hz=float(f.max(initial=0.0)))

@@ -37,6 +37,9 @@ from recla.reanalysis.trust import Verdict, assess, companion_results, judged_gr
 from recla.results.compare import compare, frequency_error_pct, max_dev, peak_err
 from recla.values import Value
 
+STUDY_METHODS: tuple[Method, ...] = tuple(m for m in METHODS if m != "auto")
+"""The methods a study runs: all but ``auto``, which repeats one of them."""
+
 Progress = Callable[[str], None]
 """Called with a short message at each step of a study."""
 
@@ -67,7 +70,8 @@ class Scenario(Value):
     outputs : mapping of str to Output
         The histories the tables and figures show.
     methods : tuple of Method
-        The reanalysis methods to run.
+        The reanalysis methods to run (by default every method but ``auto``, which repeats
+        one of them and says which).
     sweep_elastic : tuple of int, optional
         Elastic-mode counts to sweep (whole clusters only are used); all by default.
     """
@@ -78,7 +82,7 @@ class Scenario(Value):
     n_rigid: int
     elastic_cases: tuple[int, ...]
     outputs: Mapping[str, Output]
-    methods: tuple[Method, ...] = tuple(METHODS)
+    methods: tuple[Method, ...] = STUDY_METHODS
     sweep_elastic: tuple[int, ...] = ()
 
 

@@ -1,0 +1,111 @@
+"""What the modes a CLA dropped would add, estimated from the modes it kept.
+
+Two spacecraft-side views of the response beyond the highest retained mode ``f_max``, used by
+the trust indicator (:mod:`recla.reanalysis.trust`):
+
+* :func:`octave_tail`: the retained modes of the top octave, ``(f_max / 2, f_max]``, moved up
+  by one octave, two, ... and driven by their own modal forces. The dropped modes are assumed
+  to be like the top retained ones (the same shapes at the component and the same forces),
+  only stiffer. Under a slow load they respond quasi-statically and each octave adds a
+  quarter of the one before; under a shock they respond dynamically and keep contributing, up
+  to the Nyquist frequency of the load's sampling. The sum over octaves of their largest
+  contribution to each response group, over the group's peak, is the estimate.
+* :func:`load_above`: the share of the load resultants' amplitude spectrum above ``f_max``.
+  The rigid-body modal forces are the resultants of the applied loads; what they hold above
+  ``f_max`` drives modes the package does not have. It is reported, not added: on the
+  demonstrations it is as large for loads whose truncation error is small (booster ignition)
+  as for those whose error is large (engine cutoff).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+from numpy.typing import NDArray
+
+from recla.cla.package import ClaPackage
+from recla.cms.recovery import CaseResponse
+from recla.dynamics.integrate import Response, solve_modal
+from recla.results.compare import response_groups
+
+MAX_OCTAVES = 12
+"""At most this many octaves above ``f_max`` are summed."""
+
+Key = tuple[str, str]
+
+
+def _group_rows(package: ClaPackage) -> dict[str, tuple[NDArray[np.float64], str]]:
+    """Each response group's rows in the package's modes, and the quantity it reads."""
+    rows: dict[str, tuple[NDArray[np.float64], str]] = {}
+    for q in ("d", "v", "a"):
+        rows[f"component/{q}"] = (package.phi_component, q)
+        rows[f"outputs/{q}"] = (package.phi_outputs, q)
+    for name, rec in package.component.recovery.items():
+        rows[f"recovery/{name}"] = (rec.matrix @ package.phi_component, rec.on)
+    return rows
+
+
+def octave_tail(
+    package: ClaPackage, reference: Mapping[str, CaseResponse]
+) -> dict[Key, float]:
+    """The top octave's modes moved up octave by octave: their summed contribution per case
+    and group, a fraction of the group's peak in ``reference`` (see the module notes).
+
+    Parameters
+    ----------
+    package : ClaPackage
+    reference : mapping of str to CaseResponse
+        The response whose peaks normalise the estimate (the best reanalysis).
+
+    Returns
+    -------
+    dict of (case, group) to float
+        0 for a package without elastic modes.
+    """
+    f = package.frequency_hz
+    out: dict[Key, float] = {}
+    elastic = f > 0
+    if not elastic.any():
+        return out
+    f_max = float(f.max())
+    top = elastic & (f > f_max / 2)
+    rows = _group_rows(package)
+    for case, load in package.loads.items():
+        groups = response_groups(reference[case])
+        nyquist = 0.5 / load.dt
+        sums = dict.fromkeys(groups, 0.0)
+        for k in range(1, MAX_OCTAVES + 1):
+            if f_max * 2.0 ** (k - 1) >= nyquist:
+                break
+            Q: Response = solve_modal(
+                package.omega[top] * 2.0**k, package.zeta[top], load.modal_force[top], load.dt
+            )
+            for group, y in groups.items():
+                if group not in rows:
+                    continue
+                R, on = rows[group]
+                peak = float(np.abs(y).max(initial=0.0))
+                if peak == 0.0:
+                    continue
+                part = R[:, top] @ getattr(Q, on)
+                sums[group] += float(np.abs(part).max(initial=0.0)) / peak
+        out.update({(case, group): value for group, value in sums.items()})
+    return out
+
+
+def load_above(package: ClaPackage) -> float:
+    """The largest share, over load cases, of the load resultants' amplitude spectrum above
+    the highest retained mode (0 without rigid-body modes or elastic modes)."""
+    rigid = package.frequency_hz == 0
+    if not rigid.any() or rigid.all():
+        return 0.0
+    f_max = float(package.frequency_hz.max())
+    share = 0.0
+    for load in package.loads.values():
+        spectrum = np.abs(np.fft.rfft(load.modal_force[rigid], axis=1)).sum(axis=0)
+        hz = np.fft.rfftfreq(load.modal_force.shape[1], load.dt)
+        total = float(spectrum.sum())
+        if total > 0:
+            share = max(share, float(spectrum[hz > f_max].sum()) / total)
+    return share

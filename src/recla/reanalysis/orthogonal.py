@@ -1,0 +1,83 @@
+"""Well-conditioned Ritz bases: blocks of vectors made orthonormal in an energy metric.
+
+A reanalysis basis is built from blocks whose system vectors are known only through their
+Gram matrices (the package gives the system's mass and stiffness in the basis, never the
+vectors themselves). :func:`orthogonal_blocks` turns raw blocks into an orthonormal basis
+block by block (Gram-Schmidt with block eigen-decompositions), and drops, within each new
+block, only the directions that the blocks before it already span. The first block is kept
+whole, so the span always contains it: an enriched basis always contains the package's modes.
+
+Dropping a whole eigen-direction of the combined Gram matrix instead (as a symmetric
+orthonormalisation would) can remove a direction of the first block itself: a system mode
+that is nearly a fixed-interface component mode has a small main-structure part, and the
+combination "mode minus its component part" is nearly zero. Removing it clamps the boundary
+of that mode. On the real model (pyyeti's outboard on its inboard) that made enrichment worse
+than the paper's methods (3.3 % against 1.7 % element-force error at 21 modes); keeping the
+first block whole gives 0.2 %.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import scipy.linalg as la
+from numpy.typing import NDArray
+
+from recla.tolerances import ENRICH_RTOL, NOISE_FACTOR
+
+
+def orthogonal_blocks(
+    N: NDArray[np.float64], blocks: Sequence[NDArray[np.int64]]
+) -> tuple[NDArray[np.float64], list[int]]:
+    """An ``N``-orthogonal basis of the raw columns, block by block.
+
+    Parameters
+    ----------
+    N : ndarray, shape (n, n)
+        Gram matrix of the raw columns in a positive definite metric (symmetric,
+        semidefinite up to rounding).
+    blocks : sequence of int arrays
+        Raw column indices of each block, in order. The first block must be ``N``-orthogonal
+        already (diagonal ``N``); it is kept whole.
+
+    Returns
+    -------
+    T : ndarray, shape (n, k)
+        New basis vectors as combinations of the raw columns: ``T^T N T`` is the identity
+        on every block after the first and ``N`` restricted to the first block on it.
+    sizes : list of int
+        How many columns of ``T`` each block contributes.
+
+    Notes
+    -----
+    Block ``b`` is orthogonalised against everything before it, ``Y_perp = Y - T c`` with
+    ``c = (T^T N T)^-1 T^T N Y``; its own Gram matrix ``G = Y^T N Y - (T^T N Y)^T c`` is
+    scaled to unit diagonal and decomposed, ``G = W diag(mu) W^T``. Directions with ``mu``
+    below :data:`~recla.tolerances.ENRICH_RTOL`, or below :data:`NOISE_FACTOR` times the
+    most negative ``mu`` (a Gram matrix cannot be indefinite, so that is the rounding level
+    of the data), are already in the span and are dropped; the others are scaled to unit
+    norm.
+    """
+    first = np.asarray(blocks[0], dtype=np.int64)
+    T = np.zeros((N.shape[0], first.size))
+    T[first, np.arange(first.size)] = 1.0
+    gram = N[np.ix_(first, first)]
+    sizes = [first.size]
+    for block in blocks[1:]:
+        cols = np.asarray(block, dtype=np.int64)
+        cross = T.T @ N[:, cols]
+        coef = la.solve(gram, cross, assume_a="sym") if T.shape[1] else cross
+        own = N[np.ix_(cols, cols)]
+        G = own - cross.T @ coef
+        d = np.sqrt(np.maximum(np.diag(own), 1e-300))
+        mu, W = la.eigh((G + G.T) / 2 / np.outer(d, d))
+        noise = max(-float(mu.min(initial=0.0)), 0.0)
+        keep = mu > max(ENRICH_RTOL, NOISE_FACTOR * noise)
+        W = (W[:, keep] / np.sqrt(mu[keep])) / d[:, None]
+        E = np.zeros((N.shape[0], cols.size))
+        E[cols, np.arange(cols.size)] = 1.0
+        T = np.hstack([T, (E - T @ coef) @ W])
+        gram = la.block_diag(gram, np.eye(W.shape[1]))
+        sizes.append(int(W.shape[1]))
+    return T, sizes
