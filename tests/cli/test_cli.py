@@ -27,6 +27,7 @@ from recla.demos import beam
 from recla.demos.beam_report import write_inputs
 from recla.io.hdf5 import sha256
 from recla.io.models import read_component, write_fe_component, write_main
+from recla.io.results import read_method
 from recla.reanalysis.methods import METHODS
 
 DT = 1e-2
@@ -202,6 +203,18 @@ def test_residual_flexibility_flows_file_to_file(flow):
            for m in METHODS}
     assert tip["enriched"] < tip["residual-vectors"] < tip["conversion"] < tip["projection"]
     assert tip["residual"] < tip["projection"]
+
+
+def test_auto_records_the_method_it_ran(flow):
+    """--method auto runs enriched-residual on a package with residual flexibility, says so,
+    stores both names, and its responses are those of enriched-residual."""
+    d: Path = flow["dir"]
+    assert flow["stdout"]["cla13r_auto.h5"].startswith(
+        f"{d / 'cla13r_auto.h5'}: auto (enriched-residual), damping modal")
+    assert read_method(d / "cla13r_auto.h5") == ("auto", "enriched-residual")
+    assert read_method(d / "cla13r_enriched.h5") == ("enriched", "enriched")
+    same = compare_json(d / "cla13r_auto.h5", d / "cla13r_enriched-residual.h5")
+    assert max(r["max_dev"] for r in same) == 0.0
 
 
 def test_reanalyze_prints_and_stores_the_trust_indicator(flow):

@@ -46,7 +46,8 @@ def _reanalyze(args: argparse.Namespace) -> None:
     result = prediction.result
     write_result(args.output, result, {"package": args.package, "changed": args.changed},
                  trust=prediction.trust, pairing=pairing)
-    print(f"{args.output}: {args.method}, damping {args.damping}, "
+    method = args.method + (f" ({result.chosen_method})" if result.chosen_method else "")
+    print(f"{args.output}: {method}, damping {args.damping}, "
           f"{result.frequency_hz.size} reduced modes")
     if prediction.trust is not None:
         print(f"trust: {prediction.trust.explain()}")

@@ -241,9 +241,13 @@ def write_result(
 ) -> None:
     """Write a reanalysis result: reduced frequencies, responses, method and provenance.
 
+    ``/@method`` is the method asked for; for ``auto``, ``/@chosen_method`` names the method
+    it ran (read both with :func:`read_method`).
+
     With ``trust``, ``/trust`` holds the indicator: attributes ``verdict``, ``estimate``,
-    ``explanation`` and ``coarser_modes``, and per case and group (``labels``,
-    ``"case/group"``) the datasets ``spread``, ``truncation`` and ``estimate``. With
+    ``explanation``, ``coarser_modes`` and ``load_above``, and per case and group
+    (``labels``, ``"case/group"``) the datasets ``spread``, ``truncation``, ``tail`` and
+    ``estimate``. With
     ``pairing``, ``/pairing`` holds ``order``, ``sign`` and ``mac`` (slot k holds the changed
     mode ``order[k]`` times ``sign[k]``) and the attribute ``threshold``.
     """
@@ -251,6 +255,8 @@ def write_result(
         f.create_dataset("modes/frequency_hz", data=result.frequency_hz)
         _write_responses(f, result.responses)
         f.attrs["method"] = result.method
+        if result.chosen_method is not None:
+            f.attrs["chosen_method"] = result.chosen_method
         f.attrs["damping"] = result.damping
         if trust is not None:
             group = f.create_group("trust")
@@ -258,8 +264,9 @@ def write_result(
             group.attrs["estimate"] = trust.estimate
             group.attrs["explanation"] = trust.explain()
             group.attrs["coarser_modes"] = trust.coarser_modes
+            group.attrs["load_above"] = trust.load_above
             write_labels(group, "labels", tuple(f"{r.case}/{r.group}" for r in trust.rows))
-            for name in ("spread", "truncation", "estimate"):
+            for name in ("spread", "truncation", "tail", "estimate"):
                 group.create_dataset(
                     name, data=np.array([getattr(r, name) for r in trust.rows], dtype=float)
                 )
@@ -270,3 +277,13 @@ def write_result(
             group.create_dataset("mac", data=pairing.mac)
             group.attrs["threshold"] = pairing.threshold
         stamp(f, inputs or {})
+
+
+def read_method(path: str | Path) -> tuple[str, str]:
+    """A result's ``(method, chosen_method)``; the two are equal unless the method is
+    ``auto``."""
+    with open_input(path) as f:
+        if "method" not in f.attrs:
+            raise fault("/@method", "is missing: the file is not a reanalysis result")
+        method = str(f.attrs["method"])
+        return method, str(f.attrs.get("chosen_method", method))
