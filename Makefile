@@ -18,8 +18,8 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	touch $@ $(VENV)/.installed
 
 demo: $(VENV)/.installed
-	$(BIN)/recla demo beam -o $(DEMO_DIR)/beam
-	$(BIN)/recla demo sclv -o $(DEMO_DIR)/sclv
+	$(BIN)/recla demo beam -o $(DEMO_DIR)/beam --case-set
+	$(BIN)/recla demo sclv -o $(DEMO_DIR)/sclv --case-set
 
 test: $(VENV)/.installed-test
 	$(BIN)/ruff check src tests benchmarks

@@ -90,7 +90,9 @@ def _system_basis(study, changed, n_modes, kind):
     system = couple(original, main)
     modes = normal_modes(system.M, system.K, n_modes=n_modes)
     n, n_i, n_c = system.K.shape[0], original.n_modes, original.n_c
-    if kind == "residual-vectors":
+    E = np.zeros((n, n_i))
+    E[:n_i] = np.eye(n_i)
+    if kind in ("residual-vectors", "enriched-residual"):
         rigid = modes.omega == 0
         X = elastic_flexibility(system.M, system.K, modes.Phi[:, rigid], np.arange(n_c))
         el = ~rigid
@@ -100,11 +102,11 @@ def _system_basis(study, changed, n_modes, kind):
         g, U = la.eigh(X[:n_c])
         keep = g > 1e-9 * g.max()
         W = np.hstack([modes.Phi, X @ (U[:, keep] / np.sqrt(g[keep]))])
+        if kind == "enriched-residual":
+            W = np.hstack([W, E])
     else:
         Phi_hat = modes.Phi.copy()
         Phi_hat[:n_i] = 0.0
-        E = np.zeros((n, n_i))
-        E[:n_i] = np.eye(n_i)
         W = np.hstack([Phi_hat, E])
     changed_system = couple(changed, main)
     M, K = W.T @ changed_system.M @ W, W.T @ changed_system.K @ W
@@ -112,16 +114,19 @@ def _system_basis(study, changed, n_modes, kind):
     return normal_modes(T.T @ M @ T, T.T @ K @ T).frequency_hz
 
 
-@pytest.mark.parametrize("method", ["residual-vectors", "enriched"])
+@pytest.mark.parametrize("method", ["residual-vectors", "enriched", "enriched-residual"])
 @pytest.mark.parametrize("n_modes", [7, 11])
 def test_method_is_the_galerkin_projection_of_the_whole_changed_system(study, method, n_modes):
+    """The reduced frequencies are those of the whole changed system projected on the
+    method's span, up to the modes solved quasi-statically (10 times above the component's
+    highest mode: Ritz values of nearly massless residual directions)."""
     _, _, complete = study
     changed = _component(0.6, mass=1.4)
     package = truncated(complete, n_modes, residual=True)
     ours = reduce_changed_system(package, changed, method).frequency_hz
     reference = _system_basis(study, changed, n_modes, method)
-    assert ours.size == reference.size
-    np.testing.assert_allclose(ours, reference, rtol=1e-7, atol=1e-6)
+    np.testing.assert_allclose(ours, reference[: ours.size], rtol=1e-7, atol=1e-6)
+    assert np.all(reference[ours.size:] > 10 * changed.frequency_hz.max())
 
 
 def test_residual_guyan_is_eq34(study):

@@ -10,6 +10,7 @@ import pytest
 from recla.cla.package import run_cla, truncated
 from recla.cms.craig_bampton import craig_bampton
 from recla.demos import beam
+from recla.dynamics.integrate import solve_modal
 from recla.reanalysis.solve import reanalyze
 from recla.reanalysis.trust import (
     FAIR,
@@ -99,3 +100,41 @@ def test_verdicts_read_the_physical_groups():
                                      "(recovery/g1 of case 'c')")
     assert _trust(0.01, coarser=0).verdict == "unknown"
     assert np.isnan(_trust(0.01, coarser=0).estimate)
+
+
+def test_a_quarter_of_the_load_above_the_modes_makes_the_verdict_poor():
+    rows = (TrustRow(case="c", group="recovery/atm", spread=0.01, truncation=0.0),)
+    fine = Trust(method="auto", coarser_modes=7, rows=rows, load_above=0.2, highest_hz=9.8)
+    assert fine.verdict == "good"
+    above = fine.with_(load_above=0.3)
+    assert above.verdict == "poor" and above.estimate == fine.estimate
+    assert "30 % of the load spectrum lies above the highest retained mode (9.8 Hz)" in (
+        above.explain())
+
+
+def test_the_octave_tail_of_a_slow_load_is_a_third_of_the_top_octave(beams):
+    """Under a load far below the top octave's modes each octave up adds a quarter of the one
+    before, statically: 1/4 + 1/16 + ... = 1/3 of the top octave's static part."""
+    from recla.cla.package import ModalLoad
+    from recla.reanalysis.convergence import octave_tail
+
+    complete, _, _ = beams
+    package = truncated(complete, 13)
+    time = np.arange(4001) * 1e-3
+    g = (1 - np.cos(2 * np.pi * 0.25 * time)) / 2  # 0.25 Hz, starting from rest and flat
+    load = ModalLoad(time=time, modal_force=package.phi_outputs[0][:, None] * g,
+                     static_force=np.zeros((0, time.size)))
+    slow = package.with_(loads={"slow": load})
+    f, omega = slow.frequency_hz, slow.omega
+    top = (f > f.max() / 2) & (f > 0)
+    el = f > 0
+    phi = package.phi_outputs
+    static = phi[:, top] @ (phi[0, top] / omega[top] ** 2)[:, None] * g
+    whole = phi[:, el] @ (phi[0, el] / omega[el] ** 2)[:, None] * g
+    rigid = phi[:, ~el] @ phi[0, ~el][:, None] * g  # accelerates the whole beam
+    assert np.abs(rigid).max() > 0
+    tail = octave_tail(slow)[("slow", "outputs/d")]
+    peak = float(np.abs(
+        phi @ solve_modal(omega, slow.zeta, load.modal_force, load.dt).d).max())
+    np.testing.assert_allclose(tail, np.abs(static).max() / 3 / peak, rtol=0.02)
+    assert np.abs(whole).max() > np.abs(static).max()

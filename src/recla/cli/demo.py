@@ -13,11 +13,12 @@ def _demo(args: argparse.Namespace) -> None:
     if args.name == "beam":
         from recla.demos import beam_report
 
-        beam_report.main(args.output, progress=progress("beam"))
+        beam_report.main(args.output, progress=progress("beam"), case_set=args.case_set)
     else:
         from recla.demos import sclv_report
 
-        sclv_report.main(args.output, size=args.size, progress=progress("sclv"))
+        sclv_report.main(args.output, size=args.size, progress=progress("sclv"),
+                         case_set=args.case_set)
 
 
 def register(sub: Any) -> None:
@@ -29,7 +30,7 @@ def register(sub: Any) -> None:
         "spacecraft on a launch vehicle (Tables 3-4, Figs. 5-6). Each writes its tables, "
         "summary.json, figures and model files into DIR, built in a temporary folder beside "
         "it and renamed into place when complete.",
-        examples="  recla demo beam -o demo-output/beam\n"
+        examples="  recla demo beam -o demo-output/beam --case-set\n"
                  "  recla demo sclv --size small -o /tmp/sclv",
         run=_demo,
     )
@@ -37,5 +38,9 @@ def register(sub: Any) -> None:
     p.add_argument("--size", default="full", choices=["full", "small"],
                    help="sclv: the paper's model size (default), or a coarse one for a quick "
                         "look")
+    p.add_argument("--case-set", action="store_true",
+                   help="also run the model's accuracy case set (every change, truncation and "
+                        "method against full re-runs, docs/accuracy.md) and write case_set.md; "
+                        "about a minute for beam, five for sclv")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR",
                    help="the folder to write (replaced only when the new one is complete)")

@@ -10,6 +10,8 @@ from pathlib import Path
 from typing import Any
 
 from recla.cms.craig_bampton import craig_bampton
+from recla.demos.accuracy_cases import beam_cases
+from recla.demos.accuracy_report import case_set_text
 from recla.demos.beam import (
     PAPER_COMPONENT_HZ,
     PAPER_SYSTEM_HZ,
@@ -95,14 +97,20 @@ def write_outputs(study: Study, out: Path) -> list[Path]:
             *write_inputs(out)]
 
 
-def main(output: str | Path, progress: Progress | None = None) -> None:
+def main(output: str | Path, progress: Progress | None = None, case_set: bool = False) -> None:
     """``recla demo beam -o DIR``: run, then write the files, tables and figures to ``DIR``.
 
-    ``DIR`` is built in a temporary sibling folder and renamed into place when complete.
+    ``DIR`` is built in a temporary sibling folder and renamed into place when complete. With
+    ``case_set``, also run the beam's accuracy case set and write ``case_set.md``.
     """
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
     study = run(progress=progress)
+    cases = case_set_text(beam_cases(), progress) if case_set else None
     with atomic_folder(output) as folder:
         written = write_outputs(study, folder)
+        if cases is not None:
+            write_text(folder / "case_set.md", cases)
+            print(cases)
+            written.append(folder / "case_set.md")
     print("wrote " + ", ".join(str(output / p.name) for p in written))

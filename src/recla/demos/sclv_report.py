@@ -11,6 +11,8 @@ from pathlib import Path
 from typing import Any
 
 from recla.demos import sclv_model as model
+from recla.demos.accuracy_cases import sclv_cases
+from recla.demos.accuracy_report import case_set_text
 from recla.demos.sclv import SclvStudy, run, summary
 from recla.demos.study_report import (
     accuracy_table,
@@ -112,17 +114,24 @@ def write_outputs(result: SclvStudy, out: Path) -> list[Path]:
 
 
 def main(
-    output: str | Path, size: model.Size = "full", progress: Progress | None = None
+    output: str | Path,
+    size: model.Size = "full",
+    progress: Progress | None = None,
+    case_set: bool = False,
 ) -> None:
     """``recla demo sclv -o DIR``: run, then write the files, tables and figures to ``DIR``.
 
     ``DIR`` is built in a temporary sibling folder and renamed into place when complete. Eq.
     8's indefinite-mass warnings (one per affected reanalysis) are summed up in one line.
+    With ``case_set``, also run the model's accuracy case set and write ``case_set.md``.
     """
     say = progress or (lambda message: None)
+    cases = None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = run(size, progress=progress)
+        if case_set:
+            cases = case_set_text(sclv_cases(size), progress)
     indefinite = [w for w in caught if issubclass(w.category, IndefiniteMassWarning)]
     for w in caught:
         if w not in indefinite:
@@ -134,4 +143,8 @@ def main(
     output.parent.mkdir(parents=True, exist_ok=True)
     with atomic_folder(output) as folder:
         written = write_outputs(result, folder)
+        if cases is not None:
+            write_text(folder / "case_set.md", cases)
+            print(cases)
+            written.append(folder / "case_set.md")
     print("wrote " + ", ".join(str(output / p.name) for p in written))

@@ -9,7 +9,8 @@ the trust indicator (:mod:`recla.reanalysis.trust`):
   only stiffer. Under a slow load they respond quasi-statically and each octave adds a
   quarter of the one before; under a shock they respond dynamically and keep contributing, up
   to the Nyquist frequency of the load's sampling. The sum over octaves of their largest
-  contribution to each response group, over the group's peak, is the estimate.
+  contribution to each response group, over the group's peak in the package's own (truncated
+  CLA) response, is the estimate: a fraction of the response, like ``max_dev``.
 * :func:`load_above`: the share of the load resultants' amplitude spectrum above ``f_max``.
   The rigid-body modal forces are the resultants of the applied loads; what they hold above
   ``f_max`` drives modes the package does not have. It is reported, not added: on the
@@ -19,15 +20,11 @@ the trust indicator (:mod:`recla.reanalysis.trust`):
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-
 import numpy as np
 from numpy.typing import NDArray
 
 from recla.cla.package import ClaPackage
-from recla.cms.recovery import CaseResponse
 from recla.dynamics.integrate import Response, solve_modal
-from recla.results.compare import response_groups
 
 MAX_OCTAVES = 12
 """At most this many octaves above ``f_max`` are summed."""
@@ -46,22 +43,21 @@ def _group_rows(package: ClaPackage) -> dict[str, tuple[NDArray[np.float64], str
     return rows
 
 
-def octave_tail(
-    package: ClaPackage, reference: Mapping[str, CaseResponse]
-) -> dict[Key, float]:
+def octave_tail(package: ClaPackage) -> dict[Key, float]:
     """The top octave's modes moved up octave by octave: their summed contribution per case
-    and group, a fraction of the group's peak in ``reference`` (see the module notes).
-
-    Parameters
-    ----------
-    package : ClaPackage
-    reference : mapping of str to CaseResponse
-        The response whose peaks normalise the estimate (the best reanalysis).
+    and group, a fraction of the group's peak in the package's own response (module notes).
 
     Returns
     -------
     dict of (case, group) to float
-        0 for a package without elastic modes.
+        Empty for a package without elastic modes.
+
+    Notes
+    -----
+    The peaks are those of the truncated CLA the package describes, so the estimate is the
+    share of the original response the dropped modes would add. Normalised by a changed
+    response instead, a change that moves the system off a resonance (the paper's beam:
+    3.4 times lower tip acceleration) would inflate it by the same factor.
     """
     f = package.frequency_hz
     out: dict[Key, float] = {}
@@ -72,20 +68,19 @@ def octave_tail(
     top = elastic & (f > f_max / 2)
     rows = _group_rows(package)
     for case, load in package.loads.items():
-        groups = response_groups(reference[case])
+        own = solve_modal(package.omega, package.zeta, load.modal_force, load.dt)
+        peaks = {group: float(np.abs(R @ getattr(own, on)).max(initial=0.0))
+                 for group, (R, on) in rows.items()}
         nyquist = 0.5 / load.dt
-        sums = dict.fromkeys(groups, 0.0)
+        sums = dict.fromkeys(rows, 0.0)
         for k in range(1, MAX_OCTAVES + 1):
             if f_max * 2.0 ** (k - 1) >= nyquist:
                 break
             Q: Response = solve_modal(
                 package.omega[top] * 2.0**k, package.zeta[top], load.modal_force[top], load.dt
             )
-            for group, y in groups.items():
-                if group not in rows:
-                    continue
-                R, on = rows[group]
-                peak = float(np.abs(y).max(initial=0.0))
+            for group, (R, on) in rows.items():
+                peak = peaks[group]
                 if peak == 0.0:
                     continue
                 part = R[:, top] @ getattr(Q, on)

@@ -56,9 +56,12 @@ RESOLUTION = 1e-3
 smaller errors (on the SC-LV model at 5+8 modes the displacement errors of 1.3e-4 of the
 peak, drift-dominated, were underestimated by up to 5 times)."""
 
-LOAD_ABOVE_NOTE = 0.2
-"""A share of the load spectrum above the highest retained mode beyond this is reported in
-the verdict's explanation."""
+LOAD_ABOVE_POOR = 0.25
+"""When more than this share of the load resultants' amplitude spectrum lies above the highest
+retained mode, the verdict is "poor" whatever the estimate: the response up there is invisible
+to every spacecraft-side quantity. On the SC-LV model at 5 + 8 and 5 + 20 modes (26-37 % above)
+the estimate fell to a quarter of the true error for the engine-cutoff shock; the real model at
+6 + 15 modes has 19 % above and errs by under 2 %."""
 
 COARSER_FRACTION = 0.5
 """The coarser truncation keeps this fraction of the package's elastic modes."""
@@ -142,6 +145,8 @@ class Trust(Value):
         e = self.estimate
         if not np.isfinite(e):
             return "unknown"
+        if self.load_above > LOAD_ABOVE_POOR:
+            return "poor"
         return "good" if e <= GOOD else "fair" if e <= FAIR else "poor"
 
     def explain(self) -> str:
@@ -157,10 +162,10 @@ class Trust(Value):
         where = f"{worst.group} of case {worst.case!r}"
         pct = f"{100 * self.estimate:.3g} %"
         note = ""
-        if self.load_above > LOAD_ABOVE_NOTE:
-            note = (f"; {100 * self.load_above:.0f} % of the load spectrum lies above the "
-                    f"highest retained mode ({self.highest_hz:.4g} Hz), where the estimate "
-                    "cannot see")
+        if self.load_above > LOAD_ABOVE_POOR:
+            note = (f"; poor whatever the estimate: {100 * self.load_above:.0f} % of the load "
+                    f"spectrum lies above the highest retained mode ({self.highest_hz:.4g} Hz),"
+                    " where no spacecraft-side quantity can see the response")
         if self.verdict == "good":
             return (
                 f"good: estimated error up to {pct} of the peak ({where}); the reanalysis can "
@@ -231,6 +236,7 @@ def assess(
     result: Reanalysis,
     window: tuple[float, float] | None = None,
     companions: tuple[Reanalysis, Reanalysis | None] | None = None,
+    tail: dict[tuple[str, str], float] | None = None,
 ) -> Trust:
     """The trust indicator of ``result``, a reanalysis of ``changed`` from ``package``.
 
@@ -244,16 +250,19 @@ def assess(
         The reanalysis to assess.
     window : (t0, t1), optional
         Time window of the metrics (s).
-    companions : (enriched, coarse enriched), optional
+    companions : (auto, coarse auto), optional
         The two companion reanalyses, if already computed (a study assessing several
         methods of one package computes them once); ``coarse`` is None when
         :func:`coarser_truncation` finds none.
+    tail : dict of (case, group) to float, optional
+        :func:`recla.reanalysis.convergence.octave_tail` of the package, if already computed
+        (it does not depend on the method).
 
     Returns
     -------
     Trust
-        Uses two (one for the enriched method) more reanalyses, with the result's damping
-        rule.
+        Uses two more reanalyses (one for the companion's own method), with the result's
+        damping rule, and the octave tail's modal solutions.
     """
     own = result if result.basis == chosen_method(package) else None
     best, coarse = companions or companion_results(package, changed, result.damping, own)
@@ -266,7 +275,7 @@ def assess(
     if coarse is not None:
         moved = {(r.case, r.group): r.max_dev for r in compare(coarse.responses,
                                                                 best.responses, window)}
-    tail = octave_tail(package, best.responses)
+    tail = octave_tail(package) if tail is None else tail
     rows = tuple(
         TrustRow(
             case=case,

@@ -31,6 +31,7 @@ from recla.cla.coupling import MainStructure
 from recla.cla.package import ClaPackage, run_cla, truncated
 from recla.cms.component import CraigBampton
 from recla.dynamics.modal import splits_cluster
+from recla.reanalysis.convergence import octave_tail
 from recla.reanalysis.methods import METHODS, Method
 from recla.reanalysis.solve import Reanalysis, reanalyze
 from recla.reanalysis.trust import Verdict, assess, companion_results, judged_groups
@@ -270,9 +271,10 @@ def _assess_all(
     package: ClaPackage, scenario: Scenario, results: Mapping[Method, Reanalysis]
 ) -> dict[Method, MethodTrust]:
     companions = companion_results(package, scenario.changed)
+    tail = octave_tail(package)
     out = {}
     for method, result in results.items():
-        trust = assess(package, scenario.changed, result, companions=companions)
+        trust = assess(package, scenario.changed, result, companions=companions, tail=tail)
         out[method] = MethodTrust(estimate=trust.estimate, verdict=trust.verdict)
     return out
 

@@ -1,0 +1,63 @@
+"""The accuracy case set: every method and the trust indicator against full re-runs.
+
+Run with ``nice -n 10 .venv/bin/python benchmarks/accuracy.py [--models beam sclv real]
+[--json rows.json]``; it prints the Markdown tables of docs/accuracy.md. Deterministic: the
+same code and data give the same numbers. The real model needs pyyeti (``pip install
+pyyeti``); it is read by the temporary loader ``tests/real_model.py`` until ``recla import``
+lands. The full set takes about 10 minutes on 2 cores (the SC-LV model dominates).
+
+Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
+178 x 178 ``eigh`` 30 times slower here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import time
+import warnings
+from pathlib import Path
+
+from recla.demos.accuracy_cases import beam_cases, sclv_cases
+from recla.demos.accuracy_report import report
+from recla.io.atomic import write_json
+from recla.reanalysis.solve import IndefiniteMassWarning
+from recla.studies.accuracy import CaseRow, ModelCases, run_cases
+
+TESTS = Path(__file__).resolve().parent.parent / "tests"
+
+
+def real_cases() -> ModelCases:
+    """The real model's cases, from the temporary loader in the tests."""
+    sys.path.insert(0, str(TESTS))
+    import real_model  # temporary, until recla import lands
+
+    return real_model.cases()
+
+
+MODELS = {"beam": beam_cases, "sclv": sclv_cases, "real": real_cases}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--models", nargs="+", choices=list(MODELS), default=list(MODELS))
+    parser.add_argument("--json", type=Path, help="also write every row here")
+    args = parser.parse_args()
+    start = time.perf_counter()
+    everything: list[CaseRow] = []
+    for name in args.models:
+        model = MODELS[name]()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", IndefiniteMassWarning)  # Eq. 8, expected
+            rows = run_cases(model, progress=lambda m: print(
+                f"[{time.perf_counter() - start:5.0f} s] {m}", file=sys.stderr))
+        everything.extend(rows)
+        print(f"## {model.name}\n\n{report(rows, list(model.methods))}")
+    if args.json:
+        write_json(args.json, [dataclasses.asdict(r) for r in everything])
+    print(f"total {time.perf_counter() - start:.0f} s", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()

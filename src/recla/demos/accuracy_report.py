@@ -1,0 +1,126 @@
+"""Tables of the accuracy case set (:mod:`recla.studies.accuracy`), for docs and the demos."""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from recla.report.tables import table
+from recla.studies.accuracy import CaseRow, Checks, ModelCases, Progress, check, run_cases
+
+SHORT = {
+    "projection": "MP",
+    "conversion": "CONV",
+    "residual": "Eq. 8",
+    "residual-guyan": "Eq. 34",
+    "residual-vectors": "RV",
+    "enriched": "ENR",
+    "enriched-residual": "ENR+RV (auto)",
+}
+"""Column names of the methods."""
+
+Group = tuple[str, str, int, str]
+
+
+def _groups(rows: Sequence[CaseRow]) -> dict[Group, list[CaseRow]]:
+    """Rows by (model, change, modes, response group), over the load cases."""
+    out: dict[Group, list[CaseRow]] = defaultdict(list)
+    for r in rows:
+        out[(r.model, r.change, r.n_modes, r.group)].append(r)
+    return out
+
+
+def _worst(rows: Sequence[CaseRow], value: Callable[[CaseRow], float]) -> float:
+    values = [v for v in map(value, rows) if np.isfinite(v)]
+    return max(values) if values else float("nan")
+
+
+def _error(method: str) -> Callable[[CaseRow], float]:
+    return lambda r: r.error.get(method, np.nan)
+
+
+def _estimate(method: str) -> Callable[[CaseRow], float]:
+    return lambda r: r.estimate.get(method, np.nan)
+
+
+def _to_floor(method: str) -> Callable[[CaseRow], float]:
+    return lambda r: r.error[method] / r.floor if r.floor else np.inf
+
+
+def error_table(rows: Sequence[CaseRow], methods: Sequence[str]) -> str:
+    """Per change, truncation and group: the floor, the same-truncation re-run and every
+    method's ``max_dev`` against the all-mode re-run, each the largest over the load cases;
+    last, the best method's largest ratio to the floor over the load cases."""
+    body = []
+    for (_, change, _, group), rs in _groups(rows).items():
+        body.append([change, rs[0].label, group.removeprefix("recovery/"),
+                     _worst(rs, lambda r: r.floor), _worst(rs, lambda r: r.same_truncation),
+                     *(_worst(rs, _error(m)) for m in methods),
+                     _worst(rs, _to_floor(methods[-1]))])
+    last = SHORT.get(methods[-1], methods[-1])
+    headers = ["change", "modes", "group", "floor", "same trunc.",
+               *(SHORT.get(m, m) for m in methods), f"{last} / floor"]
+    return table(headers, body, ".3g")
+
+
+def trust_table(rows: Sequence[CaseRow], methods: Sequence[str]) -> str:
+    """Per change and truncation, each method's trust estimate over its true error:
+    the smallest ratio over load cases and groups (below 1 is optimistic) and, after the
+    slash, the largest where the true error exceeds 1 % ("-" if it never does)."""
+    by_case: dict[tuple[str, str, int], list[CaseRow]] = defaultdict(list)
+    for r in rows:
+        by_case[(r.model, r.change, r.n_modes)].append(r)
+    body = []
+    for (_, change, _), rs in by_case.items():
+        cells = []
+        for m in methods:
+            ratios = [(r.estimate[m] / r.error[m], r.error[m]) for r in rs
+                      if np.isfinite(r.estimate.get(m, np.nan)) and r.error.get(m, 0) > 0]
+            if not ratios:
+                cells.append("unknown")
+                continue
+            low = min(q for q, _ in ratios)
+            big = [q for q, e in ratios if e > 0.01]
+            cells.append(f"{low:.2f} / {max(big):.2f}" if big else f"{low:.2f} / -")
+        true = _worst(rs, _error(methods[-1]))
+        est = _worst(rs, _estimate(methods[-1]))
+        body.append([change, rs[0].label, true, est, *cells])
+    last = SHORT.get(methods[-1], methods[-1])
+    headers = ["change", "modes", f"{last} true", f"{last} estimate",
+               *(SHORT.get(m, m) for m in methods)]
+    return table(headers, body, ".3g")
+
+
+def checks_text(checks: Checks) -> str:
+    """The criteria, counted."""
+    lines = [
+        f"- {checks.rows} load case x group rows; {checks.method} above the floor in "
+        f"{len(checks.above_floor)}, above half the floor in {len(checks.above_half_floor)}",
+        f"- trust estimates below the true error: {len(checks.optimistic)} of {checks.judged} "
+        f"(rows x methods with an estimate); more than 3 times a true error above 1 %: "
+        f"{len(checks.beyond_three)}",
+        f"- verdicts better than the true error's: {len(checks.optimistic_verdicts)}",
+    ]
+    for r, m, deserved in checks.optimistic_verdicts:
+        lines.append(f"  - optimistic verdict: {r.model} {r.change} {r.label} {m}: "
+                     f"{r.verdict[m]}, true error {r.error[m]:.3g} ({deserved})")
+    for r, m in checks.optimistic[:20]:
+        lines.append(f"  - optimistic: {r.model} {r.change} {r.label} {r.load_case} {r.group} "
+                     f"{m}: estimate {r.estimate[m]:.3g}, true {r.error[m]:.3g}")
+    return "\n".join(lines) + "\n"
+
+
+def report(rows: Sequence[CaseRow], methods: Sequence[str]) -> str:
+    """Both tables and the criteria, for one model."""
+    return (f"### Errors (max_dev against the all-mode re-run)\n\n{error_table(rows, methods)}\n"
+            f"### Trust estimate / true error\n\n{trust_table(rows, methods)}\n"
+            f"### Criteria\n\n{checks_text(check(rows, methods[-1]))}")
+
+
+def case_set_text(model: ModelCases, progress: Progress | None = None) -> str:
+    """Run ``model``'s cases and return ``case_set.md``."""
+    rows = run_cases(model, progress)
+    return (f"# Accuracy case set: {model.name} (docs/accuracy.md)\n\n"
+            + report(rows, list(model.methods)))

@@ -1,0 +1,234 @@
+"""The accuracy case set: every method and the trust indicator against full re-runs.
+
+A :class:`ModelCases` is one model (main structure and original component) with its design
+changes and truncations. For each change and truncation (a case), :func:`run_cases` computes,
+per load case and response group that the trust verdict reads (the spacecraft's recovered
+outputs, :func:`recla.reanalysis.trust.judged_groups`):
+
+* the **floor**: the original CLA truncated, against the original all-mode CLA (the README's
+  truncation floor), with the same ``max_dev`` as ``recla compare``;
+* the **same-truncation re-run**: the changed system's CLA truncated the same way, against its
+  all-mode re-run;
+* every method's **error**: ``max_dev`` against the changed system's all-mode re-run;
+* every method's **trust estimate** (:func:`recla.reanalysis.trust.assess`), whose true error
+  is that same ``max_dev``.
+
+Only two CLAs per change are solved in full: the original (once per model, with residual
+flexibility, so that :func:`recla.cla.package.truncated` gives every truncation's exact
+package) and the changed system's. A truncated CLA's own response is the projection
+reanalysis of its package with its own component, which reproduces it to roundoff.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from recla.cla.coupling import MainStructure
+from recla.cla.package import ClaPackage, run_cla, truncated
+from recla.cms.component import CraigBampton
+from recla.cms.recovery import CaseResponse
+from recla.reanalysis.convergence import octave_tail
+from recla.reanalysis.methods import NEEDS_RESIDUAL, Method
+from recla.reanalysis.solve import reanalyze
+from recla.reanalysis.trust import FAIR, GOOD, assess, companion_results, judged_groups
+from recla.results.compare import compare
+from recla.studies.study import STUDY_METHODS
+from recla.values import Value
+
+Progress = Callable[[str], None]
+
+Key = tuple[str, str]
+"""``(load case, response group)``."""
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class ModelCases(Value):
+    """One model of the case set.
+
+    Attributes
+    ----------
+    name : str
+    main : MainStructure
+    original : CraigBampton
+    changes : mapping of str to CraigBampton
+        Changed components in the original's slots, by change name.
+    n_modes : tuple of int
+        Retained system modes of each truncation, rigid ones included (whole clusters).
+    methods : tuple of Method
+        By default every method but ``auto`` (``enriched-residual`` is what it runs here).
+    """
+
+    name: str
+    main: MainStructure
+    original: CraigBampton
+    changes: Mapping[str, CraigBampton]
+    n_modes: tuple[int, ...]
+    methods: tuple[Method, ...] = STUDY_METHODS
+
+
+@dataclass(frozen=True, kw_only=True)
+class CaseRow(Value):
+    """One load case and response group of one case (fractions of the peak response)."""
+
+    model: str
+    change: str
+    n_modes: int
+    n_rigid: int
+    load_case: str
+    group: str
+    floor: float
+    same_truncation: float
+    error: Mapping[str, float] = field(default_factory=dict)
+    estimate: Mapping[str, float] = field(default_factory=dict)
+    verdict: Mapping[str, str] = field(default_factory=dict)
+    """Each method's trust verdict for the whole case (the same on every row of the case)."""
+
+    @property
+    def label(self) -> str:
+        """``"<rigid>+<elastic>"`` modes."""
+        return f"{self.n_rigid}+{self.n_modes - self.n_rigid}"
+
+
+def own_responses(package: ClaPackage) -> Mapping[str, CaseResponse]:
+    """The responses of the truncated CLA a package describes (its projection with its own
+    component, which reproduces the CLA to roundoff)."""
+    return reanalyze(package, package.component, method="projection").responses
+
+
+def _judged(
+    result: Mapping[str, CaseResponse], reference: Mapping[str, CaseResponse]
+) -> dict[Key, float]:
+    rows = compare(result, reference)
+    judged = judged_groups(r.group for r in rows)
+    return {(r.case, r.group): r.max_dev for r in rows if r.group in judged}
+
+
+def run_cases(model: ModelCases, progress: Progress | None = None) -> list[CaseRow]:
+    """Every change and truncation of ``model`` (see the module notes)."""
+    progress = progress or (lambda message: None)
+    progress(f"{model.name}: original CLA, every mode, with residual flexibility")
+    full = run_cla(model.main, model.original, residual=True)
+    rows: list[CaseRow] = []
+    for change, changed in model.changes.items():
+        progress(f"{model.name}: {change}: changed CLA, every mode")
+        rerun = run_cla(model.main, changed)
+        for n in model.n_modes:
+            progress(f"{model.name}: {change}: {n} modes")
+            rows.extend(_case(model, change, changed, full, rerun, n))
+    return rows
+
+
+def _case(
+    model: ModelCases,
+    change: str,
+    changed: CraigBampton,
+    full: ClaPackage,
+    rerun: ClaPackage,
+    n: int,
+) -> list[CaseRow]:
+    package = truncated(full, n, residual=True)
+    floor = _judged(own_responses(package), full.responses)
+    same_package = truncated(rerun, n)
+    same = _judged(own_responses(same_package), rerun.responses)
+    companions = companion_results(package, changed)
+    tail = octave_tail(package)
+    errors: dict[str, dict[Key, float]] = {}
+    estimates: dict[str, dict[Key, float]] = {}
+    verdicts: dict[str, str] = {}
+    for method in model.methods:
+        if method in NEEDS_RESIDUAL and package.residual is None:
+            continue
+        result = reanalyze(package, changed, method=method)
+        errors[method] = _judged(result.responses, rerun.responses)
+        trust = assess(package, changed, result, companions=companions, tail=tail)
+        estimates[method] = {(r.case, r.group): r.estimate for r in trust.verdict_rows}
+        verdicts[method] = trust.verdict
+    return [
+        CaseRow(
+            model=model.name, change=change, n_modes=n, n_rigid=package.n_rigid,
+            load_case=case, group=group, floor=floor[(case, group)],
+            same_truncation=same[(case, group)],
+            error={m: e[(case, group)] for m, e in errors.items()},
+            estimate={m: e.get((case, group), np.nan) for m, e in estimates.items()},
+            verdict=verdicts,
+        )
+        for case, group in floor
+    ]
+
+
+def worst(rows: Sequence[CaseRow], value: Callable[[CaseRow], float]) -> float:
+    """The largest finite ``value`` over ``rows`` (NaN if none)."""
+    values = [v for v in map(value, rows) if np.isfinite(v)]
+    return max(values) if values else float("nan")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Checks(Value):
+    """The case set's criteria (docs/accuracy.md), counted over rows.
+
+    Attributes
+    ----------
+    rows : int
+        Case rows (change, truncation, load case, group) judged.
+    judged : int
+        Rows times methods with a trust estimate (not "unknown").
+    above_floor : list of CaseRow
+        Rows where ``method``'s error exceeds the floor.
+    above_half_floor : list of CaseRow
+        Rows where it exceeds half the floor (judged where the package has residual
+        flexibility, which every case set package has).
+    optimistic : list of (CaseRow, str)
+        Rows and methods whose trust estimate is below the true error.
+    beyond_three : list of (CaseRow, str)
+        Rows and methods whose estimate exceeds 3 times a true error above 1 %.
+    optimistic_verdicts : list of (CaseRow, str, str)
+        Cases (their worst row) and methods whose verdict is better than the verdict of the
+        true error (the largest over the case's rows), with that true verdict.
+    """
+
+    method: str
+    rows: int
+    judged: int
+    above_floor: list[CaseRow]
+    above_half_floor: list[CaseRow]
+    optimistic: list[tuple[CaseRow, str]]
+    beyond_three: list[tuple[CaseRow, str]]
+    optimistic_verdicts: list[tuple[CaseRow, str, str]]
+
+
+def check(rows: Sequence[CaseRow], method: str = "enriched-residual") -> Checks:
+    """Count the rows where ``method`` or the trust estimates miss the criteria."""
+    above = [r for r in rows if r.error[method] > r.floor]
+    half = [r for r in rows if r.error[method] > r.floor / 2]
+    optimistic, beyond = [], []
+    judged = 0
+    for r in rows:
+        for m, e in r.error.items():
+            estimate = r.estimate.get(m, np.nan)
+            if not np.isfinite(estimate):
+                continue
+            judged += 1
+            if estimate < e:
+                optimistic.append((r, m))
+            if e > 0.01 and estimate > 3 * e:
+                beyond.append((r, m))
+    cases: dict[tuple[str, str, int], list[CaseRow]] = {}
+    for r in rows:
+        cases.setdefault((r.model, r.change, r.n_modes), []).append(r)
+    rank = {"good": 0, "fair": 1, "poor": 2}
+    verdicts = []
+    for rs in cases.values():
+        for m, given in rs[0].verdict.items():
+            if given not in rank:
+                continue
+            worst_row = rs[int(np.argmax([r.error[m] for r in rs]))]
+            true = worst_row.error[m]
+            deserved = "good" if true <= GOOD else "fair" if true <= FAIR else "poor"
+            if rank[given] < rank[deserved]:
+                verdicts.append((worst_row, m, deserved))
+    return Checks(method=method, rows=len(rows), judged=judged, above_floor=above,
+                  above_half_floor=half, optimistic=optimistic, beyond_three=beyond,
+                  optimistic_verdicts=verdicts)

@@ -1,0 +1,62 @@
+"""Block orthogonalisation of a Ritz basis, and reduced modes solved quasi-statically."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as la
+
+from recla.dynamics.integrate import solve_modal, static_response
+from recla.dynamics.modal import normal_modes
+from recla.reanalysis.orthogonal import orthogonal_blocks
+from recla.reanalysis.solve import quasi_static_above
+
+
+def _raw(rng: np.random.Generator):
+    """Ten vectors in R^12: 4 orthonormal ones, 4 more (one a combination of the first
+    block), 2 more (one in the span of everything before)."""
+    Q, _ = la.qr(rng.standard_normal((12, 12)))
+    first = Q[:, :4]
+    second = np.column_stack([Q[:, 4], Q[:, 5] + first[:, 0], first @ [1.0, 2.0, 0.0, 1.0],
+                              Q[:, 6]])
+    third = np.column_stack([second[:, 0] - 3 * first[:, 1], Q[:, 7] + second[:, 3]])
+    return np.hstack([first, second, third]), Q[:, 8]
+
+
+def test_blocks_are_orthonormal_and_dependent_columns_go():
+    V, _ = _raw(np.random.default_rng(1))
+    N = V.T @ V
+    T, sizes = orthogonal_blocks(N, [np.arange(4), np.arange(4, 8), np.arange(8, 10)])
+    assert sizes == [4, 3, 1]
+    np.testing.assert_allclose(T.T @ N @ T, np.eye(8), atol=1e-12)
+    # the first block is kept as it is: its columns are the first four raw columns
+    np.testing.assert_allclose(T[:, :4], np.eye(10)[:, :4], atol=0)
+    # the span is that of all ten columns
+    P = V @ T
+    np.testing.assert_allclose(P @ P.T @ V, V, atol=1e-12)
+
+
+def test_a_direction_below_the_data_noise_is_dropped():
+    """A new direction of squared norm 1e-8 is kept from exact data, and dropped when the
+    data's Gram matrix shows rounding of 1e-9 (a negative eigenvalue it cannot have)."""
+    V, unused = _raw(np.random.default_rng(2))
+    V[:, 9] = V[:, 7] + 1e-4 * unused  # nearly the second block's last column
+    N = V.T @ V
+    blocks = [np.arange(4), np.arange(4, 8), np.arange(8, 10)]
+    assert orthogonal_blocks(N, blocks)[1] == [4, 3, 1]  # column 8 is dependent
+    noisy = N.copy()
+    noisy[8:, 8:] -= 1e-9 * np.eye(2)  # rounding of 1e-9 in the last block: indefinite
+    assert orthogonal_blocks(noisy, blocks)[1] == [4, 3, 0]
+
+
+def test_quasi_static_modes_respond_to_their_force():
+    """A 1 kHz mode moved to the static modes follows F / omega^2; a 1 Hz one stays."""
+    omega = 2 * np.pi * np.array([1.0, 1000.0])
+    M, K = np.eye(2), np.diag(omega**2)
+    modes = quasi_static_above(normal_modes(M, K), cutoff_hz=100.0)
+    np.testing.assert_allclose(modes.omega, omega[:1])
+    h, t = 1e-3, np.arange(2001) * 1e-3
+    f = np.sin(2 * np.pi * 2 * t) * (t > 0)
+    q = static_response(modes.Psi.T @ np.vstack([0 * f, f]), h)
+    exact = solve_modal(omega[1:], np.array([0.02]), f[None, :], h)
+    # the quasi-static answer differs from the exact one by the (tiny) dynamic overshoot
+    assert np.abs((modes.Psi @ q.d)[1] - exact.d[0]).max() < 1e-3 * np.abs(exact.d).max()

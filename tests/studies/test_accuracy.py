@@ -1,0 +1,77 @@
+"""The accuracy case set on the demonstrations' models (docs/accuracy.md), in its fast parts:
+the beam at 5 + 4 and 5 + 8 modes (every change) and the small SC-LV model at 5 + 40."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from recla.cla.package import run_cla, truncated
+from recla.demos.accuracy_cases import beam_cases, sclv_cases
+from recla.reanalysis.solve import IndefiniteMassWarning
+from recla.results.compare import compare
+from recla.studies.accuracy import check, own_responses, run_cases
+
+AUTO = "enriched-residual"  # what auto runs on these packages (they have residual flexibility)
+
+
+def _run(model):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IndefiniteMassWarning)  # Eq. 8 on a mass reduction
+        return run_cases(model)
+
+
+@pytest.fixture(scope="module")
+def beam_rows():
+    return _run(beam_cases(dt=1e-3, n_modes=(9, 13)))
+
+
+@pytest.fixture(scope="module")
+def sclv_rows():
+    cases = sclv_cases("small", n_modes=(45,))
+    keep = ("paper", "stiffness", "interface mass")
+    return _run(cases.with_(changes={k: cases.changes[k] for k in keep}))
+
+
+def test_own_responses_are_the_truncated_cla():
+    model = beam_cases(dt=1e-3)
+    package = truncated(run_cla(model.main, model.original, residual=True), 9)
+    cla = run_cla(model.main, model.original, n_modes=9)
+    assert max(r.max_dev for r in compare(own_responses(package), cla.responses)) < 1e-10
+
+
+def test_beam_auto_beats_the_floor_but_in_one_row(beam_rows):
+    """Below the original CLA's own error everywhere but in the tip acceleration at 5 + 4
+    after the paper's change, where the changed system's own 9-mode CLA errs 2.5 times the
+    floor and auto lands between the two. Exact at 5 + 8."""
+    for r in beam_rows:
+        if (r.change, r.n_modes, r.group) == ("paper", 9, "recovery/atm"):
+            assert r.floor < r.error[AUTO] < r.same_truncation
+        else:
+            assert r.error[AUTO] <= r.floor
+        if r.n_modes == 13:
+            assert r.error[AUTO] < 1e-6
+    assert len(check(beam_rows, AUTO).above_floor) == 1
+
+
+def test_beam_trust_is_never_optimistic(beam_rows):
+    checks = check(beam_rows, AUTO)
+    assert checks.judged == len(beam_rows) * 7
+    assert checks.optimistic == []
+    assert checks.optimistic_verdicts == []
+
+
+def test_sclv_auto_is_no_worse_than_either_cla(sclv_rows):
+    """At 5 + 40 the LV's modes above 45 Hz limit every method: auto stays at or below the
+    worse of the original CLA's error and the changed system's own 45-mode CLA."""
+    for r in sclv_rows:
+        assert r.error[AUTO] <= max(r.floor, r.same_truncation)
+    assert np.mean([r.error[AUTO] < r.floor for r in sclv_rows]) > 0.9
+
+
+def test_sclv_trust_is_never_optimistic_at_forty_elastic_modes(sclv_rows):
+    checks = check(sclv_rows, AUTO)
+    assert checks.optimistic == []
+    assert checks.optimistic_verdicts == []
