@@ -21,8 +21,10 @@ the original component for the changed one.
   :class:`~recla.cla.residual.ResidualFlexibility`; **residual-guyan** (Eq. 34) condenses them
   statically; **residual-vectors** adds their residual mass (Engels), a true Galerkin
   projection on ``[Phi, X]``.
-* **enriched**: the modes with their q rows zeroed plus unit vectors on q (METHOD.md,
-  "Extensions"), from the package alone.
+* **enriched**: the modes plus unit vectors on q (METHOD.md, "Extensions"), from the package
+  alone, orthogonalised block by block so that the modes are kept whole
+  (:mod:`recla.reanalysis.orthogonal`); **enriched-residual** adds the residual vectors;
+  **auto** runs the most complete of the two the package allows (:func:`chosen_method`).
 
 The reduction and the solve are in :mod:`recla.reanalysis.solve`, which drops linearly dependent
 directions (:func:`~recla.reanalysis.solve.independent_directions`). With every system

@@ -6,7 +6,9 @@ basis. :func:`reduce_changed_system` projects the changed system on it::
     M_r = main_M + B^T M~_c B,   K_r = main_K + B^T K~_c B,   C_r = main_C + B^T C~_c B
 
 condenses what the method asks to condense, drops linearly dependent directions
-(:func:`independent_directions`) and solves the reduced eigenproblem. :func:`reanalyze` then
+(:func:`independent_directions`) and solves the reduced eigenproblem; modes far above anything
+the package or the component describes are solved quasi-statically
+(:func:`quasi_static_above`). :func:`reanalyze` then
 integrates every load case exactly (modal damping, or the projected damping as a coupled
 system) and recovers the component's outputs::
 
