@@ -18,7 +18,7 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	touch $@ $(VENV)/.installed
 
 demo: $(VENV)/.installed
-	$(BIN)/recla demo beam -o $(DEMO_DIR)/beam
+	$(BIN)/recla demo beam -o $(DEMO_DIR)/beam --case-set
 	$(BIN)/recla demo sclv -o $(DEMO_DIR)/sclv
 	$(BIN)/recla demo nastran -o $(DEMO_DIR)/nastran
 

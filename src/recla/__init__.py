@@ -55,6 +55,7 @@ from recla.cms.interface import (
     boundary_force_recovery,
     net_load_recovery,
     with_interface_recovery,
+    with_interface_refreshed,
 )
 from recla.demos.lv_model import launch_vehicle
 from recla.dynamics.eigencost import EigenCost
@@ -167,6 +168,7 @@ __all__ = [
     "solve_modal",
     "truncated",
     "with_interface_recovery",
+    "with_interface_refreshed",
     "write_component",
     "write_fe_component",
     "write_main",

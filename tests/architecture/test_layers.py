@@ -110,3 +110,29 @@ def test_modules_hold_one_concept_each():
     long = {name: n for name, path in _modules()
             if (n := len(path.read_text(encoding="utf-8").splitlines())) > 500}
     assert not long, long
+
+
+def _defined_twice(path: Path) -> list[str]:
+    """Module-level names bound more than once (``@overload`` stubs aside)."""
+    seen: dict[str, int] = {}
+    for node in ast.parse(path.read_text(encoding="utf-8")).body:
+        if isinstance(node, ast.Assign):
+            names = [t.id for t in node.targets if isinstance(t, ast.Name)]
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            names = [node.target.id]
+        elif isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            overload = any(getattr(d, "id", getattr(d, "attr", "")) == "overload"
+                           for d in node.decorator_list)
+            names = [] if overload else [node.name]
+        else:
+            names = []
+        for name in names:
+            seen[name] = seen.get(name, 0) + 1
+    return sorted(name for name, count in seen.items() if count > 1)
+
+
+def test_no_module_binds_a_name_twice():
+    """A second ``NOISE_FACTOR = ...`` in tolerances.py silently changed the rigid-body rule
+    of every CLA (a merge appended it); each constant and function is defined once."""
+    twice = {name: _defined_twice(path) for name, path in _modules()}
+    assert {name: names for name, names in twice.items() if names} == {}

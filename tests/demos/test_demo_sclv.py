@@ -14,7 +14,7 @@ from recla.demos import sclv
 from recla.demos import sclv_model as model
 from recla.demos.sclv_report import write_inputs
 from recla.io.models import read_component, read_fe_component, read_main
-from recla.reanalysis.methods import METHODS
+from recla.studies.study import STUDY_METHODS as METHODS
 
 N_J = model.N_RIGID + model.N_ELASTIC
 

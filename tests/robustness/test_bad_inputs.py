@@ -265,9 +265,10 @@ def test_non_float_data_where_floats_belong_is_refused(d, dtype, name):
 
 
 def test_a_failed_trust_companion_leaves_the_answer_with_verdict_unknown(d):
-    """With projected damping the enriched companion basis meets an indefinite damping
-    (both components at 2 %) while the projection basis is fine: the result is written, with
-    the verdict "unknown" and the reason, and equals the result without trust."""
+    """With projected damping the companion basis (auto: enriched-residual) meets an
+    indefinite damping (both components at 2 %) while the projection basis is fine: the result
+    is written, with the verdict "unknown" and the reason, and equals the result without
+    trust."""
     edit(d / "lv.h5", lambda f: f.attrs.__setitem__("zeta", 0.02))
     answered(["reduce", d / "fe.h5", "-o", d / "sc2.h5", "--zeta", "0.02"])
     answered(["reduce", d / "fe_stiff.h5", "-o", d / "sc2_stiff.h5", "--zeta", "0.02"])
@@ -280,7 +281,7 @@ def test_a_failed_trust_companion_leaves_the_answer_with_verdict_unknown(d):
     answered([*common, "-o", d / "bare.h5", "--no-trust"])
     trust_line = out.stdout.splitlines()[1]
     assert trust_line.startswith("trust: unknown: the trust indicator could not be formed (")
-    assert "enriched companion reanalysis" in trust_line and "indefinite" in trust_line
+    assert "auto companion reanalysis" in trust_line and "indefinite" in trust_line
     with h5py.File(d / "out.h5") as f, h5py.File(d / "bare.h5") as g:
         assert f["trust"].attrs["verdict"] == "unknown"
         assert np.isnan(f["trust"].attrs["estimate"])

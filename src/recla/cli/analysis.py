@@ -47,7 +47,8 @@ def _reanalyze(args: argparse.Namespace) -> None:
               + ("every mode stays in its slot" if not moved else
                  ", ".join(f"slot {k + 1} <- {'-' if pairing.sign[k] < 0 else ''}mode "
                            f"{pairing.order[k] + 1}" for k in moved)))
-    print(f"{args.output}: {args.method}, damping {args.damping}, "
+    method = args.method + (f" ({result.chosen_method})" if result.chosen_method else "")
+    print(f"{args.output}: {method}, damping {args.damping}, "
           f"{result.frequency_hz.size} reduced modes")
     if prediction.trust is not None:
         print(f"trust: {prediction.trust.explain()}")

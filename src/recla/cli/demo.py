@@ -15,7 +15,8 @@ def _demo(args: argparse.Namespace) -> None:
     if args.name == "beam":
         from recla.demos import beam_report
 
-        beam_report.main(args.output, sweep=args.sweep, progress=progress("beam"))
+        beam_report.main(args.output, sweep=args.sweep, progress=progress("beam"),
+                         case_set=args.case_set)
     elif args.name == "nastran":
         from recla.demos import nastran_report
 
@@ -28,7 +29,7 @@ def _demo(args: argparse.Namespace) -> None:
         from recla.demos import sclv_report
 
         sclv_report.main(args.output, size=args.size, sweep=args.sweep,
-                         progress=progress("sclv"))
+                         progress=progress("sclv"), case_set=args.case_set)
 
 
 def register(sub: Any) -> None:
@@ -45,7 +46,7 @@ def register(sub: Any) -> None:
         "model of about --dof DOFs carrying the SC-LV spacecraft, with two load cases; it "
         "writes the model files (lv.h5, sc.h5, sc_changed.h5) and summary.json, ready for "
         "recla cla and recla reanalyze.",
-        examples="  recla demo beam -o demo-output/beam\n"
+        examples="  recla demo beam -o demo-output/beam --case-set\n"
                  "  recla demo sclv --size small -o /tmp/sclv\n"
                  "  recla demo nastran -o demo-output/nastran\n"
                  "  recla demo lv --dof 100000 -o /tmp/lv && "
@@ -66,5 +67,9 @@ def register(sub: Any) -> None:
     p.add_argument("--dof", type=int, default=100_000, metavar="N",
                    help="lv: the launch vehicle's size in DOFs, about (default 100000; "
                         "1000 to 2000000)")
+    p.add_argument("--case-set", action="store_true",
+                   help="beam, sclv: also run the model's accuracy case set (every change, "
+                        "truncation and method against full re-runs, docs/accuracy.md) and "
+                        "write case_set.md; about a minute for beam, five for sclv")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR",
                    help="the folder to write (replaced only when the new one is complete)")

@@ -12,6 +12,8 @@ from typing import Any
 
 from recla.cms.interface import with_fe_interface
 from recla.demos import sclv_model as model
+from recla.demos.accuracy_cases import sclv_cases
+from recla.demos.accuracy_report import case_set_text
 from recla.demos.loads_report import write_loads_report
 from recla.demos.sclv import SclvStudy, run, summary
 from recla.demos.study_report import (
@@ -128,16 +130,21 @@ def main(
     size: model.Size = "full",
     sweep: bool = True,
     progress: Progress | None = None,
+    case_set: bool = False,
 ) -> None:
     """``recla demo sclv -o DIR``: run, then write the files, tables and figures to ``DIR``.
 
     ``DIR`` is built in a temporary sibling folder and renamed into place when complete. Eq.
     8's indefinite-mass warnings (one per affected reanalysis) are summed up in one line.
+    With ``case_set``, also run the model's accuracy case set and write ``case_set.md``.
     """
     say = progress or (lambda message: None)
+    cases = None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = run(size, sweep=sweep, progress=progress)
+        if case_set:
+            cases = case_set_text(sclv_cases(size), progress)
     indefinite = [w for w in caught if issubclass(w.category, IndefiniteMassWarning)]
     for w in caught:
         if w not in indefinite:
@@ -149,4 +156,8 @@ def main(
     output.parent.mkdir(parents=True, exist_ok=True)
     with atomic_folder(output) as folder:
         written = write_outputs(result, folder, progress)
+        if cases is not None:
+            write_text(folder / "case_set.md", cases)
+            print(cases)
+            written.append(folder / "case_set.md")
     print("wrote " + ", ".join(str(output / p.name) for p in written))

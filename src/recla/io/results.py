@@ -397,10 +397,13 @@ def write_result(
 
     With ``component`` (the changed one) and ``outputs`` (the package's main-structure output
     DOFs) the file also holds the row labels of its groups (:func:`read_response_labels`).
+    ``/@method`` is the method asked for; for ``auto``, ``/@chosen_method`` names the method
+    it ran (read both with :func:`read_method`).
 
     With ``trust``, ``/trust`` holds the indicator: attributes ``verdict``, ``estimate``,
-    ``explanation`` and ``coarser_modes``, and per case and group (``labels``,
-    ``"case/group"``) the datasets ``spread``, ``truncation`` and ``estimate``. With
+    ``explanation``, ``coarser_modes`` and ``load_above``, and per case and group
+    (``labels``, ``"case/group"``) the datasets ``spread``, ``truncation``, ``tail`` and
+    ``estimate``. With
     ``pairing``, ``/pairing`` holds ``order``, ``sign`` and ``mac`` (slot k holds the changed
     mode ``order[k]`` times ``sign[k]``) and the attribute ``threshold``.
     """
@@ -409,6 +412,8 @@ def write_result(
         _write_responses(f, result.responses, storage)
         f.attrs["storage"] = storage
         f.attrs["method"] = result.method
+        if result.chosen_method is not None:
+            f.attrs["chosen_method"] = result.chosen_method
         f.attrs["damping"] = result.damping
         _write_labels(f, component, outputs)
         if trust is not None:
@@ -417,8 +422,9 @@ def write_result(
             group.attrs["estimate"] = trust.estimate
             group.attrs["explanation"] = trust.explain()
             group.attrs["coarser_modes"] = trust.coarser_modes
+            group.attrs["load_above"] = trust.load_above
             write_labels(group, "labels", tuple(f"{r.case}/{r.group}" for r in trust.rows))
-            for name in ("spread", "truncation", "estimate"):
+            for name in ("spread", "truncation", "tail", "estimate"):
                 group.create_dataset(
                     name, data=np.array([getattr(r, name) for r in trust.rows], dtype=float)
                 )
@@ -429,3 +435,13 @@ def write_result(
             write_array(group, "mac", pairing.mac)
             group.attrs["threshold"] = pairing.threshold
         stamp(f, inputs or {})
+
+
+def read_method(path: str | Path) -> tuple[str, str]:
+    """A result's ``(method, chosen_method)``; the two are equal unless the method is
+    ``auto``."""
+    with open_input(path) as f:
+        if "method" not in f.attrs:
+            raise fault("/@method", "is missing: the file is not a reanalysis result")
+        method = str(f.attrs["method"])
+        return method, str(f.attrs.get("chosen_method", method))

@@ -1,22 +1,25 @@
 """How far to trust a reanalysis, from the spacecraft side's data alone.
 
 The true error of a reanalysis is its deviation from the re-run CLA, which needs the launch
-vehicle. The indicator here needs only the package and the changed component. It adds two
-estimates, group by group, both measured in ``max_dev`` against the enriched reanalysis
-(the most complete basis the package allows, :data:`recla.reanalysis.methods.METHODS`):
+vehicle. The indicator here needs only the package and the changed component. Group by group
+it adds three terms, in ``max_dev`` units (fractions of the peak), all measured on the
+companion: the ``auto`` reanalysis, the most complete basis the package allows
+(:func:`recla.reanalysis.methods.chosen_method`):
 
-* **method spread** ``|y_method - y_enriched|``: what the method's own basis misses beyond
-  the enriched one. Zero for the enriched method itself.
-* **truncation** ``|y_enriched(n_j) - y_enriched(n_j')|``: how much the enriched answer
-  moves when the package is cut back to about half its elastic modes, ``n_j'`` (whole clusters,
-  every rigid-body mode kept). It stands in for what the modes the vendor did not keep would
-  change, including the original CLA's own truncation error, on the assumption that the
-  response converges at least as fast over the modes beyond ``n_j`` as over the last half of
-  those kept.
+* **method spread** ``|y_method - y_auto|``: what the method's own basis misses beyond the
+  companion's. Zero for the companion's own method.
+* **truncation** ``|y_auto(n_j) - y_auto(n_j')|``: how much the companion's answer moves when
+  the package is cut back to about half its elastic modes, ``n_j'`` (whole clusters, every
+  rigid-body mode kept): the convergence seen over the modes kept.
+* **tail** (:func:`recla.reanalysis.convergence.octave_tail`): what modes like the top
+  retained octave, moved up octave by octave and driven by the actual loads, would add: the
+  convergence not yet seen.
 
-``estimate = spread + truncation``, in ``max_dev`` units (a fraction of the peak). The verdict
-reads it on the spacecraft's recovered outputs (:func:`judged_groups`) against :data:`GOOD` and
-:data:`FAIR`. How well it tracks the true error on both demonstrations is in docs/trust.md.
+``estimate = max(spread + truncation + tail, RESOLUTION)``. The verdict reads it on the
+spacecraft's recovered outputs (:func:`judged_groups`) against :data:`GOOD` and :data:`FAIR`.
+The share of the load resultants' spectrum above the highest retained mode
+(:func:`recla.reanalysis.convergence.load_above`) is reported beside it. How well it tracks
+the true error on the accuracy case set is in docs/accuracy.md.
 """
 
 from __future__ import annotations
@@ -31,7 +34,8 @@ from recla.cla.package import ClaPackage, truncated
 from recla.cms.component import CraigBampton
 from recla.dynamics.modal import splits_cluster
 from recla.errors import NumericalError, ReclaError
-from recla.reanalysis.methods import Method
+from recla.reanalysis.convergence import load_above, octave_tail
+from recla.reanalysis.methods import Method, chosen_method
 from recla.reanalysis.solve import DampingRule, Reanalysis, reanalyze
 from recla.results.compare import compare
 from recla.values import Value
@@ -45,8 +49,20 @@ GOOD = 0.05
 FAIR = 0.20
 """An estimate up to this fraction of the peak response reads "fair"; above it, "poor"."""
 
-COMPANION: Method = "enriched"
+COMPANION: Method = "auto"
 """The method every other method is measured against."""
+
+RESOLUTION = 1e-3
+"""The estimate never reads below this fraction of the peak: the indicator does not resolve
+smaller errors (on the SC-LV model at 5+8 modes the displacement errors of 1.3e-4 of the
+peak, drift-dominated, were underestimated by up to 5 times)."""
+
+LOAD_ABOVE_POOR = 0.25
+"""When more than this share of the load resultants' amplitude spectrum lies above the highest
+retained mode, the verdict is "poor" whatever the estimate: the response up there is invisible
+to every spacecraft-side quantity. On the SC-LV model at 5 + 8 and 5 + 20 modes (26-37 % above)
+the estimate fell to a quarter of the true error for the engine-cutoff shock; the real model at
+6 + 15 modes has 19 % above and errs by under 2 %."""
 
 COARSER_FRACTION = 0.5
 """The coarser truncation keeps this fraction of the package's elastic modes."""
@@ -65,11 +81,12 @@ class TrustRow(Value):
     group: str
     spread: float
     truncation: float
+    tail: float = 0.0
 
     @property
     def estimate(self) -> float:
-        """``spread + truncation``."""
-        return self.spread + self.truncation
+        """``max(spread + truncation + tail, RESOLUTION)``."""
+        return max(self.spread + self.truncation + self.tail, RESOLUTION)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -86,12 +103,19 @@ class Trust(Value):
     failure : str or None
         Why the indicator could not be formed (a companion reanalysis failed); the verdict is
         then "unknown".
+    load_above : float
+        The largest share of the load resultants' amplitude spectrum above ``highest_hz``
+        (:func:`recla.reanalysis.convergence.load_above`).
+    highest_hz : float
+        The package's highest retained mode (Hz).
     """
 
     method: Method
     coarser_modes: int
     rows: tuple[TrustRow, ...]
     failure: str | None = None
+    load_above: float = 0.0
+    highest_hz: float = 0.0
 
     @classmethod
     def unavailable(cls, method: Method, reason: str) -> Trust:
@@ -122,6 +146,8 @@ class Trust(Value):
         e = self.estimate
         if not np.isfinite(e):
             return "unknown"
+        if self.load_above > LOAD_ABOVE_POOR:
+            return "poor"
         return "good" if e <= GOOD else "fair" if e <= FAIR else "poor"
 
     def explain(self) -> str:
@@ -136,19 +162,24 @@ class Trust(Value):
             )
         where = f"{worst.group} of case {worst.case!r}"
         pct = f"{100 * self.estimate:.3g} %"
+        note = ""
+        if self.load_above > LOAD_ABOVE_POOR:
+            note = (f"; poor whatever the estimate: {100 * self.load_above:.0f} % of the load "
+                    f"spectrum lies above the highest retained mode ({self.highest_hz:.4g} Hz),"
+                    " where no spacecraft-side quantity can see the response")
         if self.verdict == "good":
             return (
                 f"good: estimated error up to {pct} of the peak ({where}); the reanalysis can "
-                "stand in for a re-run CLA at this level"
+                f"stand in for a re-run CLA at this level{note}"
             )
         if self.verdict == "fair":
             return (
                 f"fair: estimated error up to {pct} of the peak ({where}); use it for trends "
-                "and design choices, and confirm the final loads with a re-run CLA"
+                f"and design choices, and confirm the final loads with a re-run CLA{note}"
             )
         return (
             f"poor: estimated error up to {pct} of the peak ({where}); do not use these "
-            "loads; ask the vendor for more modes, residual flexibility or a re-run CLA"
+            f"loads; ask the vendor for more modes, residual flexibility or a re-run CLA{note}"
         )
 
 
@@ -188,20 +219,22 @@ def companion_results(
     damping: DampingRule = "modal",
     best: Reanalysis | None = None,
 ) -> tuple[Reanalysis, Reanalysis | None]:
-    """The enriched reanalysis at the package's truncation (``best``, if already computed)
-    and at the next coarser one."""
+    """The companion reanalysis at the package's truncation (``best``, if already computed)
+    and at the next coarser one (with the residual flexibility of that truncation, where the
+    package has it)."""
     best = best or _companion(package, changed, damping, "at the package's truncation")
     n_coarse = coarser_truncation(package)
     if not n_coarse:
         return best, None
-    coarse_package = truncated(package, n_coarse, static=True)
+    coarse_package = truncated(package, n_coarse, static=True,
+                               residual=package.residual is not None)
     return best, _companion(coarse_package, changed, damping, f"cut to {n_coarse} modes")
 
 
 def _companion(
     package: ClaPackage, changed: CraigBampton, damping: DampingRule, where: str
 ) -> Reanalysis:
-    """The enriched reanalysis of ``package``; a failure says which companion failed."""
+    """The companion reanalysis of ``package``; a failure says which companion failed."""
     try:
         return reanalyze(package, changed, method=COMPANION, damping=damping)
     except ReclaError as error:
@@ -216,6 +249,7 @@ def assess(
     result: Reanalysis,
     window: tuple[float, float] | None = None,
     companions: tuple[Reanalysis, Reanalysis | None] | None = None,
+    tail: dict[tuple[str, str], float] | None = None,
 ) -> Trust:
     """The trust indicator of ``result``, a reanalysis of ``changed`` from ``package``.
 
@@ -229,18 +263,21 @@ def assess(
         The reanalysis to assess.
     window : (t0, t1), optional
         Time window of the metrics (s).
-    companions : (enriched, coarse enriched), optional
+    companions : (auto, coarse auto), optional
         The two companion reanalyses, if already computed (a study assessing several
         methods of one package computes them once); ``coarse`` is None when
         :func:`coarser_truncation` finds none.
+    tail : dict of (case, group) to float, optional
+        :func:`recla.reanalysis.convergence.octave_tail` of the package, if already computed
+        (it does not depend on the method).
 
     Returns
     -------
     Trust
-        Uses two (one for the enriched method) more reanalyses, with the result's damping
-        rule.
+        Uses two more reanalyses (one for the companion's own method), with the result's
+        damping rule, and the octave tail's modal solutions.
     """
-    own = result if result.method == COMPANION else None
+    own = result if result.basis == chosen_method(package) else None
     best, coarse = companions or companion_results(package, changed, result.damping, own)
     if own is not None:
         best = own
@@ -251,13 +288,17 @@ def assess(
     if coarse is not None:
         moved = {(r.case, r.group): r.max_dev for r in compare(coarse.responses,
                                                                 best.responses, window)}
+    tail = octave_tail(package) if tail is None else tail
     rows = tuple(
         TrustRow(
             case=case,
             group=group,
             spread=0.0 if best is result else value,
             truncation=moved.get((case, group), np.nan),
+            tail=tail.get((case, group), 0.0),
         )
         for (case, group), value in spread.items()
     )
-    return Trust(method=result.method, coarser_modes=n_coarse, rows=rows)
+    f = package.frequency_hz
+    return Trust(method=result.method, coarser_modes=n_coarse, rows=rows,
+                 load_above=load_above(package), highest_hz=float(f.max(initial=0.0)))

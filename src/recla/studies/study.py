@@ -32,11 +32,15 @@ from recla.cla.package import ClaPackage, run_cla, truncated
 from recla.cms.component import CraigBampton
 from recla.dynamics.modal import splits_cluster
 from recla.progress import Progress, track
+from recla.reanalysis.convergence import octave_tail
 from recla.reanalysis.methods import METHODS, Method
 from recla.reanalysis.solve import Reanalysis, reanalyze
 from recla.reanalysis.trust import Verdict, assess, companion_results, judged_groups
 from recla.results.compare import compare, frequency_error_pct, max_dev, peak_err
 from recla.values import Value
+
+STUDY_METHODS: tuple[Method, ...] = tuple(m for m in METHODS if m != "auto")
+"""The methods a study runs: all but ``auto``, which repeats one of them."""
 
 Output = tuple[str, str, int]
 """An output history: ``(load case, recovery matrix name, row)``."""
@@ -65,7 +69,8 @@ class Scenario(Value):
     outputs : mapping of str to Output
         The histories the tables and figures show.
     methods : tuple of Method
-        The reanalysis methods to run.
+        The reanalysis methods to run (by default every method but ``auto``, which repeats
+        one of them and says which).
     sweep_elastic : tuple of int, optional
         Elastic-mode counts to sweep (whole clusters only are used); all by default.
     """
@@ -76,7 +81,7 @@ class Scenario(Value):
     n_rigid: int
     elastic_cases: tuple[int, ...]
     outputs: Mapping[str, Output]
-    methods: tuple[Method, ...] = tuple(METHODS)
+    methods: tuple[Method, ...] = STUDY_METHODS
     sweep_elastic: tuple[int, ...] = ()
 
 
@@ -267,9 +272,10 @@ def _assess_all(
     package: ClaPackage, scenario: Scenario, results: Mapping[Method, Reanalysis]
 ) -> dict[Method, MethodTrust]:
     companions = companion_results(package, scenario.changed)
+    tail = octave_tail(package)
     out = {}
     for method, result in results.items():
-        trust = assess(package, scenario.changed, result, companions=companions)
+        trust = assess(package, scenario.changed, result, companions=companions, tail=tail)
         out[method] = MethodTrust(estimate=trust.estimate, verdict=trust.verdict)
     return out
 
