@@ -3,8 +3,9 @@
 Run with ``nice -n 10 .venv/bin/python benchmarks/accuracy.py [--models beam sclv real]
 [--json rows.json]``; it prints the Markdown tables of docs/accuracy.md. Deterministic: the
 same code and data give the same numbers. The real model needs pyyeti (``pip install
-pyyeti``); it is read by the temporary loader ``tests/real_model.py`` until ``recla import``
-lands. The full set takes about 10 minutes on 2 cores (the SC-LV model dominates).
+'recla[nastran]'``), whose installed package holds its data; recla's Nastran import reads it
+(:func:`recla.demos.accuracy_cases.real_cases`). The full set takes about 10 minutes on
+2 cores (the SC-LV model dominates).
 
 Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
 178 x 178 ``eigh`` 30 times slower here.
@@ -19,22 +20,11 @@ import time
 import warnings
 from pathlib import Path
 
-from recla.demos.accuracy_cases import beam_cases, sclv_cases
+from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
 from recla.demos.accuracy_report import report
 from recla.io.atomic import write_json
 from recla.reanalysis.solve import IndefiniteMassWarning
-from recla.studies.accuracy import CaseRow, ModelCases, run_cases
-
-TESTS = Path(__file__).resolve().parent.parent / "tests"
-
-
-def real_cases() -> ModelCases:
-    """The real model's cases, from the temporary loader in the tests."""
-    sys.path.insert(0, str(TESTS))
-    import real_model  # temporary, until recla import lands
-
-    return real_model.cases()
-
+from recla.studies.accuracy import CaseRow, run_cases
 
 MODELS = {"beam": beam_cases, "sclv": sclv_cases, "real": real_cases}
 

@@ -1,72 +1,102 @@
-"""The real model (pyyeti's outboard on its inboard, TOES liftoff) at one truncation.
+"""The real model of the accuracy case set (pyyeti's outboard on its inboard, TOES liftoff), as
+recla's Nastran import reads it (:func:`recla.demos.accuracy_cases.real_cases`).
 
-The model is read by the temporary loader ``tests/real_model.py`` until ``recla import``
-lands. Checked against Nastran's own numbers first (coupled eigenvalues, pyyeti's cbcheck),
-then the accuracy criteria of docs/accuracy.md at 6 + 15 modes for the stiffness change.
+Checked against Nastran's own numbers first (coupled eigenvalues, pyyeti's cbcheck), then the
+accuracy criteria of docs/accuracy.md at 6 + 15 modes for the stiffness change.
 """
 
 from __future__ import annotations
 
-import os
+import io
 import warnings
 
 import numpy as np
 import pytest
 import scipy.linalg as la
 
-real_model = pytest.importorskip("real_model")
 pytest.importorskip("pyyeti")
 
-from recla.cla.coupling import couple  # noqa: E402
-from recla.studies.accuracy import check, run_cases  # noqa: E402
-from recla.studies.changes import dominant_mode, effective_mass_fractions  # noqa: E402
+from recla.checks import IndefinitePartWarning
+from recla.cla.coupling import couple
+from recla.demos import nastran
+from recla.demos.accuracy_cases import TOES_CASES, real_cases
+from recla.nastran.system import read_nas2cam
+from recla.studies import changes
+from recla.studies.accuracy import check, run_cases
+
+TOES_DOFS = [[8, 1], [8, 2], [24, 1], [24, 3]]
+"""pyyeti's CLA tutorial's liftoff forces: grids 8 and 24 of the inboard."""
 
 
 @pytest.fixture(scope="module")
-def model():
-    return real_model.model()
+def cases():
+    return real_cases()
 
 
-def test_coupled_modes_are_nastrans(model):
+def test_the_cases_are_the_imported_model_under_the_seven_toes_cases(cases):
+    main = cases.main
+    assert sorted(main.loads) == [f"toes_{k + 1}" for k in TOES_CASES]
+    for load in main.loads.values():
+        np.testing.assert_array_equal(main.dof_ids[load.dofs], TOES_DOFS)
+    assert main.units == cases.original.units == "kg-mm-s"
+    assert sorted(cases.original.recovery) == ["atm", "dtm", "ifl", "ifl_net", "ltm"]
+    assert la.eigvalsh(main.M)[0] < 0  # the main's mass alone, as imported: indefinite
+
+
+def test_coupled_modes_are_nastrans(cases):
     """The 51 elastic roots below 150 Hz of the assembled system against nas2cam's lambda."""
-    from pyyeti.nastran import op2
-
-    nas = op2.rdnas2cam(str(real_model.data_folder() / "nas2cam"))
-    system = couple(model.component, model.main)
+    nas = read_nas2cam(nastran.data_folder() / "nas2cam")
+    system = couple(cases.original, cases.main)
     lam = la.eigvalsh(system.K, system.M)
     np.testing.assert_allclose(lam[6:57], nas["lambda"][0][6:57], rtol=1e-8)
     assert np.all(np.abs(lam[:6]) < (2 * np.pi * 1e-3) ** 2)  # six rigid-body modes
-    assert model.transferred_mass < 1e-2 * real_model.COMPONENT_MASS
 
 
-def test_mode_3_carries_84_percent_of_the_rx_mass(model):
+def test_mode_3_carries_84_percent_of_the_rx_mass(cases):
     """pyyeti's cbcheck gives mode 3 83.77 % of the R1 mass about (600, 150, 150); the largest
     fraction over all rigid-body directions is at least that."""
     from pyyeti import cb
+    from pyyeti.nastran import asm2uset, op4
 
-    nas = real_model._raw()["nastran_order"]
-    b = nas["b"]
-    with open(os.devnull, "w") as devnull, warnings.catch_warnings():
+    data = nastran.data_folder()
+    mats = op4.read(str(data / "outboard.op4"))
+    uset, _, bset = asm2uset(str(data / "outboard.asm"))
+    b = np.flatnonzero(bset)
+    with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        out = cb.cbcheck(devnull, nas["M"], nas["K"], b, b[:6], uset=nas["uset"],
-                         uref=[600.0, 150.0, 150.0])
+        out = cb.cbcheck(io.StringIO(), mats["mxx"], mats["kxx"], b, b[:6], uset=uset,
+                         uref=list(nastran.REFERENCE))
     r1 = float(out.effmass_percent.iloc[2, 3]) / 100
-    fraction = effective_mass_fractions(model.component)[2]
-    assert dominant_mode(model.component) == real_model.RX_MODE
+    fraction = changes.effective_mass_fractions(cases.original)[2]
+    assert changes.dominant_mode(cases.original) == 2
     np.testing.assert_allclose(r1, 0.8377, atol=5e-5)
     assert r1 <= fraction < r1 + 0.01
 
 
+def test_interface_mass_is_a_tenth_of_the_outboard_on_its_four_grids(cases):
+    original, changed = cases.original, cases.changes["interface mass"]
+    mass = changes.rigid_mass(original)
+    assert mass == pytest.approx(1.590384, rel=1e-6)  # cbcheck's, docs/nastran.md
+    grids = changes.grid_translations(original)
+    assert grids.shape == (4, 3)
+    np.testing.assert_array_equal(np.unique(original.geometry.ids[grids.ravel(), 0]),
+                                  [3, 11, 19, 27])
+    added = np.diag(changed.M - original.M)[original.n_modes:]
+    np.testing.assert_allclose(added[grids.ravel()], 0.1 * mass / 4, rtol=1e-12)
+    assert added.sum() == pytest.approx(3 * 0.1 * mass, rel=1e-12)  # T1-T3 of each grid
+
+
 @pytest.fixture(scope="module")
-def rows():
-    cases = real_model.cases(n_modes=(21,))
-    only = cases.with_(changes={"stiffness": cases.changes["stiffness"]})
-    return run_cases(only)
+def rows(cases):
+    only = cases.with_(changes={"stiffness": cases.changes["stiffness"]}, n_modes=(21,))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IndefinitePartWarning)
+        return run_cases(only)
 
 
 def test_auto_is_within_half_the_floor_on_element_forces(rows):
     ltm = [r for r in rows if r.group == "recovery/ltm"]
-    assert len(ltm) == len(real_model.CASES)
+    assert len(ltm) == len(TOES_CASES)
     for r in ltm:
         assert r.error["enriched-residual"] <= r.floor / 2
         assert r.error["enriched"] <= r.floor / 2
@@ -78,3 +108,4 @@ def test_trust_is_never_below_the_true_error_and_within_three_times(rows):
     checks = check(rows)
     assert checks.optimistic == []
     assert checks.beyond_three == []
+    assert checks.optimistic_verdicts == []

@@ -18,6 +18,7 @@ TOECO (engine cutoff) starts under load and needs static initial conditions
 
 from __future__ import annotations
 
+import tomllib
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +31,7 @@ from recla.cms.checks import ModelCheck, check_model
 from recla.cms.component import CraigBampton
 from recla.nastran.cb import read_craig_bampton
 from recla.nastran.lazy import pyyeti
-from recla.nastran.loads import read_loads
+from recla.nastran.loads import loads_from_table, read_loads
 from recla.nastran.system import read_main_structure
 from recla.studies.study import Output, Progress, Scenario, Study, run_study
 from recla.values import Value
@@ -73,10 +74,9 @@ def data_folder() -> Path:
     return Path(pyyeti().nastran.__file__).parent.parent / "tests" / "cla_test_data_2020"
 
 
-def loads_spec(data: Path) -> str:
-    """The ``--loads`` TOML spec of the demonstration."""
-    return LOADS_SPEC.format(mat=(data / "toes_ffns.mat").as_posix(),
-                             rows=list(CASES))
+def loads_spec(data: Path, rows: tuple[int, ...] = CASES) -> str:
+    """The ``--loads`` TOML spec of the demonstration (``rows``: the TOES cases, 0-based)."""
+    return LOADS_SPEC.format(mat=(data / "toes_ffns.mat").as_posix(), rows=list(rows))
 
 
 def outputs(component: CraigBampton) -> dict[str, Output]:
@@ -106,13 +106,37 @@ class NastranStudy(Value):
 def models(spec_path: Path, data: Path | None = None) -> tuple[MainStructure, CraigBampton]:
     """Import the inboard (with the spec's loads) and the outboard, as ``recla import`` does."""
     data = data or data_folder()
-    outboard = read_craig_bampton(data / "outboard.op4", data / "outboard.asm",
-                                  data / "outboard.pch", units=UNITS)
+    main = inboard(data)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", IndefinitePartWarning)  # reported by the check
-        main = read_main_structure(data / "nas2cam", 101, zeta=ZETA, units=UNITS)
         loads, outs = read_loads(spec_path, main)
-    return main.with_(loads=loads, outputs=outs), outboard
+    return main.with_(loads=loads, outputs=outs), outboard(data)
+
+
+def imported_models(
+    rows: tuple[int, ...] = CASES, data: Path | None = None
+) -> tuple[MainStructure, CraigBampton]:
+    """:func:`models` with the spec :func:`loads_spec` of the TOES ``rows`` kept in memory."""
+    data = data or data_folder()
+    main = inboard(data)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IndefinitePartWarning)
+        loads, outs = loads_from_table(tomllib.loads(loads_spec(data, rows)), main, data)
+    return main.with_(loads=loads, outputs=outs), outboard(data)
+
+
+def outboard(data: Path) -> CraigBampton:
+    """The outboard, as ``recla import cb outboard.op4 --asm --pch`` reads it."""
+    return read_craig_bampton(data / "outboard.op4", data / "outboard.asm",
+                              data / "outboard.pch", units=UNITS)
+
+
+def inboard(data: Path) -> MainStructure:
+    """The inboard without loads, as ``recla import main nas2cam --se 101`` reads it (its
+    mass alone slightly indefinite: the warning is the model check's to report)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IndefinitePartWarning)
+        return read_main_structure(data / "nas2cam", 101, zeta=ZETA, units=UNITS)
 
 
 def run(spec_path: Path, sweep: bool = True, progress: Progress | None = None) -> NastranStudy:

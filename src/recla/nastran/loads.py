@@ -115,15 +115,17 @@ def read_loads(
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
         raise InputError(f"is not a TOML file ({error})", file=str(spec)) from None
     try:
-        return _cases(spec, table, main)
+        return loads_from_table(table, main, spec.parent)
     except ReclaError as error:
         raise error.filled(file=str(spec)) from None
 
 
-def _cases(
-    spec: Path, table: Mapping[str, Any], main: MainStructure
+def loads_from_table(
+    table: Mapping[str, Any], main: MainStructure, folder: Path
 ) -> tuple[dict[str, LoadCase], NDArray[np.int64]]:
-    histories = {name: _history_values(spec.parent, name, source)
+    """:func:`read_loads` of a spec already parsed (``tomllib.loads``), its history files'
+    paths relative to ``folder``: a spec kept in memory, as a study builds one."""
+    histories = {name: _history_values(folder, name, source)
                  for name, source in table.get("histories", {}).items()}
     loads: dict[str, LoadCase] = {}
     for name, case in table.get("cases", {}).items():

@@ -16,6 +16,9 @@ as the physical change would:
 * :func:`local_mode`: one fixed-interface mode's stiffness scaled by ``s`` (a local change
   that moves one mode), by default the mode carrying the largest share of the component's
   effective mass in any rigid-body direction (:func:`dominant_mode`).
+
+For a component with boundary geometry (a Nastran import), :func:`grid_translations` gives
+the interface grids' translations and :func:`rigid_mass` its mass.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ import scipy.linalg as la
 from numpy.typing import NDArray
 
 from recla.checks import fault
+from recla.cms.checks import geometric_rigid_body_modes
 from recla.cms.component import CraigBampton, rigid_body_modes
 from recla.cms.interface import with_interface_refreshed
 
@@ -72,6 +76,29 @@ def interface_mass(
     rows = component.n_modes + translations.ravel()
     M[rows, rows] += mass / translations.shape[0]
     return with_interface_refreshed(component.with_(M=M))
+
+
+def grid_translations(component: CraigBampton) -> NDArray[np.int64]:
+    """Each boundary grid's T1, T2, T3 coordinates (indices into ``u_b``), grids ascending,
+    from the boundary geometry: the ``translations`` of :func:`interface_mass`
+    (n_grids, 3)."""
+    if component.geometry is None:
+        raise fault("geometry", "is missing: the interface grids need the boundary geometry")
+    grids, components = component.geometry.ids[:, 0], component.geometry.ids[:, 1]
+    rows = [np.flatnonzero((grids == g) & (components <= 3)) for g in np.unique(grids)]
+    if any(r.size != 3 for r in rows):
+        raise fault("geometry", "has a boundary grid without all three translations")
+    return np.array(rows, dtype=np.int64)
+
+
+def rigid_mass(component: CraigBampton) -> float:
+    """The component's mass (kg) from its boundary geometry: the mean of the rigid-body mass
+    ``R_b^T M_bb R_b`` along basic X, Y and Z (the three agree for a physical model)."""
+    if component.geometry is None:
+        raise fault("geometry", "is missing: the rigid-body mass needs the boundary geometry")
+    R = geometric_rigid_body_modes(component.geometry, np.zeros(3))[:, :3]
+    n_i = component.n_modes
+    return float(np.trace(R.T @ component.M[n_i:, n_i:] @ R) / 3)
 
 
 def effective_mass_fractions(component: CraigBampton) -> NDArray[np.float64]:
