@@ -1,8 +1,10 @@
 """The real model of the accuracy case set (pyyeti's outboard on its inboard, TOES liftoff), as
 recla's Nastran import reads it (:func:`recla.demos.accuracy_cases.real_cases`).
 
-Checked against Nastran's own numbers first (coupled eigenvalues, pyyeti's cbcheck), then the
-accuracy criteria of docs/accuracy.md at 6 + 15 modes for the stiffness change.
+Checked against Nastran's own numbers first (coupled eigenvalues, pyyeti's cbcheck), then that
+no answer depends on how the interface mass is split between the main structure and the
+component (the import leaves the main's mass slightly indefinite), then the accuracy criteria
+of docs/accuracy.md at 6 + 15 modes for the stiffness change.
 """
 
 from __future__ import annotations
@@ -18,11 +20,15 @@ pytest.importorskip("pyyeti")
 
 from recla.checks import IndefinitePartWarning
 from recla.cla.coupling import couple
+from recla.cla.package import run_cla, truncated
 from recla.demos import nastran
 from recla.demos.accuracy_cases import TOES_CASES, real_cases
 from recla.nastran.system import read_nas2cam
+from recla.reanalysis.methods import METHODS
+from recla.reanalysis.solve import reanalyze
+from recla.results.compare import compare
 from recla.studies import changes
-from recla.studies.accuracy import check, run_cases
+from recla.studies.accuracy import check, own_responses, run_cases
 
 TOES_DOFS = [[8, 1], [8, 2], [24, 1], [24, 3]]
 """pyyeti's CLA tutorial's liftoff forces: grids 8 and 24 of the inboard."""
@@ -86,6 +92,49 @@ def test_interface_mass_is_a_tenth_of_the_outboard_on_its_four_grids(cases):
     assert added.sum() == pytest.approx(3 * 0.1 * mass, rel=1e-12)  # T1-T3 of each grid
 
 
+def _split(cases):
+    """The same coupled system with the main's negative mass direction at the boundary moved
+    onto the component: ``M_m + D`` is semidefinite, ``M_bb - D`` keeps 99.9 % of the mass."""
+    main, original = cases.main, cases.original
+    lam, U = la.eigh(main.M)
+    v = U[main.boundary, 0] / np.linalg.norm(U[main.boundary, 0])
+    D = 1.5 * -lam[0] * np.outer(v, v)
+    M_main = main.M.copy()
+    M_main[np.ix_(main.boundary, main.boundary)] += D
+    M_c = original.M.copy()
+    M_c[original.n_modes:, original.n_modes:] -= D
+    return main.with_(M=M_main), original.with_(M=M_c)
+
+
+@pytest.mark.parametrize("n_modes", [21, 57])
+def test_no_answer_depends_on_how_the_interface_mass_is_split(cases, n_modes):
+    """Every method gives the same spacecraft response whichever part holds the interface
+    mass the main structure lacks, since the coupled system is the same: to a tenth of the
+    floor, or better (the enriched bases amplify the two CLAs' roundoff, 7e-9, to up to 4e-6
+    of the element forces' peak, a 4000th of their floor). Clipping the main's mass seen
+    through the enriched basis to semidefinite, as it once was, moved enriched-residual's
+    displacements at 57 modes by 60 times their floor."""
+    main, original = cases.main, cases.original
+    toes_1 = {"toes_1": main.loads["toes_1"]}
+    main = main.with_(loads=toes_1)
+    moved_main, moved = _split(cases)
+    moved_main = moved_main.with_(loads=toes_1)
+    assert la.eigvalsh(moved_main.M)[0] > -1e-12 * la.eigvalsh(moved_main.M)[-1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IndefinitePartWarning)
+        full = run_cla(main, original, residual=True)
+        package = truncated(full, n_modes, residual=True)
+        other = truncated(run_cla(moved_main, moved, residual=True), n_modes, residual=True)
+    floor = {r.group: r.max_dev for r in compare(own_responses(package), full.responses)}
+    changed, changed_moved = changes.stiffer(original, 1.3), changes.stiffer(moved, 1.3)
+    for method in METHODS:
+        a = reanalyze(package, changed, method=method).responses
+        b = reanalyze(other, changed_moved, method=method).responses
+        for row in compare(a, b):
+            if row.group in ("recovery/dtm", "recovery/atm", "recovery/ltm"):
+                assert row.max_dev < floor[row.group] / 10, (method, row)
+
+
 @pytest.fixture(scope="module")
 def rows(cases):
     only = cases.with_(changes={"stiffness": cases.changes["stiffness"]}, n_modes=(21,))
@@ -102,6 +151,16 @@ def test_auto_is_within_half_the_floor_on_element_forces(rows):
         assert r.error["enriched"] <= r.floor / 2
         # the paper's methods sit on the floor: the original CLA's own truncation error
         assert 0.9 * r.floor < r.error["projection"] < 1.2 * r.floor
+
+
+def test_auto_is_never_above_the_floor_but_on_the_net_interface_loads(rows):
+    """auto is below the floor in every group but ``ifl_net``, whose floor is the net loads'
+    4e-5 (they are the outboard's rigid-body inertia): there it errs 1-2 times that."""
+    for r in rows:
+        if r.group == "recovery/ifl_net":
+            assert r.error["enriched-residual"] < 1e-3  # the trust indicator's resolution
+        else:
+            assert r.error["enriched-residual"] <= r.floor, r
 
 
 def test_trust_is_never_below_the_true_error_and_within_three_times(rows):

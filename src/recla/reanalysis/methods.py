@@ -46,7 +46,7 @@ from recla.cla.package import ClaPackage
 from recla.cms.component import CraigBampton
 from recla.errors import InputError
 from recla.reanalysis.orthogonal import orthogonal_blocks
-from recla.tolerances import RESIDUAL_RTOL
+from recla.tolerances import RESIDUAL_RTOL, SEMIDEFINITE_RTOL
 from recla.values import Value
 
 Method = Literal[
@@ -274,24 +274,47 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool) 
     T, kept = orthogonal_blocks((N + N.T) / 2, blocks)
     force = T[:n_p].T.copy()
     force[kept[0] + kept[1]:] = 0.0
-    main_M, main_K = (_semidefinite(T.T @ A @ T) for A in main[:2])
+    B = R_c @ T
+    main_M, main_K = (_without_rounding(T.T @ A @ T, B.T @ X @ B)
+                      for A, X in zip(main[:2], (c.M, c.K), strict=True))
     main_C = T.T @ main[2] @ T  # modal damping seen through the basis may be indefinite
     return Galerkin(
-        B=R_c @ T, main_M=main_M, main_K=main_K, main_C=main_C, to_outputs=R_o @ T,
+        B=B, main_M=main_M, main_K=main_K, main_C=main_C, to_outputs=R_o @ T,
         force=force, coords=projection(package.component, changed),
     )
 
 
-def _semidefinite(A: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``A`` with its negative eigenvalues set to zero.
+def _without_rounding(
+    A: NDArray[np.float64], component: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The main structure's part ``A`` (n_r, n_r) of a reduced mass or stiffness without its
+    rounding, ``component`` (n_r, n_r) being the original component's part.
 
-    The main structure's mass and stiffness seen through a basis are semidefinite;
-    through an enriched basis they are differences like ``I - phi_c^T M_c phi_c`` scaled up
-    in nearly dependent directions, whose rounding can show as small negative eigenvalues
-    (-6e-7 of the largest on the paper's beam, in a massless direction).
+    Notes
+    -----
+    Through an enriched basis the main's part is a difference like ``I - phi_c^T M_c phi_c``
+    scaled up in nearly dependent directions, whose rounding shows as negative eigenvalues
+    (-6e-7 of the largest on the paper's beam, in a massless direction). The main's mass
+    alone need not be semidefinite, though: a Nastran residual less its superelement is
+    indefinite on the interface (docs/nastran.md), and clipping that to zero made the answer
+    depend on how the interface mass is split between the two parts (on the real model,
+    enriched-residual's displacements at 6 + 51 modes moved by 60 times their floor). So:
+
+    1. an eigenvalue within :data:`~recla.tolerances.SEMIDEFINITE_RTOL` of the largest is
+       set to zero; a more negative one is kept as far as the component's part along its
+       eigenvector outweighs it, and no further;
+    2. the original system's part, ``A + component``, is semidefinite (``cla`` refuses an
+       indefinite system): what is left below zero of it is rounding, and is removed from
+       ``A`` along those directions alone.
     """
     lam, U = la.eigh((A + A.T) / 2)
-    return (U * np.maximum(lam, 0.0)) @ U.T
+    support = np.einsum("ij,ij->j", U, ((component + component.T) / 2) @ U)
+    noise = SEMIDEFINITE_RTOL * float(np.abs(lam).max(initial=0.0))
+    lowest = np.where(lam < -noise, -np.maximum(support, 0.0), 0.0)
+    main = (U * np.maximum(lam, lowest)) @ U.T
+    mu, V = la.eigh(main + (component + component.T) / 2)
+    negative = mu < 0
+    return main - (V[:, negative] * mu[negative]) @ V[:, negative].T
 
 
 def chosen_method(package: ClaPackage) -> Method:
