@@ -95,7 +95,7 @@ def real_changes(original: CraigBampton) -> dict[str, CraigBampton]:
     of its mass on the interface grids' translations, and its dominant mode's stiffness
     x 1.3 (mode 3, 84 % of the Rx mass)."""
     return {
-        "stiffness": changes.stiffer(original, nastran.STIFFNESS_CHANGE),
+        "stiffness": nastran.stiffer(original),
         "mass": changes.heavier(original, 1.2),
         "interface mass": changes.interface_mass(
             original, changes.grid_translations(original),

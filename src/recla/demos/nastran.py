@@ -10,9 +10,11 @@ modes kept.
 
 The design change is a 30 % stiffer outboard: every fixed-interface stiffness and the
 boundary stiffness scaled by 1.3 (the CB model of the outboard's FE model with every modulus
-1.3 times larger; the mode shapes and the mass are unchanged). The load is TOES (a thrust
-oscillation event, which starts from rest) on the inboard DOFs of pyyeti's CLA tutorial.
-TOECO (engine cutoff) starts under load and needs static initial conditions
+1.3 times larger; the mode shapes and the mass are unchanged), so its element forces
+(``ltm``) scale by 1.3 and its interface forces follow the new ``K_bb``
+(:func:`recla.studies.changes.stiffer`, the case set's ``stiffness`` change). The load is
+TOES (a thrust oscillation event, which starts from rest) on the inboard DOFs of pyyeti's CLA
+tutorial. TOECO (engine cutoff) starts under load and needs static initial conditions
 (``/loads/<case>/@initial = "static"``); it is left out until recla has them.
 """
 
@@ -33,6 +35,7 @@ from recla.nastran.cb import read_craig_bampton
 from recla.nastran.lazy import pyyeti
 from recla.nastran.loads import loads_from_table, read_loads
 from recla.nastran.system import read_main_structure
+from recla.studies import changes
 from recla.studies.study import Output, Progress, Scenario, Study, run_study
 from recla.values import Value
 
@@ -139,12 +142,18 @@ def inboard(data: Path) -> MainStructure:
         return read_main_structure(data / "nas2cam", 101, zeta=ZETA, units=UNITS)
 
 
+def stiffer(original: CraigBampton) -> CraigBampton:
+    """The design change: every stiffness times :data:`STIFFNESS_CHANGE`, element forces and
+    interface forces with it (:func:`recla.studies.changes.stiffer`)."""
+    return changes.stiffer(original, STIFFNESS_CHANGE)
+
+
 def run(spec_path: Path, sweep: bool = True, progress: Progress | None = None) -> NastranStudy:
     """Import, check and run the study (in memory; ``spec_path`` is the loads spec)."""
     say = progress or (lambda message: None)
     say("import the outboard (CB set) and the inboard (NAS2CAM less SE 101)")
     main, original = models(spec_path)
-    changed = original.with_(K=STIFFNESS_CHANGE * original.K)
+    changed = stiffer(original)
     scenario = Scenario(
         main=main, original=original, changed=changed, n_rigid=N_RIGID,
         elastic_cases=ELASTIC_CASES, outputs=outputs(original),
