@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
+from recla.report.loads import number
 from recla.report.tables import table
 from recla.studies.accuracy import CaseRow, Checks, ModelCases, Progress, check, run_cases
 
@@ -22,6 +24,10 @@ SHORT = {
 """Column names of the methods."""
 
 Group = tuple[str, str, int, str]
+
+CSV_HEADER = ("model", "change", "modes", "n_modes", "load_case", "group", "floor",
+              "same_truncation", "method", "error", "estimate", "verdict")
+"""Columns of ``case_set.csv``: one line per case row and method."""
 
 
 def _groups(rows: Sequence[CaseRow]) -> dict[Group, list[CaseRow]]:
@@ -124,3 +130,42 @@ def case_set_text(model: ModelCases, progress: Progress | None = None) -> str:
     rows = run_cases(model, progress)
     return (f"# Accuracy case set: {model.name} (docs/accuracy.md)\n\n"
             + report(rows, list(model.methods)))
+
+
+def csv_rows(rows: Sequence[CaseRow]) -> list[list[str]]:
+    """The lines of ``case_set.csv`` (:data:`CSV_HEADER`): each row's floor, same-truncation
+    error, and every method's error, trust estimate ("" where there is none) and the case's
+    verdict, in full precision."""
+    return [
+        [r.model, r.change, r.label, str(r.n_modes), r.load_case, r.group, number(r.floor),
+         number(r.same_truncation), method, number(error),
+         number(r.estimate.get(method, np.nan)), r.verdict.get(method, "")]
+        for r in rows for method, error in r.error.items()
+    ]
+
+
+def criteria(rows: Sequence[CaseRow], method: str) -> dict[str, Any]:
+    """The criteria of docs/accuracy.md counted (``summary.json``): rows, ``method``'s rows
+    above the floor and half of it, its largest ratio to the floor, trust estimates formed,
+    below the true error and beyond 3 times one above 1 %, and optimistic verdicts."""
+    checks = check(rows, method)
+    return {
+        "method": method,
+        "rows": checks.rows,
+        "above_floor": len(checks.above_floor),
+        "above_half_floor": len(checks.above_half_floor),
+        "worst_to_floor": _worst(rows, _to_floor(method)),
+        "estimates": checks.judged,
+        "optimistic_estimates": len(checks.optimistic),
+        "beyond_three": len(checks.beyond_three),
+        "optimistic_verdicts": len(checks.optimistic_verdicts),
+    }
+
+
+def criteria_line(counts: dict[str, Any]) -> str:
+    """:func:`criteria` in one line."""
+    return (f"{counts['rows']} rows; {counts['method']} above the floor in "
+            f"{counts['above_floor']} (at most {counts['worst_to_floor']:.3g} x), above half "
+            f"of it in {counts['above_half_floor']}; trust estimates below the true error in "
+            f"{counts['optimistic_estimates']} of {counts['estimates']}; optimistic verdicts "
+            f"{counts['optimistic_verdicts']}")

@@ -1,12 +1,14 @@
 """Writing the real-model demonstration: files, ``summary.json``, tables, figures.
 
 Kept apart from :mod:`recla.demos.nastran`, which computes and does no I/O. :func:`main` is
-``recla demo nastran``.
+``recla demo nastran``; it also runs the real model's accuracy case set on the demonstration's
+TOES cases (:func:`case_set`) and writes its tables as ``case_set.md`` and ``case_set.csv``.
 """
 
 from __future__ import annotations
 
 import warnings
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +17,8 @@ import numpy as np
 from recla.checks import IndefinitePartWarning
 from recla.cla.package import run_cla
 from recla.demos import nastran as demo
+from recla.demos.accuracy_cases import real_model_cases
+from recla.demos.accuracy_report import CSV_HEADER, criteria, criteria_line, csv_rows, report
 from recla.demos.study_report import (
     accuracy_table,
     frequency_table,
@@ -25,9 +29,14 @@ from recla.io.atomic import atomic_folder, write_json, write_text
 from recla.io.models import write_component, write_main
 from recla.io.results import write_package, write_result
 from recla.reanalysis.solve import IndefiniteMassWarning, reanalyze
+from recla.report.loads import write_csv
 from recla.report.model_check import model_check_text
 from recla.report.tables import table
-from recla.studies.study import Progress
+from recla.studies.accuracy import CaseRow, run_cases
+from recla.studies.study import STUDY_METHODS, Progress
+
+AUTO = "enriched-residual"
+"""What ``auto`` runs on the case set's packages (they have residual flexibility)."""
 
 
 def system_table(result: demo.NastranStudy) -> str:
@@ -40,8 +49,26 @@ def system_table(result: demo.NastranStudy) -> str:
     return table(["mode", "before Hz", "after Hz", "change %"], rows, ".4f")
 
 
-def summary(result: demo.NastranStudy) -> dict[str, Any]:
-    """The contents of ``summary.json``."""
+def case_set(result: demo.NastranStudy, progress: Progress | None = None) -> list[CaseRow]:
+    """The real model's accuracy case set (docs/accuracy.md) on the demonstration's models:
+    every change, truncation and method against full re-runs, on its TOES cases (the full
+    set, seven cases, is ``benchmarks/accuracy.py``'s)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IndefinitePartWarning)
+        return run_cases(real_model_cases(result.main, result.original), progress)
+
+
+def case_set_text(rows: Sequence[CaseRow], cases: Sequence[str]) -> str:
+    """``case_set.md``: the tables of docs/accuracy.md for the demonstration's cases."""
+    return (f"# Accuracy case set: the real model, TOES cases {', '.join(cases)} "
+            "(docs/accuracy.md; benchmarks/accuracy.py runs all seven)\n\n"
+            + report(rows, list(STUDY_METHODS)))
+
+
+def summary(
+    result: demo.NastranStudy, rows: Sequence[CaseRow] = ()
+) -> dict[str, Any]:
+    """The contents of ``summary.json`` (``case_set``: the criteria counted on ``rows``)."""
     study, check = result.study, result.check
     p = check.properties
     return {
@@ -64,6 +91,7 @@ def summary(result: demo.NastranStudy) -> dict[str, Any]:
         "trust": study.per_truncation("trust", demo.ELASTIC_CASES),
         "true_error": study.per_truncation("true_error", demo.ELASTIC_CASES),
         "sweep": study.sweep.as_dict() if study.sweep else {},
+        "case_set": criteria(rows, AUTO) if rows else {},
     }
 
 
@@ -100,8 +128,11 @@ def write_files(result: demo.NastranStudy, out: Path) -> list[Path]:
     return written
 
 
-def write_outputs(result: demo.NastranStudy, out: Path) -> list[Path]:
-    """Write everything to the folder ``out``, print the tables; return the files written."""
+def write_outputs(
+    result: demo.NastranStudy, out: Path, rows: Sequence[CaseRow] = ()
+) -> list[Path]:
+    """Write everything to the folder ``out``, print the tables; return the files written.
+    With the case set's ``rows``, also ``case_set.md`` and ``case_set.csv``."""
     s = result.scenario
     texts = {
         "check.md": model_check_text(result.check, "outboard (outboard.op4)"),
@@ -112,15 +143,20 @@ def write_outputs(result: demo.NastranStudy, out: Path) -> list[Path]:
         + "\n# Elastic frequencies of the reduced changed system: error against the re-run, %"
         "\n\n" + frequency_table(result.study, s),
     }
+    tables = []
+    if rows:
+        texts["case_set.md"] = case_set_text(rows, sorted(result.main.loads))
+        write_csv(out / "case_set.csv", CSV_HEADER, csv_rows(rows))
+        tables.append(out / "case_set.csv")
     write_text(out / "toes.toml", result.spec)
     for name, text in texts.items():
         write_text(out / name, text)
         print(text)
-    write_json(out / "summary.json", summary(result))
+    write_json(out / "summary.json", summary(result, rows))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", IndefinitePartWarning)
         files = write_files(result, out)
-    return [out / "toes.toml", out / "summary.json", *(out / n for n in texts),
+    return [out / "toes.toml", out / "summary.json", *(out / n for n in texts), *tables,
             *_figures(result, out), *files]
 
 
@@ -135,6 +171,7 @@ def main(output: str | Path, progress: Progress | None = None, sweep: bool = Tru
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             result = demo.run(spec, sweep=sweep, progress=progress)
+            rows = case_set(result, progress)
         indefinite = [w for w in caught if issubclass(w.category, IndefiniteMassWarning)]
         for w in caught:
             if w not in indefinite:
@@ -142,7 +179,8 @@ def main(output: str | Path, progress: Progress | None = None, sweep: bool = Tru
         if indefinite:
             say(f"Eq. 8 (residual) had an indefinite reduced mass in {len(indefinite)} "
                 "reanalyses")
-        written = write_outputs(result, folder)
+        written = write_outputs(result, folder, rows)
         size = sum(p.stat().st_size for p in folder.iterdir() if p.is_file())
+    print(f"case set ({output / 'case_set.md'}): {criteria_line(criteria(rows, AUTO))}")
     print("wrote " + ", ".join(str(output / p.name) for p in written))
     print(f"{output}: {size / 1e6:.1f} MB in all")
