@@ -99,6 +99,29 @@ RIGID_GEOMETRY_RTOL = 1e-6
 boundary geometry describes, before the net interface loads warn (:mod:`recla.cms.interface`).
 """
 
+# --------------------------------------------------------------------------- time integration
+
+RIGID_DAMPING_RTOL = 1e-9
+"""A rigid-body mode of a coupled system whose row and column of the modal damping
+``Phi^T C Phi`` are below this fraction of its largest entry is undamped: it is integrated
+exactly as a double integral, apart from the elastic modes, and that roundoff is dropped (as
+pyyeti drops it). A projected damping carries about 1e-12 there (1.4e-9 against 1028 on the
+SC-LV model); a real dashpot on a rigid-body motion is far above it."""
+
+DEFECTIVE_RCOND = 1e-11
+"""Smallest reciprocal condition number of the complex eigenvectors of a coupled system's
+elastic modes accepted without a warning: below it the modes are nearly defective (coupled
+critical damping) and the exact modal recurrences lose accuracy."""
+
+DAMPING_SYMMETRY_RTOL = 1e-13
+"""A modal damping symmetric to this fraction of its largest entry lets the left eigenvectors
+of the complex modes follow from the right ones (a J-symmetry), without a factorisation."""
+
+LEFT_EIGENVECTOR_RTOL = 1e-10
+"""The left eigenvectors from the J-symmetry are used when they invert the right ones to this
+fraction on a random probe (``U (U^-1 x) = x``); otherwise (repeated eigenvalues, whose
+eigenvectors LAPACK returns in no particular basis) an LU factorisation gives them."""
+
 # --------------------------------------------------------------------------- time series
 
 UNIFORM_RTOL = 1e-6

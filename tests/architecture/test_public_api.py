@@ -32,7 +32,7 @@ def test_the_version_is_the_package_metadata():
 
 def test_heavy_optional_dependencies_are_not_imported_by_recla():
     code = ("import sys, recla, recla.cli.main; recla.cli.main.build_parser(); "
-            "print(sorted(m for m in ('pyyeti', 'dask', 'distributed', 'playwright', "
+            "print(sorted(m for m in ('pyyeti', 'numba', 'dask', 'distributed', 'playwright', "
             "'matplotlib.pyplot') if m in sys.modules))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=True)

@@ -1,0 +1,149 @@
+"""Complex modes of a damped modal system ``q'' + C q' + W q = g`` (W diagonal, C full).
+
+:func:`complex_modes` diagonalises the first-order form of the elastic modes of a coupled
+system (:mod:`recla.dynamics.coupled`): one eigen-decomposition, then each complex mode steps
+on its own with an exact scalar recurrence (:func:`recla.dynamics.foh.complex_weights`).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as la
+from numpy.typing import NDArray
+from scipy.linalg import lapack
+
+from recla.errors import NumericalError
+from recla.tolerances import DAMPING_SYMMETRY_RTOL, DEFECTIVE_RCOND, LEFT_EIGENVECTOR_RTOL
+from recla.values import Value
+
+Array = NDArray[np.float64]
+CArray = NDArray[np.complex128]
+
+
+class DefectiveModesWarning(UserWarning):
+    """The complex modes are nearly defective: the exact recurrences lose accuracy."""
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class ComplexModes(Value):
+    """The kept complex modes of ``s' = A s + [0; g]``, ``s = [sigma q; q']``.
+
+    Attributes
+    ----------
+    lam : (nk,) complex array
+        Eigenvalues, one per complex-conjugate pair (``Im lam >= 0``; real ones too).
+    right : (2 ne, nk) complex array
+        Their right eigenvectors ``U[:, kept]``.
+    left : (nk, 2 ne) complex array
+        The matching rows of ``U^-1``.
+    factor : (nk,) array
+        2 for a mode standing for a conjugate pair (the pair sums to twice its real part),
+        1 for a real eigenvalue.
+    sigma : (ne,) array
+        The displacement scaling of the state.
+    rcond : float
+        Reciprocal condition number of the eigenvectors (see :func:`complex_modes`).
+    """
+
+    lam: CArray
+    right: CArray
+    left: CArray
+    factor: Array
+    sigma: Array
+    rcond: float
+
+    @property
+    def nk(self) -> int:
+        """The number of kept complex modes."""
+        return int(self.lam.size)
+
+
+def complex_modes(W: Array, C: Array) -> ComplexModes:
+    """Diagonalise ``q'' + C q' + W q = g`` in first-order form.
+
+    Parameters
+    ----------
+    W : (ne,) array
+        Modal stiffnesses ``omega^2`` (rad^2/s^2), > 0 except for damped rigid-body modes.
+    C : (ne, ne) array
+        Modal damping (any: symmetric or not, non-proportional).
+
+    Returns
+    -------
+    ComplexModes
+
+    Notes
+    -----
+    The state ``s = [sigma q; q']``, ``sigma = sqrt(W)``, obeys ``s' = A s + [0; g]`` with
+
+        A = [[0, diag(sigma)], [-diag(W / sigma), -C]],
+
+    a skew-symmetric matrix plus the damping: nearly normal for light damping, so its
+    eigenvectors ``U`` are well conditioned (3.7 for 200 modes spanning a factor 164 in
+    frequency, where pyyeti's unscaled ``[[-C, -W], [I, 0]]`` gives 1.8e3). With
+    ``A U = U diag(lam)``, ``y = U^-1 s`` obeys ``y_j' = lam_j y_j + w_j``,
+    ``w = U^-1[:, ne:] g``. For real ``A`` the eigenvalues come in conjugate pairs whose
+    contributions are conjugate: only the one with ``Im lam > 0`` is stepped, and twice its
+    real part taken.
+
+    *Left eigenvectors without a factorisation.* For symmetric ``C`` and ``sigma^2 = W``,
+    ``J A`` is symmetric for ``J = diag(I, -I)``, so ``J u_j`` is a left eigenvector of
+    ``lam_j`` and ``U^-1 = diag(1 / u_j^T J u_j) U^T J`` for distinct eigenvalues. A random
+    probe ``U (U^-1 x) = x`` checks it; on failure (repeated eigenvalues, whose eigenvectors
+    LAPACK returns in no particular basis) or for non-symmetric ``C``, an LU factorisation of
+    ``U`` gives the rows kept. ``rcond`` is ``min_j |u_j^T J u_j|`` for unit eigenvectors
+    (the reciprocal of the largest eigenvalue condition number) on the first path, LAPACK's
+    1-norm estimate on the second; below
+    :data:`~recla.tolerances.DEFECTIVE_RCOND` a :class:`DefectiveModesWarning` says the
+    modes are nearly defective (coupled critical damping).
+    """
+    ne = W.size
+    w_max = np.sqrt(max(float(W.max(initial=0.0)), 0.0))
+    sigma = np.sqrt(np.maximum(W, 0.0))
+    sigma = np.maximum(sigma, 1e-6 * w_max if w_max > 0 else 1.0)
+    A = np.zeros((2 * ne, 2 * ne))
+    A[:ne, ne:] = np.diag(sigma)
+    A[ne:, :ne] = -np.diag(W / sigma)
+    A[ne:, ne:] = -C
+    lam_all, U = la.eig(A, overwrite_a=True, check_finite=False)
+    kept = np.flatnonzero(lam_all.imag >= 0)
+    if 2 * kept.size - np.count_nonzero(lam_all.imag == 0) != 2 * ne:
+        raise NumericalError("the eigenvalues of the damped modes do not come in conjugate "
+                             "pairs", parameter="C")
+    lam = lam_all[kept]
+    left, rcond = _left_eigenvectors(U, C, W, sigma, kept)
+    if rcond < DEFECTIVE_RCOND:
+        warnings.warn(DefectiveModesWarning(
+            f"the complex modes are nearly defective (rcond {rcond:.1e}: coupled critical "
+            "damping, or a weakly damped rigid-body mode); expect a loss of accuracy"),
+            stacklevel=3)
+    return ComplexModes(lam=lam, right=np.ascontiguousarray(U[:, kept]), left=left,
+                        factor=np.where(lam.imag > 0, 2.0, 1.0), sigma=sigma, rcond=rcond)
+
+
+def _left_eigenvectors(U: CArray, C: Array, W: Array, sigma: Array,
+                       kept: NDArray[np.int64]) -> tuple[CArray, float]:
+    """The rows ``kept`` of ``U^-1`` and ``rcond`` (see :func:`complex_modes`)."""
+    ne = W.size
+    scale = np.abs(C).max(initial=0.0)
+    symmetric = np.abs(C - C.T).max(initial=0.0) <= DAMPING_SYMMETRY_RTOL * scale
+    if symmetric and np.allclose(sigma * sigma, W, rtol=1e-14, atol=0):
+        JU = U.copy()
+        JU[ne:] *= -1.0
+        dj = np.einsum("ij,ij->j", U, JU)
+        if np.abs(dj).min() > 1e3 * np.finfo(float).eps:
+            left_t = JU / dj  # column j: (J u_j) / (u_j^T J u_j)
+            x = np.random.default_rng(12345).standard_normal(2 * ne)
+            residual = U @ (left_t.T @ x) - x
+            if np.abs(residual).max() < LEFT_EIGENVECTOR_RTOL * np.abs(x).max():
+                return np.ascontiguousarray(left_t[:, kept].T), float(np.abs(dj).min())
+    lu = la.lu_factor(U, check_finite=False)
+    rcond = float(lapack.zgecon(lu[0], np.abs(U).sum(axis=0).max(), norm="1")[0])
+    unit = np.zeros((2 * ne, kept.size), dtype=np.complex128)
+    unit[kept, np.arange(kept.size)] = 1.0
+    # the rows kept of U^-1 are (U^-T e_kept)^T: one transposed solve, nk right-hand sides
+    left = la.lu_solve(lu, unit, trans=1, check_finite=False).T
+    return np.ascontiguousarray(left), rcond
