@@ -49,3 +49,17 @@ def inboard(nas):
     dofs = np.array([ids[tuple(p)] for p in TOES_DOFS])
     case = LoadCase(time=time, dofs=dofs, force=TOES_SCALE[:, None] * ffns[0][None, :])
     return main.with_(loads={"toes_1": case}, outputs=dofs)
+
+
+@pytest.fixture(scope="session")
+def inboard_toeco(inboard):
+    """The inboard with TOES case 1 (from rest) and TOECO case 1 (engine cutoff: 7000 mN at
+    t = 0, down to 0 by the end), which starts in static equilibrium, on the same DOFs."""
+    from scipy.io import loadmat
+
+    toeco = loadmat(str(D20 / "toeco_ffns.mat"))
+    time, ffns = toeco["t"].ravel(), toeco["ffns"]
+    toes = inboard.loads["toes_1"]
+    case = LoadCase(time=time, dofs=toes.dofs, force=TOES_SCALE[:, None] * ffns[0][None, :],
+                    initial="static")
+    return inboard.with_(loads={"toes_1": toes, "toeco_1": case})

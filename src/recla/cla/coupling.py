@@ -30,6 +30,7 @@ from recla.checks import (
     warn_if_indefinite,
 )
 from recla.cms.component import CraigBampton, modal_extent
+from recla.dynamics.response import INITIAL, Initial
 from recla.dynamics.rigid import RoundedPart, unit_roundoff
 from recla.errors import InputError, within
 from recla.tolerances import PART_INDEFINITE_RTOL, TIME_RESOLUTION_RTOL, UNIFORM_RTOL
@@ -43,21 +44,29 @@ class LoadCase(Value):
     Attributes
     ----------
     time : ndarray, shape (n_t,)
-        Uniformly spaced sample times (s), starting from rest.
+        Uniformly spaced sample times (s).
     dofs : ndarray of int, shape (n_f,)
         Loaded main-structure DOFs.
     force : ndarray, shape (n_f, n_t)
         Force (N) or moment (N m) histories.
+    initial : {"rest", "static"}
+        How the response starts (:data:`recla.dynamics.response.Initial`): from rest (a lift
+        off), or with the elastic modes in static equilibrium with the first force sample (an
+        event that begins under load, such as an engine cutoff).
     """
 
     time: NDArray[np.float64]
     dofs: NDArray[np.int64]
     force: NDArray[np.float64]
+    initial: Initial = "rest"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "dofs", np.asarray(self.dofs, dtype=np.int64))
         require_shape(self.time, (None,), "/time")
         require_shape(self.force, (self.dofs.size, np.size(self.time)), "/force")
+        if self.initial not in INITIAL:
+            raise fault("/@initial", f"is {self.initial!r}; expected one of "
+                                     f"{', '.join(INITIAL)}")
 
     @property
     def dt(self) -> float:

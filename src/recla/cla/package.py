@@ -6,7 +6,10 @@ lowest ``n_j`` of them and integrates the modal equations (METHOD.md, Eq. 2-3)::
     Q'' + c_j Q' + k_j Q = f_j,    f_j = phi^T F,    x = phi Q
 
 with ``k_j = diag(omega_j^2)`` and ``c_j = diag(2 zeta omega_j)``: the modal damping rule, one
-ratio ``zeta`` for every system mode. Keeping every mode (and the static modes of the massless
+ratio ``zeta`` for every system mode. Each load case starts from rest or, for an event that
+begins under load (an engine cutoff), with the elastic modes in static equilibrium with its
+first force sample, ``Q_e(0) = f_e(0) / omega_e^2``, and the rigid-body modes at rest
+(``initial``, pyyeti's ``static_ic``). Keeping every mode (and the static modes of the massless
 directions) makes this the full, exact CLA: the reference for every reanalysis.
 
 Only the rows of phi at the component's coordinates, the modal data and the modal forces leave
@@ -25,9 +28,10 @@ from recla.checks import fault, require_shape
 from recla.cla.coupling import MainStructure, couple, loaded_rows, time_step
 from recla.cla.residual import ResidualFlexibility, residual_flexibility, with_dropped_modes
 from recla.cms.component import CraigBampton, check_craig_bampton
-from recla.cms.recovery import CaseResponse, case_response
+from recla.cms.recovery import CaseResponse, case_response, rigid_part
 from recla.dynamics.integrate import solve_modal, static_response
 from recla.dynamics.modal import Modes, normal_modes, require_rigid_kept, warn_if_cluster_split
+from recla.dynamics.response import INITIAL, Initial
 from recla.dynamics.superposition import superpose
 from recla.errors import InputError
 from recla.values import Value
@@ -45,17 +49,24 @@ class ModalLoad(Value):
         ``phi^T F``.
     static_force : ndarray, shape (n_s, n_t)
         ``Psi^T F`` on the static modes (``n_s = 0`` for a truncated CLA).
+    initial : {"rest", "static"}
+        How the response starts (:data:`recla.dynamics.response.Initial`); a reanalysis
+        starts its own modes the same way.
     """
 
     time: NDArray[np.float64]
     modal_force: NDArray[np.float64]
     static_force: NDArray[np.float64]
+    initial: Initial = "rest"
 
     def __post_init__(self) -> None:
         n_t = np.size(self.time)
         require_shape(self.time, (n_t,), "/time")
         require_shape(self.modal_force, (None, n_t), "/modal_force")
         require_shape(self.static_force, (None, n_t), "/static_force")
+        if self.initial not in INITIAL:
+            raise fault("/@initial", f"is {self.initial!r}; expected one of "
+                                     f"{', '.join(INITIAL)}")
 
     @property
     def dt(self) -> float:
@@ -149,6 +160,7 @@ def run_cla(
     fmax: float | None = None,
     static: bool = False,
     residual: bool = False,
+    initial: Initial | None = None,
 ) -> ClaPackage:
     """Run the CLA of ``component`` on ``main`` and package the result.
 
@@ -169,12 +181,20 @@ def run_cla(
     residual : bool
         Also compute the residual flexibility of the truncation at the component and the
         outputs (:func:`recla.cla.residual.residual_flexibility`), for the residual methods.
+    initial : {"rest", "static"}, optional
+        How every load case starts (:data:`recla.dynamics.response.Initial`); by default as
+        each case says (:attr:`LoadCase.initial <recla.cla.coupling.LoadCase.initial>`). The
+        package records it per case, and a reanalysis follows it.
 
     Returns
     -------
     ClaPackage
+        Each case's responses carry the rigid-body modes' share
+        (:class:`~recla.cms.recovery.RigidPart`).
     """
     check_craig_bampton(component)
+    if initial is not None and initial not in INITIAL:
+        raise fault("initial", f"is {initial!r}; choose from {', '.join(INITIAL)}")
     if not main.loads:
         raise InputError(
             "holds no load case: a CLA package needs at least one (/loads/<case>/{time, dofs, "
@@ -190,18 +210,22 @@ def run_cla(
     psi_c, psi_o = modes.Psi[:n_c], modes.Psi[out_rows]
     loads: dict[str, ModalLoad] = {}
     responses: dict[str, CaseResponse] = {}
+    rigid = slice(0, modes.n_rigid)
     for name, case in main.loads.items():
         rows = loaded_rows(system, case)
         load = ModalLoad(
             time=case.time,
             modal_force=modes.Phi[rows].T @ case.force,
             static_force=modes.Psi[rows].T @ case.force,
+            initial=initial or case.initial,
         )
-        Q = solve_modal(modes.omega, zeta, load.modal_force, load.dt)
+        Q = solve_modal(modes.omega, zeta, load.modal_force, load.dt, initial=load.initial,
+                        rigid=modes.omega == 0)
         Q_s = static_response(load.static_force, load.dt)
         loads[name] = load
         responses[name] = case_response(
-            component, case.time, superpose(Q, Q_s, phi_c, psi_c), superpose(Q, Q_s, phi_o, psi_o)
+            component, case.time, superpose(Q, Q_s, phi_c, psi_c), superpose(Q, Q_s, phi_o, psi_o),
+            rigid_part(component, Q.rows(rigid), phi_c[:, rigid], phi_o[:, rigid]),
         )
     flexibility = (
         residual_flexibility(system.M, system.K, modes, np.arange(n_c), out_rows)

@@ -17,12 +17,15 @@ def _cla(args: argparse.Namespace) -> None:
     not_an_input(args.output, args.main, args.component)
     main, component = read_main(args.main), read_component(args.component)
     package = run_cla(main, component, n_modes=args.modes, fmax=args.fmax,
-                      static=args.static, residual=args.residual_flexibility)
+                      static=args.static, residual=args.residual_flexibility,
+                      initial=args.initial)
     write_package(args.output, package, {"main": args.main, "component": args.component},
                   component_file=args.component, storage=args.store)
     f = package.frequency_hz
+    static = sum(load.initial == "static" for load in package.loads.values())
     print(f"{args.output}: {f.size} system modes ({package.n_rigid} rigid) up to "
           f"{f.max():.4g} Hz, {package.n_static} static, {len(package.loads)} load case(s)"
+          + (f" ({static} from static equilibrium)" if static else "")
           + (", residual flexibility" if package.residual is not None else ""))
 
 
@@ -64,6 +67,7 @@ def add_storage(parser: argparse.ArgumentParser) -> None:
 
 def register(sub: Any) -> None:
     """Add ``cla`` and ``reanalyze`` to the subcommands."""
+    from recla.dynamics.response import INITIAL
     from recla.reanalysis.methods import DESCRIPTIONS, METHODS, NEEDS_RESIDUAL
     from recla.reanalysis.solve import DAMPING_RULES
 
@@ -77,9 +81,12 @@ def register(sub: Any) -> None:
         "--modes nor --fmax every mode (and the static modes of massless DOFs) is kept: the "
         "full CLA, the reference for judging a reanalysis. A truncation keeps every "
         "rigid-body mode, and MAIN.h5 needs at least one load case: a package without loads "
-        "could not be reanalyzed.",
+        "could not be reanalyzed. Each case starts from rest or, with --initial static or "
+        "its /loads/<case>/@initial, in static equilibrium with its first force sample; the "
+        "package records which, and reanalyze follows it.",
         examples="  recla cla lv.h5 sc.h5 -o cla.h5 --modes 13 --residual-flexibility\n"
-                 "  recla cla lv.h5 sc_changed.h5 -o rerun.h5",
+                 "  recla cla lv.h5 sc_changed.h5 -o rerun.h5\n"
+                 "  recla cla lv.h5 sc.h5 -o cutoff.h5 --initial static",
         run=_cla,
         files={"main": "main", "component": "component"},
     )
@@ -92,6 +99,11 @@ def register(sub: Any) -> None:
     p.add_argument("--static", action="store_true",
                    help="with --modes or --fmax, also keep the static modes of massless DOFs")
     add_storage(p)
+    p.add_argument("--initial", choices=list(INITIAL),
+                   help="how every load case starts, overriding the cases' own "
+                        "/loads/<case>/@initial: rest, or static (the elastic modes in static "
+                        "equilibrium with the first force sample, as for an engine cutoff); "
+                        "by default each case as it says (rest if it says nothing)")
     p.add_argument("--residual-flexibility", action="store_true",
                    help="store the truncation's residual flexibility at the component, which "
                         f"the methods {', '.join(NEEDS_RESIDUAL)} need")

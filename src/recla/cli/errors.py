@@ -22,6 +22,7 @@ OPTIONS: Mapping[str, str] = {
     "method": "--method",
     "damping": "--damping",
     "window": "--window",
+    "initial": "--initial",
     "pair_basis": "--pair-basis",
     "storage": "--store",
     "export": "--op4/--csv",
@@ -38,6 +39,8 @@ ADVICE: Mapping[tuple[str, str], str] = {
     ("dataset", "/residual"): "the vendor writes it with `recla cla --residual-flexibility`",
     ("parameter", "pair_basis"): "pair on --pair-basis mass, or give both components the matrix",
     ("dataset", "/@units"): "import both models with the same --units",
+    ("dataset", "/rigid"): "write it again with this recla (cla or reanalyze), or compare "
+                           "without --elastic",
     ("parameter", "srs"): "install it, or leave the spectra out with --no-srs",
 }
 """Advice added to an error, by the kind and name of what it locates."""

@@ -44,7 +44,7 @@ def _compare(args: argparse.Namespace) -> None:
 
     window = tuple(args.window) if args.window else None
     result, reference = read_responses(args.result), read_responses(args.reference)
-    rows = compare(result, reference, window)
+    rows = compare(result, reference, window, elastic=args.elastic)
     labels = _labels(args.result, args.reference)
     if args.json:
         out = []
@@ -126,8 +126,11 @@ def register(sub: Any) -> None:
         "  at row    the row of the group where the deviation is largest, counted from 0 as "
         "in the file's arrays, and its label (from the result's component, else the "
         "reference's)\n\n"
-        "Both files must hold the same load cases, sampled at the same times.",
-        examples="  recla compare conv.h5 rerun.h5\n  recla compare conv.h5 rerun.h5 --json",
+        "Both files must hold the same load cases, sampled at the same times. With "
+        "--elastic, y and y_ref are the elastic parts: each file's rigid-body modes' share "
+        "(stored beside its responses) is taken out first.",
+        examples="  recla compare conv.h5 rerun.h5\n  recla compare conv.h5 rerun.h5 --json\n"
+                 "  recla compare proj.h5 rerun.h5 --elastic",
         run=_compare,
         files={"result": "result", "reference": "reference"},
     )
@@ -139,6 +142,10 @@ def register(sub: Any) -> None:
                    help="print JSON instead of the table, with every row's max_dev and label")
     p.add_argument("--window", type=float, nargs=2, metavar=("T0", "T1"),
                    help="compare only samples with T0 <= t <= T1 (s)")
+    p.add_argument("--elastic", action="store_true",
+                   help="compare the elastic parts: the rigid-body motion of a free-free "
+                        "system taken out of both files' histories first (it grows without "
+                        "bound under a net thrust)")
 
     p = command(
         sub, "peaks",

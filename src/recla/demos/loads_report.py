@@ -20,7 +20,7 @@ from pathlib import Path
 from recla.cla.package import ClaPackage
 from recla.cms.component import CraigBampton, FEComponent
 from recla.cms.interface import with_fe_interface
-from recla.cms.recovery import CaseResponse, recover
+from recla.cms.recovery import CaseResponse
 from recla.io.results import write_package, write_result
 from recla.progress import Progress
 from recla.reanalysis.methods import Method
@@ -36,7 +36,7 @@ def with_component(package: ClaPackage, component: CraigBampton) -> ClaPackage:
     """``package`` whose component is ``component`` (the same model with more recovery
     items), its responses' recovered items recomputed from their CB coordinates."""
     responses: dict[str, CaseResponse] = {
-        case: response.with_(recovered=recover(component, response.component))
+        case: response.recovered_by(component)
         for case, response in package.responses.items()
     }
     return package.with_(component=component, responses=responses)

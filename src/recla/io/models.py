@@ -14,7 +14,8 @@ datasets are chunked and compressed (:func:`recla.io.hdf5.write_array`). Extensi
 contract, all optional: ``/output_labels``, ``/xyz`` and ``/dof_components`` in the FE file;
 ``/boundary_ids``, ``/boundary_xyz``, ``/boundary_frames`` and ``/@units`` in a component
 file, and recovery items on accelerations and displacements together (``@on = "ad"``,
-``matrix_a`` and ``matrix_d``); ``/dof_ids`` and ``/@units`` in a main-structure file.
+``matrix_a`` and ``matrix_d``); ``/dof_ids``, ``/@units`` and ``/loads/<case>/@initial`` in
+a main-structure file.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ from recla.cms.component import (
     check_craig_bampton,
     modal_extent,
 )
+from recla.dynamics.response import INITIAL, Initial
 from recla.errors import InputError, inside
 from recla.io.hdf5 import (
     Provenance,
@@ -253,6 +255,15 @@ def write_component(path: str | Path, cb: CraigBampton, inputs: Provenance | Non
 # --------------------------------------------------------------------------- main structure
 
 
+def read_initial(group: h5py.Group) -> Initial:
+    """A load case's ``@initial`` (``"rest"`` when absent), checked."""
+    value = read_attribute(group, "initial", "rest")
+    if value not in INITIAL:
+        raise fault(f"{group.name.rstrip('/')}/@initial",
+                    f"is {value!r}; expected one of {', '.join(INITIAL)}")
+    return value
+
+
 def read_main(path: str | Path) -> MainStructure:
     """Read and check a main-structure file with its load cases."""
     with open_input(path) as f:
@@ -263,7 +274,8 @@ def read_main(path: str | Path) -> MainStructure:
             time, dofs = read_array(group, "time", 1), read_array(group, "dofs", 1, "i")
             force = read_array(group, "force", 2)
             with inside(group.name):
-                loads[name] = LoadCase(time=time, dofs=dofs, force=force)
+                loads[name] = LoadCase(time=time, dofs=dofs, force=force,
+                                       initial=read_initial(group))
         main = MainStructure(
             M=read_matrix(f, "M"),
             K=read_matrix(f, "K"),
@@ -294,6 +306,7 @@ def write_main(path: str | Path, main: MainStructure, inputs: Provenance | None 
             write_array(group, "time", case.time)
             write_array(group, "dofs", case.dofs, np.int64)
             write_array(group, "force", case.force)
+            group.attrs["initial"] = case.initial
         if main.dof_ids is not None:
             write_array(f, "dof_ids", main.dof_ids, np.int64)
         if main.units:

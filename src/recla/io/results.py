@@ -11,7 +11,9 @@ reanalysis result  :func:`read_responses`          :func:`write_result`
 
 Extensions to the contract, all optional: ``/modes/static_component``,
 ``/modes/static_outputs`` and ``/loads/<case>/static_force`` (static modes, written when every
-mode is kept); ``/residual/{flexibility,mass,outputs}`` (the truncation's residual vectors,
+mode is kept); ``/loads/<case>/@initial`` (how the case starts, ``"rest"`` if absent); the
+rigid-body share of the responses (``/rigid``, ``/responses/<case>/rigid``,
+:mod:`recla.io.rigid`); ``/residual/{flexibility,mass,outputs}`` (the truncation's residual vectors,
 :mod:`recla.cla.residual`); ``/responses/<case>/time``; provenance attributes on ``/``; and in
 a result, ``/trust`` (:mod:`recla.reanalysis.trust`), ``/pairing``
 (:mod:`recla.reanalysis.pairing`) and the row labels (``/recovery/<name>/{@on, labels}``,
@@ -56,7 +58,8 @@ from recla.io.hdf5 import (
     write_array,
     write_labels,
 )
-from recla.io.models import read_cb_group, write_cb_group
+from recla.io.models import read_cb_group, read_initial, write_cb_group
+from recla.io.rigid import read_rigid, write_rigid
 from recla.reanalysis.pairing import Pairing
 from recla.reanalysis.solve import Reanalysis
 from recla.reanalysis.trust import Trust
@@ -96,6 +99,7 @@ def _write_responses(
                     write_array(group, f"{part}/{q}", getattr(getattr(response, part), q))
         for name, y in response.recovered.items():
             write_array(group, f"recovery/{name}", y)
+    write_rigid(f, responses)
 
 
 def _read_history(group: h5py.Group, name: str, n_t: int) -> NDArray[np.float64]:
@@ -251,7 +255,7 @@ def read_responses(path: str | Path) -> dict[str, CaseResponse]:
                 time=time, component=parts["component"], outputs=parts["outputs"],
                 recovered=recovered, absent=frozenset(absent),
             )
-    return out
+        return read_rigid(f, out)
 
 
 # --------------------------------------------------------------------------- CLA package
@@ -284,6 +288,7 @@ def write_package(
             group = f.create_group(f"loads/{name}")
             write_array(group, "time", load.time)
             write_array(group, "modal_force", load.modal_force)
+            group.attrs["initial"] = load.initial
             if package.n_static:
                 write_array(group, "static_force", load.static_force)
         if component_file is None:
@@ -364,7 +369,8 @@ def read_package(path: str | Path) -> ClaPackage:
             static = read_optional_array(group, "static_force", 2)
             static = np.zeros((n_s, time.size)) if static is None else static
             require_shape(static, (n_s, time.size), f"{where}/static_force")
-            loads[name] = ModalLoad(time=time, modal_force=force, static_force=static)
+            loads[name] = ModalLoad(time=time, modal_force=force, static_force=static,
+                                    initial=read_initial(group))
         residual = _read_residual(f, n_c, outputs.size)
         return ClaPackage(
             frequency_hz=frequency,

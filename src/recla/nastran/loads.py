@@ -15,9 +15,12 @@ per case, which history drives which grid components with which scale::
     rows = [0, 1, 2]                     # cases toes_1, toes_2, toes_3 (or row = 0: case toes)
     dofs = [[8, 1], [8, 2], [24, 1], [24, 3]]   # [grid, component]
     scale = [1.0, 0.1, 1.0, 0.1]         # force on each DOF = scale * history
+    initial = "rest"                     # optional: "rest" (default) or "static"
 
 A case's force on DOF ``dofs[k]`` is ``scale[k]`` times the history, in the model's units.
-The times must be uniformly sampled; the response starts from rest.
+The times must be uniformly sampled. The response starts from rest, or with ``initial =
+"static"`` in static equilibrium with the first sample (an engine cutoff, which begins under
+thrust); the main file records it as ``/loads/<case>/@initial``.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from recla.cla.coupling import LoadCase, MainStructure, check_time
+from recla.dynamics.response import INITIAL
 from recla.errors import InputError, ReclaError
 from recla.nastran.system import find_dofs
 
@@ -134,6 +138,10 @@ def _cases(
         time, values = histories[source]
         dofs = find_dofs(main, np.asarray(_require(case, "dofs", where)), f"{where}.dofs")
         scale = np.broadcast_to(np.asarray(case.get("scale", 1.0), dtype=float), dofs.shape)
+        initial = case.get("initial", "rest")
+        if initial not in INITIAL:
+            raise InputError(f"is {initial!r}; expected one of {', '.join(INITIAL)}",
+                             dataset=f"{where}.initial")
         if "rows" in case:
             picked = {f"{name}_{int(r) + 1}": int(r) for r in case["rows"]}
         else:
@@ -142,7 +150,7 @@ def _cases(
             if not 0 <= row < values.shape[0]:
                 raise InputError(f"row {row} is outside [0, {values.shape[0]})",
                                  dataset=f"{where}.rows")
-            loads[case_name] = LoadCase(time=time, dofs=dofs,
+            loads[case_name] = LoadCase(time=time, dofs=dofs, initial=initial,
                                         force=scale[:, None] * values[row][None, :])
     if not loads:
         raise InputError("defines no load case ([cases.<name>])", dataset="cases")

@@ -8,7 +8,8 @@ basis. :func:`reduce_changed_system` projects the changed system on it::
 condenses what the method asks to condense, drops linearly dependent directions
 (:func:`independent_directions`) and solves the reduced eigenproblem. :func:`reanalyze` then
 integrates every load case exactly (modal damping, or the projected damping as a coupled
-system) and recovers the component's outputs::
+system), starting as the package says (from rest, or in static equilibrium with the first
+force sample), and recovers the component's outputs::
 
     M_r z'' + C_r z' + K_r z = force [f_j; f_s],    p = T B z
 
@@ -30,9 +31,10 @@ from numpy.typing import NDArray
 from recla.checks import fault
 from recla.cla.package import ClaPackage
 from recla.cms.component import CraigBampton, check_craig_bampton
-from recla.cms.recovery import CaseResponse, case_response
+from recla.cms.recovery import CaseResponse, case_response, rigid_part
 from recla.dynamics.integrate import Response, solve_coupled, solve_modal, static_response
 from recla.dynamics.modal import Modes, normal_modes
+from recla.dynamics.response import Initial
 from recla.dynamics.rigid import RoundedPart, unit_roundoff
 from recla.dynamics.superposition import superpose
 from recla.errors import InputError, NumericalError
@@ -239,13 +241,22 @@ def _solve_reduced(
     force: NDArray[np.float64],
     h: float,
     damping: DampingRule,
-) -> Response:
-    """Response of the reduced coordinates ``[Q; Q_s]`` to the reduced force (n_r, n_t)."""
+    initial: Initial = "rest",
+) -> tuple[Response, Response]:
+    """Response of the reduced coordinates to the reduced force (n_r, n_t), and the modal
+    response ``Q`` of the reduced system's modes (rigid-body modes first).
+
+    Both damping rules start the same way (``initial``): the elastic modes from rest or in
+    static equilibrium with the first force sample, the rigid-body modes from rest. With the
+    projected damping the rigid-body modes are integrated apart from the elastic ones
+    (:func:`~recla.dynamics.coupled.coupled_recurrence`), exactly as with modal damping.
+    """
     modes = reduced.modes
     Phi, Psi = modes.Phi, modes.Psi
+    rigid = modes.omega == 0
     if damping == "modal":
         zeta = nearest_damping(package.frequency_hz, package.zeta, modes.frequency_hz)
-        Q = solve_modal(modes.omega, zeta, Phi.T @ force, h)
+        Q = solve_modal(modes.omega, zeta, Phi.T @ force, h, initial=initial, rigid=rigid)
     else:
         C = Phi.T @ reduced.C @ Phi
         if _negative_directions(C)[0]:
@@ -259,8 +270,9 @@ def _solve_reduced(
             raise NumericalError(
                 "the projected damping acts on massless coordinates", parameter="damping"
             )
-        Q = solve_coupled(np.eye(Phi.shape[1]), C, np.diag(modes.omega**2), Phi.T @ force, h)
-    return superpose(Q, static_response(Psi.T @ force, h), Phi, Psi)
+        Q = solve_coupled(np.eye(Phi.shape[1]), C, np.diag(modes.omega**2), Phi.T @ force, h,
+                          initial=initial)
+    return superpose(Q, static_response(Psi.T @ force, h), Phi, Psi), Q
 
 
 def reanalyze(
@@ -310,9 +322,12 @@ def reanalyze(
     responses: dict[str, CaseResponse] = {}
     for name, load in package.loads.items():
         force = reduced.force @ np.vstack([load.modal_force, load.static_force])
-        x = _solve_reduced(reduced, package, force, load.dt, damping)
+        x, Q = _solve_reduced(reduced, package, force, load.dt, damping, load.initial)
+        Phi_r = reduced.modes.Phi[:, reduced.modes.omega == 0]
+        rigid = rigid_part(changed, Q.rows(reduced.modes.omega == 0),
+                           reduced.to_component @ Phi_r, reduced.to_outputs @ Phi_r)
         responses[name] = case_response(
-            changed, load.time, x.map(reduced.to_component), x.map(reduced.to_outputs)
+            changed, load.time, x.map(reduced.to_component), x.map(reduced.to_outputs), rigid
         )
     return Reanalysis(
         method=method, damping=damping, frequency_hz=reduced.frequency_hz, responses=responses

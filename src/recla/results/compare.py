@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from recla.checks import fault
 from recla.cms.recovery import CaseResponse
-from recla.errors import InputError
+from recla.errors import InputError, within
 from recla.values import Value
 
 
@@ -101,6 +101,7 @@ def compare(
     result: Mapping[str, CaseResponse],
     reference: Mapping[str, CaseResponse],
     window: tuple[float, float] | None = None,
+    elastic: bool = False,
 ) -> list[Deviation]:
     """Compare every response group of ``result`` with ``reference``.
 
@@ -110,6 +111,11 @@ def compare(
         Same cases, same sampling, same shapes.
     window : (t0, t1), optional
         Only samples with ``t0 <= t <= t1`` count.
+    elastic : bool
+        Compare the elastic parts: the rigid-body modes' share taken out of both
+        (:meth:`~recla.cms.recovery.CaseResponse.elastic`). Under a net thrust a free vehicle's
+        rigid-body motion grows without bound and swamps the peaks of displacements (and of
+        accelerations, for a steady thrust); the elastic part is what loads come from.
 
     Returns
     -------
@@ -122,6 +128,11 @@ def compare(
             raise InputError(f"is missing: the result has load case {case!r}",
                              model="reference", dataset=f"/responses/{case}")
         ref = reference[case]
+        if elastic:
+            with within(model="result"):
+                response = response.elastic()
+            with within(model="reference"):
+                ref = ref.elastic()
         if response.time.shape != ref.time.shape or not np.allclose(response.time, ref.time):
             raise InputError("is sampled at other times than the reference", model="result",
                              dataset=f"/responses/{case}")
