@@ -266,6 +266,72 @@ def test_projected_damping_is_recorded(flow, tmp_path):
         assert f.attrs["damping"] == "projected"
 
 
+def _elastic_by_hand(path: Path, case: str, group: str) -> np.ndarray:
+    """A group's history less its rigid share, straight from the file's datasets."""
+    with h5py.File(path) as f:
+        y = f[f"responses/{case}/{group}"][()]
+        part, name = group.split("/")
+        modal = {q: f[f"responses/{case}/rigid/{q}"][()] for q in "dva"}
+        if part == "recovery":
+            terms = {q: f[f"rigid/recovery/{name}/{q}"][()] for q in f[f"rigid/recovery/{name}"]}
+        else:
+            terms = {name: f[f"rigid/{part}"][()]}
+    return y - sum(S @ modal[q] for q, S in terms.items())
+
+
+def test_compare_elastic_takes_out_the_rigid_body_motion(flow, tmp_path):
+    d: Path = flow["dir"]
+    result, reference = d / "cla7_conversion.h5", d / "reference.h5"
+    plain = {r["group"]: r for r in compare_json(result, reference)}
+    elastic = {r["group"]: r for r in json.loads(run_ok(["compare", result, reference,
+                                                         "--elastic", "--json"]))}
+    assert elastic.keys() == plain.keys() == GROUPS
+    for group in ("outputs/d", "recovery/dtm", "recovery/ifl", "component/a"):
+        y, y_ref = _elastic_by_hand(result, "lateral", group), \
+            _elastic_by_hand(reference, "lateral", group)
+        expected = np.abs(y - y_ref).max() / np.abs(y_ref).max()
+        assert elastic[group]["max_dev"] == pytest.approx(expected, rel=1e-9), group
+    # the beam floats freely: its displacements are mostly rigid-body motion
+    assert elastic["outputs/d"]["max_dev"] > 3 * plain["outputs/d"]["max_dev"]
+    for row in json.loads(run_ok(["compare", d / "cla_all_projection.h5", reference,
+                                  "--elastic", "--json"])):
+        assert row["max_dev"] < 1e-8, row
+    old = tmp_path / "old.h5"
+    shutil.copy(reference, old)
+    with h5py.File(old, "a") as f:
+        del f["rigid"]
+    status, out, err = run(["compare", result, old, "--elastic"])
+    assert status == 2 and out == ""
+    assert err.startswith(f"recla compare: error: {old}:/rigid: is missing") and "without " \
+        "--elastic" in err and err.count("\n") == 1
+    run_ok(["compare", result, old])  # without --elastic the file is as good as before
+
+
+def test_cla_initial_static_is_recorded_and_followed(flow, tmp_path):
+    """--initial static: the package says so per case, and an all-mode reanalysis starts the
+    same way as the re-run CLA of the changed beam from static equilibrium."""
+    d: Path = flow["dir"]
+    out = run_ok(["cla", d / "beam_b.h5", d / "sc.h5", "-o", tmp_path / "static.h5",
+                  "--initial", "static"])
+    assert "1 load case(s) (1 from static equilibrium)" in out
+    with h5py.File(tmp_path / "static.h5") as f:
+        assert f["loads/lateral"].attrs["initial"] == "static"
+    with h5py.File(d / "cla_all.h5") as f:
+        assert f["loads/lateral"].attrs["initial"] == "rest"
+    run_ok(["cla", d / "beam_b.h5", d / "sc_stiff.h5", "-o", tmp_path / "rerun.h5",
+            "--initial", "static"])
+    run_ok(["reanalyze", tmp_path / "static.h5", d / "sc_stiff.h5", "-o", tmp_path / "r.h5",
+            "--method", "projection", "--no-trust"])
+    for row in compare_json(tmp_path / "r.h5", tmp_path / "rerun.h5"):
+        assert row["max_dev"] < 1e-8, row
+    # from rest, the same change gives another response
+    worst = max(r["max_dev"] for r in compare_json(tmp_path / "r.h5", d / "reference.h5"))
+    assert worst > 1e-2
+    status, _, err = run(["cla", d / "beam_b.h5", d / "sc.h5", "-o", tmp_path / "x.h5",
+                          "--initial", "moving"])
+    assert status == 2 and "--initial" in err and not (tmp_path / "x.h5").exists()
+
+
 def test_the_console_command_in_a_subprocess(flow, tmp_path):
     """The same flow in fresh processes gives the same comparison, and errors are one line."""
     src = Path(recla.__file__).resolve().parents[1]
