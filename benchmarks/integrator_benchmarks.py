@@ -143,6 +143,23 @@ def uncoupled(n: int, n_t: int, repeats: int) -> list[dict[str, Any]]:
     (numpy_wall,), (numpy_out,), (numpy_cpu,) = timed(
         [lambda: solve_modal(omega, zeta, f, h, backend="numpy")], 1)
     ref, memory = outs[0], (peak_mb(calls[1]), peak_mb(peer))
+    spare = Response(d=np.empty_like(f), v=np.empty_like(f), a=np.empty_like(f))
+
+    def traffic_fresh() -> Any:  # the memory traffic alone: read f, write three new arrays
+        out = [np.empty_like(f) for _ in range(3)]
+        for x in out:
+            np.copyto(x, f)
+        return out
+
+    def traffic_reused() -> Any:  # the same into reused buffers (no page faults)
+        for x in (spare.d, spare.v, spare.a):
+            np.copyto(x, f)
+        return spare
+
+    floor, _, _ = timed([traffic_fresh, traffic_reused], repeats)
+    print(f"  memory-traffic floor: {floor[0]:.4g} s into new arrays (recla "
+          f"{wall[1] / floor[0]:.2f}x of it), {floor[1]:.4g} s into reused ones (recla "
+          f"{wall[2] / floor[1]:.2f}x of it)")
     static = solve_modal(omega, zeta, f, h, initial="static", rigid=omega == 0)
     static_peer = ode.SolveUnc(np.ones(n), 2 * zeta * omega, omega**2, h,
                                order=1).tsolve(f, static_ic=True)
