@@ -30,7 +30,7 @@ from recla.checks import (
     warn_if_indefinite,
 )
 from recla.cms.component import CraigBampton, modal_extent
-from recla.dynamics.response import INITIAL, Initial
+from recla.dynamics.response import Initial, require_initial
 from recla.dynamics.rigid import RoundedPart, unit_roundoff
 from recla.errors import InputError, within
 from recla.tolerances import PART_INDEFINITE_RTOL, TIME_RESOLUTION_RTOL, UNIFORM_RTOL
@@ -64,9 +64,7 @@ class LoadCase(Value):
         object.__setattr__(self, "dofs", np.asarray(self.dofs, dtype=np.int64))
         require_shape(self.time, (None,), "/time")
         require_shape(self.force, (self.dofs.size, np.size(self.time)), "/force")
-        if self.initial not in INITIAL:
-            raise fault("/@initial", f"is {self.initial!r}; expected one of "
-                                     f"{', '.join(INITIAL)}")
+        require_initial(self.initial, "/@initial")
 
     @property
     def dt(self) -> float:

@@ -31,7 +31,7 @@ from recla.cms.component import CraigBampton, check_craig_bampton
 from recla.cms.recovery import CaseResponse, case_response, rigid_part
 from recla.dynamics.integrate import solve_modal, static_response
 from recla.dynamics.modal import Modes, normal_modes, require_rigid_kept, warn_if_cluster_split
-from recla.dynamics.response import INITIAL, Initial
+from recla.dynamics.response import Initial, require_initial
 from recla.dynamics.superposition import superpose
 from recla.errors import InputError
 from recla.values import Value
@@ -64,9 +64,7 @@ class ModalLoad(Value):
         require_shape(self.time, (n_t,), "/time")
         require_shape(self.modal_force, (None, n_t), "/modal_force")
         require_shape(self.static_force, (None, n_t), "/static_force")
-        if self.initial not in INITIAL:
-            raise fault("/@initial", f"is {self.initial!r}; expected one of "
-                                     f"{', '.join(INITIAL)}")
+        require_initial(self.initial, "/@initial")
 
     @property
     def dt(self) -> float:
@@ -193,8 +191,8 @@ def run_cla(
         (:class:`~recla.cms.recovery.RigidPart`).
     """
     check_craig_bampton(component)
-    if initial is not None and initial not in INITIAL:
-        raise fault("initial", f"is {initial!r}; choose from {', '.join(INITIAL)}")
+    if initial is not None:
+        require_initial(initial, "initial")
     if not main.loads:
         raise InputError(
             "holds no load case: a CLA package needs at least one (/loads/<case>/{time, dofs, "

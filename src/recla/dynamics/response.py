@@ -69,10 +69,16 @@ def check_step(h: float) -> float:
     return h
 
 
+def require_initial(value: object, where: str) -> None:
+    """Raise (naming ``where``, a dataset or a parameter) unless ``value`` is one of
+    :data:`INITIAL`."""
+    if value not in INITIAL:
+        raise fault(where, f"is {value!r}; expected one of {', '.join(INITIAL)}")
+
+
 def check_initial(initial: str, d0: ArrayLike | None) -> None:
     """Raise unless ``initial`` is one of :data:`INITIAL`, and not ``"static"`` with ``d0``."""
-    if initial not in INITIAL:
-        raise fault("initial", f"is {initial!r}; choose from {', '.join(INITIAL)}")
+    require_initial(initial, "initial")
     if initial == "static" and d0 is not None:
         raise fault("initial", "is 'static', which sets the displacement: give d0 or "
                                "initial='static', not both")
