@@ -79,7 +79,8 @@ def octave_tail(package: ClaPackage) -> dict[Key, float]:
     top = elastic & (f > f_max / 2)
     rows = _group_rows(package)
     for case, load in package.loads.items():
-        own = solve_modal(package.omega, package.zeta, load.modal_force, load.dt)
+        own = solve_modal(package.omega, package.zeta, load.modal_force, load.dt,
+                          initial=load.initial, rigid=package.omega == 0)
         peaks = {group: float(np.abs(_apply(terms, own)).max(initial=0.0))
                  for group, terms in rows.items()}
         nyquist = 0.5 / load.dt
@@ -88,7 +89,8 @@ def octave_tail(package: ClaPackage) -> dict[Key, float]:
             if f_max * 2.0 ** (k - 1) >= nyquist:
                 break
             Q: Response = solve_modal(
-                package.omega[top] * 2.0**k, package.zeta[top], load.modal_force[top], load.dt
+                package.omega[top] * 2.0**k, package.zeta[top], load.modal_force[top], load.dt,
+                initial=load.initial,
             )
             for group, terms in rows.items():
                 peak = peaks[group]
