@@ -4,7 +4,7 @@ Run with ``nice -n 10 .venv/bin/python benchmarks/accuracy.py [--models beam scl
 [--json rows.json]``; it prints the Markdown tables of docs/accuracy.md. Deterministic: the
 same code and data give the same numbers. The real model needs pyyeti (``pip install
 'recla[nastran]'``), whose installed package holds its data; recla's Nastran import reads it
-(:func:`recla.demos.accuracy_cases.real_cases`). The full set takes about 10 minutes on
+(:func:`recla.demos.accuracy_cases.real_cases`). The full set takes about 2 minutes on
 2 cores (the SC-LV model dominates).
 
 Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
