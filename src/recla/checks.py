@@ -9,6 +9,8 @@ model with :func:`recla.errors.within`. Tolerances come from :mod:`recla.toleran
 from __future__ import annotations
 
 import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any, TypeAlias
 
 import numpy as np
@@ -27,6 +29,22 @@ def fault(where: str, problem: str) -> InputError:
     if where.startswith("/"):
         return InputError(problem, dataset=where)
     return InputError(problem, parameter=where)
+
+
+@contextmanager
+def warnings_located(where: str, *categories: type[Warning]) -> Iterator[None]:
+    """Re-issue the warnings of ``categories`` raised in the block as ``where: message`` (the
+    file a warning is about, where the code that warns does not know it); other warnings pass
+    on unchanged. The caller's filters apply when they are re-issued."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield
+    for record in caught:
+        if issubclass(record.category, categories):
+            warnings.warn(record.category(f"{where}: {record.message}"), stacklevel=3)
+        else:
+            warnings.warn_explicit(record.message, record.category, record.filename,
+                                   record.lineno)
 
 
 def as_dense(A: Any) -> NDArray[np.float64]:
@@ -133,7 +151,15 @@ def require_semidefinite(
 
 
 class IndefinitePartWarning(UserWarning):
-    """A part of the model is indefinite on its own; the coupled system is what is judged."""
+    """A part of the model is indefinite on its own; the coupled system is what is judged.
+
+    ``model`` and ``dataset`` say which part (``"main"``, ``"/M"``), ``problem`` what is
+    wrong, so that the command line can name the user's file instead of the model.
+    """
+
+    def __init__(self, problem: str, model: str = "", dataset: str = "") -> None:
+        self.problem, self.model, self.dataset = problem, model, dataset
+        super().__init__(f"{model} {dataset}: {problem}" if model or dataset else problem)
 
 
 def warn_if_indefinite(A: Matrix, where: str, part: str) -> bool:
@@ -149,8 +175,9 @@ def warn_if_indefinite(A: Matrix, where: str, part: str) -> bool:
     largest = _largest_eigenvalue(A)
     warnings.warn(
         IndefinitePartWarning(
-            f"{part} {where}: is indefinite on its own: eigenvalue {lam:.3g} against a largest "
-            f"of {largest:.3g} ({lam / largest:.2g} of it); the coupled system is checked instead"
+            f"is indefinite on its own: eigenvalue {lam:.3g} against a largest of "
+            f"{largest:.3g} ({lam / largest:.2g} of it); the coupled system is checked instead",
+            model=part, dataset=where,
         ),
         stacklevel=3,
     )

@@ -77,6 +77,11 @@ canonical basis."""
 MASS_NORMAL_RTOL = 1e-6
 """Largest ``max|M_qq - I|`` accepted as mass-normalised."""
 
+INTERFACE_RTOL = 1e-6
+"""Largest difference between a component's boundary-force recovery ``ifl`` and the boundary
+rows of its ``M`` and ``K`` it is formed from, as a fraction of ``max|M|`` or ``max|K|``: a
+float32 copy of either passes, an ``ifl`` left from before a change of ``K`` does not."""
+
 CB_RTOL = 1e-8
 """Largest size of the CB stiffness terms that must vanish (``K_qb``, off-diagonal ``K_qq``),
 relative to ``max|K|``."""
@@ -94,6 +99,11 @@ STRAIN_RTOL = 1e-6
 MAX_DAMPING_RATIO = 1.0
 """Damping ratios are refused from this value up (critical damping): a ratio of 2 is almost
 always 2 % typed as a ratio, and the modal damping rule is meant for lightly damped modes."""
+FRAME_RTOL = 1e-6
+"""Largest ``max|T^T T - I|`` of a boundary grid's output frame ``T``: a frame written at 8
+significant digits or in float32 passes; a scaled or sheared one, which would scale the
+rigid-body mass and the net interface loads without a word, does not."""
+
 RIGID_GEOMETRY_RTOL = 1e-6
 """Largest ``max|K_bb R| / (max|K_c| max(1, max|R|))`` of the rigid-body motions ``R`` that a
 boundary geometry describes, before the net interface loads warn (:mod:`recla.cms.interface`).

@@ -4,10 +4,13 @@ Every container is ``@dataclass(frozen=True, eq=False, kw_only=True)`` (``eq=Fal
 it holds arrays, whose ``==`` is elementwise) and derives from :class:`Value`. A change is a new
 value::
 
-    stiffer = component.with_(K=1.3 * component.K)
+    stiffer = fe.with_(K=1.3 * fe.K)
 
 ``with_`` is :func:`dataclasses.replace`, so ``__post_init__`` checks the new value's shapes as
-it checked the old one's. Nothing is ever mutated in place.
+it checked the old one's. Nothing is ever mutated in place. What was derived from a changed
+field is not formed anew: a Craig-Bampton component's boundary forces ``ifl`` come from its
+``K``, so a stiffer one is ``with_interface_recovery(cb.with_(K=1.3 * cb.K))`` (the model
+check refuses an ``ifl`` that does not match its ``K``).
 """
 
 from __future__ import annotations

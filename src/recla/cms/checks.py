@@ -32,6 +32,7 @@ import numpy as np
 import scipy.linalg as la
 from numpy.typing import NDArray
 
+from recla.checks import fault, require_shape
 from recla.cms.component import BoundaryGeometry, CraigBampton, rigid_body_modes
 from recla.dynamics.modal import normal_modes
 from recla.dynamics.rigid import RoundedPart, unit_roundoff
@@ -181,6 +182,9 @@ class ModelCheck(Value):
     free_free_hz : ndarray
         The lowest free-free frequencies (Hz), rigid ones exactly 0.
     grounding : Grounding or None
+    free_free_rigid : int
+        The number of free-free rigid-body modes (of all the modes, also those beyond the
+        ``n_free`` listed).
     """
 
     component: CraigBampton
@@ -192,11 +196,7 @@ class ModelCheck(Value):
     effective_percent: NDArray[np.float64] | None
     free_free_hz: NDArray[np.float64]
     grounding: Grounding | None
-
-    @property
-    def free_free_rigid(self) -> int:
-        """The number of free-free rigid-body modes."""
-        return int(np.count_nonzero(self.free_free_hz == 0.0))
+    free_free_rigid: int
 
 
 def check_model(
@@ -212,17 +212,30 @@ def check_model(
     reference : ndarray, shape (3,), optional
         The reference point, basic frame (default: the origin).
     n_free : int
-        How many free-free modes to report.
+        How many free-free modes to report, at least 1 (all of them if the model has fewer).
+
+    Raises
+    ------
+    InputError
+        If ``reference`` is not three finite numbers (parameter ``reference``) or ``n_free``
+        is not a positive integer (``n_free``).
     """
     reference = np.zeros(3) if reference is None else np.asarray(reference, dtype=float)
+    require_shape(reference, (3,), "reference")
+    if not np.all(np.isfinite(reference)):
+        raise fault("reference", f"is ({', '.join(f'{v:g}' for v in reference)}); expected "
+                                 "three finite coordinates")
+    if isinstance(n_free, bool) or not isinstance(n_free, int | np.integer) or n_free < 1:
+        raise fault("n_free", f"is {n_free}; expected a whole number of modes, 1 or more")
     u = (unit_roundoff(cb.M), unit_roundoff(cb.K))
     rounding = (RoundedPart(K=cb.K, unit_roundoff=u[1], coordinates=np.arange(cb.n_c)),)
     free = normal_modes(cb.M, cb.K, rounding=rounding)
     free_hz = free.frequency_hz[: min(n_free, free.frequency_hz.size)]
+    n_rigid = free.n_rigid
     if cb.geometry is None or not np.all(np.isfinite(cb.geometry.xyz)):
         return ModelCheck(component=cb, reference=reference, unit_roundoff=u, rigid_mass=None,
                           properties=None, effective=None, effective_percent=None,
-                          free_free_hz=free_hz, grounding=None)
+                          free_free_hz=free_hz, grounding=None, free_free_rigid=n_rigid)
     R_b = geometric_rigid_body_modes(cb.geometry, reference)
     M6 = R_b.T @ cb.M[cb.n_modes:, cb.n_modes:] @ R_b
     M6 = (M6 + M6.T) / 2
@@ -230,5 +243,5 @@ def check_model(
     return ModelCheck(
         component=cb, reference=reference, unit_roundoff=u, rigid_mass=M6,
         properties=mass_properties(M6), effective=effective, effective_percent=percent,
-        free_free_hz=free_hz, grounding=grounding(cb, R_b),
+        free_free_hz=free_hz, grounding=grounding(cb, R_b), free_free_rigid=n_rigid,
     )

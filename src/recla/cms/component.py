@@ -31,7 +31,13 @@ from recla.checks import (
 )
 from recla.dynamics import rigid
 from recla.errors import within
-from recla.tolerances import CB_RTOL, MASS_NORMAL_RTOL, RIGID_RTOL
+from recla.tolerances import (
+    CB_RTOL,
+    FRAME_RTOL,
+    INTERFACE_RTOL,
+    MASS_NORMAL_RTOL,
+    RIGID_RTOL,
+)
 from recla.values import Value
 
 Quantity = Literal["d", "v", "a"]
@@ -165,11 +171,31 @@ class BoundaryGeometry(Value):
         require_shape(self.frames, (n_b, 3, 3), "/boundary_frames")
         if n_b and not np.all((self.ids[:, 1] >= 1) & (self.ids[:, 1] <= 6)):
             raise fault("/boundary_ids", "has a component outside 1..6")
+        _check_frames(self.ids, np.asarray(self.frames, dtype=float))
 
     @property
     def n_b(self) -> int:
         """The number of boundary coordinates."""
         return int(self.ids.shape[0])
+
+
+def _check_frames(ids: NDArray[np.int64], frames: NDArray[np.float64]) -> None:
+    """Refuse a boundary coordinate named twice, or an output frame that is not orthonormal
+    (to :data:`~recla.tolerances.FRAME_RTOL`; a NaN frame is refused too)."""
+    seen: dict[tuple[int, int], int] = {}
+    for k, (grid, component) in enumerate(ids.tolist()):
+        if (grid, component) in seen:
+            raise fault("/boundary_ids", f"row {k} repeats grid {grid} component {component} "
+                                         f"(row {seen[grid, component]})")
+        seen[grid, component] = k
+    if not frames.size:
+        return
+    gap = np.abs(np.einsum("kji,kjl->kil", frames, frames) - np.eye(3)).max(axis=(1, 2))
+    bad = ~(gap <= FRAME_RTOL)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise fault("/boundary_frames", f"frame {k} (grid {int(ids[k, 0])}) is not "
+                                        f"orthonormal: max|T^T T - I| = {gap[k]:.3g}")
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -322,7 +348,9 @@ def rigid_body_modes(
     return V[:, rigid.is_rigid(np.abs(lam), V, K_bb, RIGID_RTOL * scale, (part,))]
 
 
-def check_craig_bampton(cb: CraigBampton, model: str = "component") -> None:
+def check_craig_bampton(
+    cb: CraigBampton, model: str = "component", *, blame_n_modes: bool = True
+) -> None:
     """Check that ``cb`` is a valid Craig-Bampton model; raise InputError naming what fails.
 
     Parameters
@@ -330,6 +358,10 @@ def check_craig_bampton(cb: CraigBampton, model: str = "component") -> None:
     cb : CraigBampton
     model : str
         The model's name in error messages (``"component"``, ``"changed"``, ...).
+    blame_n_modes : bool
+        Name a defect that a wrong ``/@n_modes`` explains as that attribute's (a file's
+        attribute the user can get wrong). False where ``n_modes`` is not the user's number
+        (an import, whose b-set the ``.asm`` gives): the matrices are blamed.
 
     Notes
     -----
@@ -340,7 +372,7 @@ def check_craig_bampton(cb: CraigBampton, model: str = "component") -> None:
     non-negative damping ratios and finite recovery matrices.
     """
     with within(model=model):
-        _check(cb)
+        _check(cb, blame_n_modes)
 
 
 def modal_extent(M: NDArray[np.float64], K: NDArray[np.float64]) -> int:
@@ -380,14 +412,15 @@ def _blame_n_modes(M: NDArray[np.float64], K: NDArray[np.float64], n_i: int) -> 
                                  f" ({which}, not a mode's unit mass)")
 
 
-def _check(cb: CraigBampton) -> None:
+def _check(cb: CraigBampton, blame_n_modes: bool = True) -> None:
     require_structural_pair(cb.M, cb.K, definite=False)
     n_i = cb.n_modes
     M, K = cb.M, cb.K
     scale = float(np.max(np.abs(K))) or 1.0
     deviation = float(np.max(np.abs(M[:n_i, :n_i] - np.eye(n_i)), initial=0.0))
     if deviation > MASS_NORMAL_RTOL:
-        _blame_n_modes(M, K, n_i)
+        if blame_n_modes:
+            _blame_n_modes(M, K, n_i)
         raise fault("/M", f"modes are not mass-normalised: max|M_qq - I| = {deviation:.3g}")
     K_qq = K[:n_i, :n_i]
     off = float(np.max(np.abs(K_qq - np.diag(np.diag(K_qq))), initial=0.0))
@@ -413,3 +446,36 @@ def _check(cb: CraigBampton) -> None:
     for name, rec in cb.recovery.items():
         for q, R in rec.terms.items():
             require_finite(R, f"/recovery/{name}/matrix" + (f"_{q}" if rec.on == "ad" else ""))
+    _check_boundary_forces(cb, blame_n_modes)
+
+
+def _check_boundary_forces(cb: CraigBampton, blame_n_modes: bool) -> None:
+    """Refuse a boundary-force recovery ``ifl`` (``recla.cms.interface``) that is not
+    ``[M_bq M_bb] p'' + [0 K_bb] p`` of this component's own ``M`` and ``K``: one formed
+    before a change of ``K`` or ``M`` (``cb.with_(K=1.3 * cb.K)``) would recover the forces
+    of the old component without a word."""
+    rec = cb.recovery.get("ifl")
+    if rec is None or rec.on != "ad" or rec.matrix_a is None or rec.matrix_d is None:
+        return
+    n_i = cb.n_modes
+    if rec.matrix_a.shape != (cb.n_b, cb.n_c):
+        n_rows = rec.matrix_a.shape[0]
+        if blame_n_modes and 0 <= cb.n_c - n_rows and modal_extent(cb.M, cb.K) == cb.n_c - n_rows:
+            raise fault("/@n_modes", f"is {n_i}, but the matrices hold {cb.n_c - n_rows} "
+                                     f"fixed-interface modes and /recovery/ifl has {n_rows} "
+                                     "rows, one per boundary DOF")
+        raise fault("/recovery/ifl/matrix_a", f"has shape {rec.matrix_a.shape}, expected "
+                                              f"({cb.n_b}, {cb.n_c}): one row per boundary DOF")
+    expected_d = np.zeros((cb.n_b, cb.n_c))
+    expected_d[:, n_i:] = cb.K[n_i:, n_i:]
+    for q, got, want, whole, of in (("a", rec.matrix_a, cb.M[n_i:, :], cb.M, "M"),
+                                    ("d", rec.matrix_d, expected_d, cb.K, "K")):
+        gap = float(np.max(np.abs(got - want), initial=0.0))
+        scale = float(np.max(np.abs(whole), initial=0.0)) or 1.0
+        if gap > INTERFACE_RTOL * scale:
+            rows = "[M_bq M_bb]" if q == "a" else "[0 K_bb]"
+            raise fault(f"/recovery/ifl/matrix_{q}",
+                        f"is not the boundary rows {rows} of /{of} (max difference {gap:.3g}, "
+                        f"{gap / scale:.2g} of max|{of}|): the boundary forces were formed for "
+                        f"another {of}; form them anew from this one "
+                        "(recla.with_interface_recovery)")

@@ -28,6 +28,7 @@ from recla.checks import IndefinitePartWarning
 from recla.cla.coupling import MainStructure
 from recla.cms.checks import ModelCheck, check_model
 from recla.cms.component import CraigBampton
+from recla.cms.interface import with_interface_recovery
 from recla.nastran.cb import read_craig_bampton
 from recla.nastran.lazy import pyyeti
 from recla.nastran.loads import read_loads
@@ -120,7 +121,8 @@ def run(spec_path: Path, sweep: bool = True, progress: Progress | None = None) -
     say = progress or (lambda message: None)
     say("import the outboard (CB set) and the inboard (NAS2CAM less SE 101)")
     main, original = models(spec_path)
-    changed = original.with_(K=STIFFNESS_CHANGE * original.K)
+    # The boundary forces (ifl, ifl_net) are formed from K_bb: formed anew for the new K.
+    changed = with_interface_recovery(original.with_(K=STIFFNESS_CHANGE * original.K))
     scenario = Scenario(
         main=main, original=original, changed=changed, n_rigid=N_RIGID,
         elastic_cases=ELASTIC_CASES, outputs=outputs(original),
