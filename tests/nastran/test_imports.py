@@ -127,3 +127,31 @@ def test_coupled_frequencies_equal_nastrans_lambda(outboard, inboard, nas):
     elastic = slice(6, n)
     rel = np.abs(modes.omega[elastic] ** 2 / lam[elastic] - 1)
     assert rel.max() < 1e-7
+
+
+def test_a_run_whose_uset_holds_more_than_the_aset_imports():
+    """pyyeti's CSUPER run stores superelement 101's whole uset (184 rows, its a-set 46):
+    the main structure is formed from its a-set rows, and coupling SE 101's own CB matrices
+    back gives Nastran's system eigenvalues."""
+    from recla.cms.component import CraigBampton
+    from recla.nastran.system import dof_ids, main_from_nas2cam, read_nas2cam
+
+    run = read_nas2cam(D20.parent / "nas2cam_csuper" / "nas2cam")
+    assert run["uset"][101].shape[0] == 184 and run["maa"][101].shape == (46, 46)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IndefinitePartWarning)
+        main = main_from_nas2cam(run, 101)
+    aset = np.asarray(n2p.mksetpv(run["uset"][101], "p", "a"), dtype=bool)
+    ids = dof_ids(run["uset"][101])[aset]
+    q, b = np.flatnonzero(ids[:, 1] == 0), np.flatnonzero(ids[:, 1] != 0)
+    order = np.r_[q, b]
+    se101 = CraigBampton(M=run["maa"][101][np.ix_(order, order)],
+                         K=run["kaa"][101][np.ix_(order, order)], n_modes=q.size,
+                         zeta=np.zeros(q.size))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IndefinitePartWarning)
+        system = couple(se101, main)
+    modes = normal_modes(system.M, system.K, rounding=system.rounding)
+    lam = np.sort(run["lambda"][0])
+    assert (main.n_dofs, modes.n_rigid) == (32, 6)
+    assert np.abs(modes.omega[6:30] ** 2 / lam[6:30] - 1).max() < 1e-6

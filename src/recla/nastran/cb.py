@@ -20,17 +20,21 @@ the acceleration (``atm``, on ``a``) recovery. ``mef1`` is the element-force rec
 
 from __future__ import annotations
 
+import struct
 import warnings
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from recla.checks import fault
+from recla.checks import warnings_located
 from recla.cms.component import BoundaryGeometry, CraigBampton, Recovery, check_craig_bampton
-from recla.cms.interface import with_interface_recovery
-from recla.errors import InputError, within
+from recla.cms.interface import GeometryWarning, with_interface_recovery
+from recla.errors import InputError, ReclaError
+from recla.io.hdf5 import PrecisionWarning
 from recla.nastran.lazy import pyyeti
 from recla.tolerances import CB_RTOL, MASS_NORMAL_RTOL
 
@@ -66,15 +70,92 @@ def element_label(kind: int, element: int, item: int) -> str:
     return f"{name} {element} item {item}"
 
 
+def _reason(error: BaseException) -> str:
+    """A reader's exception as a short clause, `` (...)`` (pyyeti's can hold whole index
+    lists), or nothing where it would only show Python's internals (a TypeError of a missing
+    card, a KeyError of a pandas index)."""
+    if isinstance(error, TypeError | KeyError | IndexError | AttributeError):
+        return ""
+    if isinstance(error, struct.error):  # a record read past the end
+        return " (truncated)"
+    text = " ".join(str(error).split()) or type(error).__name__
+    return f" ({text if len(text) <= 120 else text[:117] + '...'})"
+
+
+USED = ("mxx", "maa", "kxx", "kaa", "bxx", "baa", "bxx1", "mug1", "mef1")
+"""The OUTPUT4 matrices a CB set is read from; any others in the file are not read."""
+
+NAS2CAM_MARKERS = ("se_start", "loop_end")
+"""Matrix names of a NAS2CAM OUTPUT4 file (one block per superelement), never of a CB set."""
+
+
 def _read_op4(path: Path) -> dict[str, NDArray[np.float64]]:
     yeti = pyyeti()
     if not path.is_file():
-        raise InputError("no such file", file=str(path))
+        raise InputError("no such file" if not path.exists() else "is not a file",
+                         file=str(path))
     try:
-        data = yeti.op4.read(str(path))
+        data = yeti.op4.load(str(path), justmatrix=False)
     except Exception as error:  # pyyeti raises plain exceptions on a bad file
-        raise InputError(f"is not a readable OUTPUT4 file ({error})", file=str(path)) from None
-    return {name.lower(): np.asarray(value, dtype=np.float64) for name, value in data.items()}
+        raise InputError(f"is not a readable OUTPUT4 file{_reason(error)}",
+                         file=str(path)) from None
+    if any(name.lower() in NAS2CAM_MARKERS for name in data):
+        raise InputError("is the OUTPUT4 file of a NAS2CAM system run, not an EXTSEOUT "
+                         "Craig-Bampton set (recla import main reads it)", file=str(path))
+    mats = {}
+    single = []
+    for name, (value, _, mtype) in data.items():
+        if name.lower() not in USED:
+            continue
+        A = np.asarray(value)
+        if int(mtype) in SINGLE_PRECISION and not _null(A):
+            single.append(name.lower())
+        if A.dtype.kind not in "fiu":
+            raise InputError(f"is {A.dtype}, expected real numbers", file=str(path),
+                             dataset=name.lower())
+        if not np.all(np.isfinite(A)):
+            raise InputError("contains NaN or infinite values", file=str(path),
+                             dataset=name.lower())
+        mats[name.lower()] = A.astype(np.float64)
+    if single:
+        warnings.warn(PrecisionWarning(str(path), tuple(single), "float32", lower=True),
+                      stacklevel=3)
+    return mats
+
+
+SINGLE_PRECISION = (1, 3)
+"""OUTPUT4 matrix types of single precision (real, complex): read as float64, with a warning
+naming the file and the matrices, as the HDF5 readers do for float32."""
+
+
+@contextmanager
+def _named_in(file: Path, names: Mapping[str, str]) -> Iterator[None]:
+    """Locate any ReclaError of the block in ``file``, its dataset renamed by ``names``
+    (``/K`` -> ``kxx``; a name mapped to ``""`` is dropped: the file has no such dataset)."""
+    try:
+        yield
+    except ReclaError as error:
+        dataset = error.dataset
+        if dataset is not None and error.parameter is None:
+            dataset = names.get(dataset, dataset) or None
+        raise error.located(file=str(file), dataset=dataset) from None
+
+
+def _asm2uset(asm: Path, **options: Any) -> Any:
+    """``pyyeti.nastran.asm2uset`` of the ``.asm``, which reads the EXTRN card of the ``.pch``
+    beside it; its failures are blamed on the files."""
+    pch = asm.with_suffix(".pch")
+    if not pch.is_file():
+        raise InputError(f"needs the .pch beside it ({pch}) for its EXTRN card, which says "
+                         "which components of each grid are on the boundary", file=str(asm))
+    try:
+        return pyyeti().nastran.asm2uset(str(asm), **options)
+    except KeyError:  # pandas: the card's grids are not in the .asm's table
+        raise InputError(f"does not hold the grids of the EXTRN card of {pch} (is the .pch "
+                         "of another superelement?)", file=str(asm)) from None
+    except Exception as error:  # pyyeti raises plain exceptions on a bad file
+        raise InputError(f"is not a readable .asm file, with the EXTRN card of "
+                         f"{pch}{_reason(error)}", file=str(asm)) from None
 
 
 def _pick(mats: dict[str, NDArray[np.float64]], names: tuple[str, ...], file: Path) -> str:
@@ -118,8 +199,7 @@ def boundary_geometry(asm: Path, ids: NDArray[np.int64]) -> BoundaryGeometry:
     per grid also where the b-set keeps fewer): row 1 holds the basic location, rows 4-6 the
     frame ``T`` with ``u_basic = T u_local``.
     """
-    yeti = pyyeti()
-    full = yeti.nastran.asm2uset(str(asm), try_rdextrn="pv_only")[0]
+    full = _asm2uset(asm, try_rdextrn="pv_only")[0]
     xyz = np.zeros((ids.shape[0], 3))
     frames = np.zeros((ids.shape[0], 3, 3))
     for k, (grid, _) in enumerate(ids):
@@ -135,21 +215,31 @@ def boundary_geometry(asm: Path, ids: NDArray[np.int64]) -> BoundaryGeometry:
 
 
 def _labels(pch: Path | None, name: str, n_rows: int) -> tuple[str, ...]:
-    """Row labels of ``mug1`` (DTI TUG1) or ``mef1`` (DTI TEF1) from the ``.pch``."""
+    """Row labels of ``mug1`` (DTI TUG1) or ``mef1`` (DTI TEF1) from the ``.pch``.
+
+    A ``.pch`` is given to label the rows: one without the DTI of a matrix the ``.op4`` holds
+    (another run's, or cut short) is refused rather than leave the rows unlabelled.
+    """
     if pch is None:
         return ()
     yeti = pyyeti()
     table = "TUG1" if name == "mug1" else "TEF1"
     try:
-        rows = yeti.nastran.rddtipch(str(pch), table)
-    except Exception:  # pyyeti raises TypeError (or others) when the DTI is absent
-        return ()
-    if rows.shape[0] != n_rows:
-        raise InputError(f"DTI {table} labels {rows.shape[0]} rows but {name} has {n_rows}",
-                         file=str(pch))
+        rows = np.asarray(yeti.nastran.rddtipch(str(pch), table))
+        kinds = _element_types(pch, table, rows) if name == "mef1" else None
+    except Exception as error:  # pyyeti raises TypeError (or others) when the DTI is absent
+        raise InputError(f"has no readable DTI {table} card to label the {n_rows} rows of "
+                         f"{name}{_reason(error)}", file=str(pch)) from None
+    if rows.ndim != 2 or rows.shape != (n_rows, 2):
+        raise InputError(f"DTI {table} labels {rows.shape[0] if rows.ndim else 0} rows but "
+                         f"{name} has {n_rows}", file=str(pch))
     if name == "mug1":
+        for grid, component in rows:
+            if not 0 <= int(component) <= 6:
+                raise InputError(f"DTI {table} gives grid {int(grid)} the component "
+                                 f"{int(component)}, expected 0-6", file=str(pch))
         return tuple(grid_label(int(g), int(c)) for g, c in rows)
-    kinds = _element_types(pch, table, rows)
+    assert kinds is not None
     return tuple(element_label(int(t), int(e), int(i))
                  for t, (e, i) in zip(kinds, rows, strict=True))
 
@@ -161,8 +251,10 @@ def _element_types(pch: Path, table: str, rows: NDArray[np.int64]) -> NDArray[np
     record = np.asarray(cards[0, 16:-1]).reshape(-1, 4).astype(np.int64)
     kinds = np.zeros(rows.shape[0], dtype=np.int64)
     for kind, element, count, first in record:
+        if not (1 <= first and first - 1 + count <= rows.shape[0] and count >= 0):
+            raise ValueError(f"its record places {count} rows of element {element} at row "
+                             f"{first}, outside the {rows.shape[0]} rows")
         kinds[first - 1: first - 1 + count] = kind
-        del element
     return kinds
 
 
@@ -197,8 +289,8 @@ def read_craig_bampton(
     """
     op4 = Path(op4)
     mats = _read_op4(op4)
-    M_nas = mats[_pick(mats, ("mxx", "maa"), op4)]
-    K_nas = mats[_pick(mats, ("kxx", "kaa"), op4)]
+    mass, stiffness = _pick(mats, ("mxx", "maa"), op4), _pick(mats, ("kxx", "kaa"), op4)
+    M_nas, K_nas = mats[mass], mats[stiffness]
     n = M_nas.shape[0]
     if M_nas.shape != (n, n) or K_nas.shape != (n, n):
         raise InputError(f"mass {M_nas.shape} and stiffness {K_nas.shape} are not square "
@@ -207,14 +299,17 @@ def read_craig_bampton(
     if asm is not None:
         asm = Path(asm)
         if not asm.is_file():
-            raise InputError("no such file", file=str(asm))
-        uset, _, bset = pyyeti().nastran.asm2uset(str(asm))
+            raise InputError("no such file" if not asm.exists() else "is not a file",
+                             file=str(asm))
+        uset, _, bset = _asm2uset(asm)
         bset = np.asarray(bset, dtype=bool)
         if bset.size != n:
-            raise InputError(f"describes {bset.size} a-set DOFs but the matrices have {n}",
+            raise InputError(f"describes {bset.size} a-set DOFs, with the EXTRN card of "
+                             f"{asm.with_suffix('.pch')}, but the matrices have {n}",
                              file=str(asm))
         ids = uset.index.to_frame().to_numpy(dtype=np.int64)
-        geometry = boundary_geometry(asm, ids[bset])
+        with _named_in(asm, {"/boundary_ids": "", "/boundary_xyz": "", "/boundary_frames": ""}):
+            geometry = boundary_geometry(asm, ids[bset])
     else:
         bset = guessed_bset(M_nas, K_nas)
         warnings.warn(GuessedBoundaryWarning(
@@ -227,22 +322,33 @@ def read_craig_bampton(
     zeta = _zeta(mats, n, perm, q.size, np.diag(K)[: q.size], op4)
     pch_path = Path(pch) if pch is not None else None
     if pch_path is not None and not pch_path.is_file():
-        raise InputError("no such file", file=str(pch_path))
+        raise InputError("no such file" if not pch_path.exists() else "is not a file",
+                         file=str(pch_path))
     recovery: dict[str, Recovery] = {}
     for name, items in RECOVERY.items():
         A = mats.get(name)
         if A is None or _null(A):
             continue
         if A.ndim != 2 or A.shape[1] != n:
-            raise InputError(f"{name} has shape {A.shape}, expected {n} columns", file=str(op4))
+            raise InputError(f"has shape {A.shape}, expected {n} columns", file=str(op4),
+                             dataset=name)
         labels = _labels(pch_path, name, A.shape[0])
         for item, on in items:
             recovery[item] = Recovery(matrix=A[:, perm], on=on, labels=labels)  # type: ignore[arg-type]
-    cb = CraigBampton(M=M, K=K, n_modes=int(q.size), zeta=zeta, recovery=recovery,
-                      geometry=geometry, units=units)
-    with within(file=str(op4)):
-        check_craig_bampton(cb)
-    return with_interface_recovery(cb)
+    names = {"/M": mass, "/K": stiffness, "/zeta": _damping_name(mats) or "bxx"}
+    names |= {f"/recovery/{item}/matrix": name for name, items in RECOVERY.items()
+              for item, _ in items}
+    with _named_in(op4, names):  # the b-set is the .asm's: the matrices are blamed
+        cb = CraigBampton(M=M, K=K, n_modes=int(q.size), zeta=zeta, recovery=recovery,
+                          geometry=geometry, units=units)
+        check_craig_bampton(cb, blame_n_modes=False)
+    with warnings_located(str(asm or op4), GeometryWarning):  # the .asm's geometry
+        return with_interface_recovery(cb)
+
+
+def _damping_name(mats: Mapping[str, NDArray[np.float64]]) -> str | None:
+    """The damping matrix of the set (``bxx``, ``baa`` or ``bxx1``), None if absent or null."""
+    return next((m for m in ("bxx", "baa", "bxx1") if m in mats and not _null(mats[m])), None)
 
 
 def _zeta(
@@ -250,13 +356,13 @@ def _zeta(
     op4: Path,
 ) -> NDArray[np.float64]:
     """Modal damping ratios ``b_ii / (2 omega_i)`` from ``bxx`` (zero if it is absent or null)."""
-    name = next((m for m in ("bxx", "baa", "bxx1") if m in mats and not _null(mats[m])), None)
+    name = _damping_name(mats)
     if name is None:
         return np.zeros(n_q)
     B = mats[name]
     if B.shape != (n, n):
-        raise fault("/zeta", f"{name} has shape {B.shape}, expected ({n}, {n})").filled(
-            file=str(op4))
+        raise InputError(f"has shape {B.shape}, expected ({n}, {n})", file=str(op4),
+                         dataset=name)
     B = B[np.ix_(perm, perm)]
     off = B.copy()
     off[np.arange(n_q), np.arange(n_q)] = 0.0

@@ -17,12 +17,14 @@ superelement couples without reordering; ``dof_ids`` gives each main DOF's
 
 from __future__ import annotations
 
+import struct
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from recla.checks import require_damping_ratios
 from recla.cla.coupling import LoadCase, MainStructure, check_main_structure
 from recla.errors import InputError, within
 from recla.nastran.lazy import pyyeti
@@ -30,9 +32,9 @@ from recla.tolerances import CB_RTOL
 
 
 def nas2cam_basename(path: str | Path) -> Path:
-    """The basename ``rdnas2cam`` takes: ``path`` itself, or without its ``.op2``."""
+    """The basename ``rdnas2cam`` takes: ``path`` itself, or without its ``.op2`` or ``.op4``."""
     path = Path(path)
-    return path.with_suffix("") if path.suffix.lower() == ".op2" else path
+    return path.with_suffix("") if path.suffix.lower() in (".op2", ".op4") else path
 
 
 def read_nas2cam(path: str | Path) -> dict[str, Any]:
@@ -46,7 +48,29 @@ def read_nas2cam(path: str | Path) -> dict[str, Any]:
     try:
         return dict(pyyeti().op2.rdnas2cam(str(op2), str(op4)))
     except Exception as error:  # pyyeti raises plain exceptions on a bad file
-        raise InputError(f"is not a readable NAS2CAM pair ({error})", file=str(op2)) from None
+        raise InputError(f"is not a readable NAS2CAM pair{_reason(error)}",
+                         file=str(_unreadable(op2, op4))) from None
+
+
+def _unreadable(op2: Path, op4: Path) -> Path:
+    """Which file of a NAS2CAM pair that ``rdnas2cam`` could not read is at fault: the
+    ``.op4`` if pyyeti's OUTPUT4 reader cannot read it alone, else the ``.op2``."""
+    try:
+        pyyeti().op4.load(str(op4))
+    except Exception:  # pyyeti raises plain exceptions on a bad file
+        return op4
+    return op2
+
+
+def _reason(error: BaseException) -> str:
+    """A reader's exception as `` (reason)``, or nothing where it would only show Python's
+    internals (a struct record read past the end shows as ``truncated``)."""
+    if isinstance(error, struct.error):
+        return " (truncated)"
+    if isinstance(error, TypeError | KeyError | IndexError | AttributeError):
+        return ""
+    text = " ".join(str(error).split())
+    return f" ({text if len(text) <= 120 else text[:117] + '...'})" if text else ""
 
 
 def dof_ids(uset: Any) -> NDArray[np.int64]:
@@ -86,24 +110,31 @@ def main_from_nas2cam(
     """
     yeti = pyyeti()
     ses = [int(s) for s in np.asarray(nas.get("selist", np.zeros((0, 2))))[:, 0]]
-    if se == 0 or se not in ses or se not in nas.get("maa", {}):
+    if se == 0 or se not in ses:
         raise InputError(f"has no upstream superelement {se} (it has {ses})", file=source)
+    _require_pair(nas, (0, se), source)
     u0, u_se = nas["uset"][0], nas["uset"][se]
     aset = np.asarray(yeti.n2p.mksetpv(u0, "p", "a"), dtype=bool)
-    pv = np.asarray(yeti.n2p.upasetpv(nas, se), dtype=np.int64)
-    if not aset[pv].all():
-        raise InputError(f"superelement {se}'s a-set is not in the residual's a-set",
-                         file=source)
-    a_index = np.cumsum(aset) - 1
-    pa = a_index[pv]
+    aset_se = np.asarray(yeti.n2p.mksetpv(u_se, "p", "a"), dtype=bool)
     M0, K0 = np.array(nas["maa"][0], dtype=float), np.array(nas["kaa"][0], dtype=float)
     M_se, K_se = np.asarray(nas["maa"][se], dtype=float), np.asarray(nas["kaa"][se], dtype=float)
-    if M_se.shape != (pa.size, pa.size):
-        raise InputError(f"maa[{se}] is {M_se.shape} but its a-set has {pa.size} DOFs",
+    for key, size, A in ((0, int(aset.sum()), M0), (se, int(aset_se.sum()), M_se)):
+        if A.shape != (size, size):
+            raise InputError(f"maa of superelement {key} is {A.shape} but the uset gives it "
+                             f"{size} a-set DOFs: it and {Path(source).with_suffix('.op4')} are "
+                             "not of one NAS2CAM run", file=source)
+    try:
+        pv = np.asarray(yeti.n2p.upasetpv(nas, se), dtype=np.int64)
+    except Exception as error:  # pyyeti raises plain exceptions on inconsistent data
+        raise InputError(f"cannot place superelement {se}'s a-set in the residual's "
+                         f"({type(error).__name__})", file=source) from None
+    if pv.size != aset_se.sum() or not np.all((0 <= pv) & (pv < aset.size)) or not aset[pv].all():
+        raise InputError(f"superelement {se}'s a-set is not in the residual's a-set",
                          file=source)
+    pa = (np.cumsum(aset) - 1)[pv]
     M0[np.ix_(pa, pa)] -= M_se
     K0[np.ix_(pa, pa)] -= K_se
-    boundary_rows = dof_ids(u_se)[:, 1] != 0
+    boundary_rows = dof_ids(u_se)[aset_se][:, 1] != 0
     q_rows = pa[~boundary_rows]
     for name, A, full in (("maa", M0, nas["maa"][0]), ("kaa", K0, nas["kaa"][0])):
         left = float(np.abs(A[q_rows]).max(initial=0.0))
@@ -122,6 +153,19 @@ def main_from_nas2cam(
     with within(file=source):
         check_main_structure(main)
     return main
+
+
+def _require_pair(nas: dict[str, Any], keys: tuple[int, ...], source: str) -> None:
+    """Refuse a NAS2CAM read that lacks the uset, maa or kaa of a superelement in ``keys``
+    (an .op2 and an .op4 of different runs)."""
+    for name in ("uset", "maa", "kaa"):
+        table = nas.get(name)
+        missing = [k for k in keys if not isinstance(table, dict) or k not in table]
+        if missing:
+            which = ", ".join("the residual" if k == 0 else f"superelement {k}" for k in missing)
+            raise InputError(f"the pair holds no {name} of {which}: it and "
+                             f"{Path(source).with_suffix('.op4')} are not of one NAS2CAM run",
+                             file=source)
 
 
 def find_dofs(main: MainStructure, pairs: NDArray[np.int64], where: str) -> NDArray[np.int64]:
@@ -148,7 +192,14 @@ def read_main_structure(
     loads: dict[str, LoadCase] | None = None,
     outputs: NDArray[np.int64] | None = None,
 ) -> MainStructure:
-    """:func:`main_from_nas2cam` of the files, with load cases and outputs added."""
+    """:func:`main_from_nas2cam` of the files, with load cases and outputs added.
+
+    ``zeta`` and ``se`` are checked before the files are read (parameters ``zeta``, ``se``).
+    """
+    require_damping_ratios(zeta, "zeta")
+    if isinstance(se, bool) or not isinstance(se, int | np.integer) or se < 1:
+        raise InputError(f"is {se}; expected the id of an upstream superelement (1 or more)",
+                         parameter="se")
     base = nas2cam_basename(nas2cam)
     main = main_from_nas2cam(read_nas2cam(base), se, zeta=zeta, units=units,
                              source=str(base.with_name(base.name + ".op2")))
