@@ -13,13 +13,16 @@ def _cla(args: argparse.Namespace) -> None:
     from recla.cla.package import run_cla
     from recla.io.models import read_component, read_main
     from recla.io.results import write_package
+    from recla.results.labels import dof_labels
 
     not_an_input(args.output, args.main, args.component)
     main, component = read_main(args.main), read_component(args.component)
     package = run_cla(main, component, n_modes=args.modes, fmax=args.fmax,
                       static=args.static, residual=args.residual_flexibility)
     write_package(args.output, package, {"main": args.main, "component": args.component},
-                  component_file=args.component, storage=args.store)
+                  component_file=args.component, storage=args.store,
+                  output_labels=dof_labels(main.dof_ids, main.outputs)
+                  if main.dof_ids is not None else ())
     f = package.frequency_hz
     print(f"{args.output}: {f.size} system modes ({package.n_rigid} rigid) up to "
           f"{f.max():.4g} Hz, {package.n_static} static, {len(package.loads)} load case(s)"
@@ -28,8 +31,9 @@ def _cla(args: argparse.Namespace) -> None:
 
 def _reanalyze(args: argparse.Namespace) -> None:
     from recla.io.models import read_component
-    from recla.io.results import read_package, write_result
+    from recla.io.results import read_package, read_response_labels, write_result
     from recla.reanalysis.predict import predict
+    from recla.results.labels import dof_labels
 
     not_an_input(args.output, args.package, args.changed)
     package, changed = read_package(args.package), read_component(args.changed)
@@ -37,9 +41,12 @@ def _reanalyze(args: argparse.Namespace) -> None:
                          pair=args.pair, pair_basis=args.pair_basis, trust=not args.no_trust)
     pairing = prediction.pairing
     result = prediction.result
+    labels = read_response_labels(args.package).of("outputs/d", package.outputs.size)
+    if labels == dof_labels(None, package.outputs):  # only what the package knows
+        labels = ()
     write_result(args.output, result, {"package": args.package, "changed": args.changed},
                  trust=prediction.trust, pairing=pairing, component=changed,
-                 outputs=package.outputs, storage=args.store)
+                 outputs=package.outputs, storage=args.store, output_labels=labels)
     if pairing is not None:
         moved = [k for k in range(pairing.n_modes)
                  if pairing.order[k] != k or pairing.sign[k] < 0]

@@ -20,7 +20,8 @@ a result, ``/trust`` (:mod:`recla.reanalysis.trust`), ``/pairing``
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import warnings
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal, get_args
@@ -109,7 +110,12 @@ def _read_response_group(group: h5py.Group, n_t: int) -> tuple[Response, set[str
     stored = {q: _read_history(group, q, n_t) for q in ("d", "v", "a") if q in group}
     if not stored:
         raise fault(f"{group.name}/d", "is missing")
-    rows = next(iter(stored.values())).shape[0]
+    first = next(iter(stored))
+    rows = stored[first].shape[0]
+    for q, y in stored.items():
+        if y.shape[0] != rows:
+            raise fault(f"{group.name}/{q}", f"has {y.shape[0]} rows, but {group.name}/{first} "
+                                             f"has {rows}")
     absent = {q for q in ("d", "v", "a") if q not in stored}
     for q in absent:
         stored[q] = np.full((rows, n_t), np.nan)
@@ -125,10 +131,11 @@ def _read_time(f: h5py.File, case: str) -> NDArray[np.float64]:
 
 
 def _write_labels(
-    f: h5py.File, component: CraigBampton | None, outputs: NDArray[np.int64] | None
+    f: h5py.File, component: CraigBampton | None, outputs: NDArray[np.int64] | None,
+    output_labels: Sequence[str] = (),
 ) -> None:
-    """A result's row labels: ``/recovery/<name>/{@on, labels}``, ``/component_labels`` and
-    ``/outputs`` (what :func:`read_response_labels` reads)."""
+    """A result's row labels: ``/recovery/<name>/{@on, labels}``, ``/component_labels``,
+    ``/outputs`` and ``/output_labels`` (what :func:`read_response_labels` reads)."""
     if component is not None:
         for name, rec in component.recovery.items():
             sub = f.create_group(f"recovery/{name}")
@@ -137,6 +144,14 @@ def _write_labels(
         write_labels(f, "component_labels", component_coordinate_labels(component))
     if outputs is not None and np.size(outputs):
         f.create_dataset("outputs", data=np.asarray(outputs, dtype=np.int64))
+        _write_output_labels(f, outputs, output_labels)
+
+
+def _write_output_labels(f: h5py.File, outputs: NDArray[np.int64],
+                         output_labels: Sequence[str]) -> None:
+    """``/output_labels``: one per output DOF (``"grid 8 T1"``), where known."""
+    if output_labels and len(output_labels) == np.size(outputs):
+        write_labels(f, "output_labels", tuple(output_labels))
 
 
 def read_response_labels(path: str | Path) -> ResponseLabels:
@@ -148,10 +163,14 @@ def read_response_labels(path: str | Path) -> ResponseLabels:
     """
     with open_input(path) as f:
         outputs = read_optional_array(f, "outputs", 1, "i")
+        output_labels = read_labels(f, "output_labels")
+        sources = {f"outputs/{q}": ("/output_labels", len(output_labels))
+                   for q in ("d", "v", "a") if output_labels}
         if "component" in f:
             component = read_cb_group(require_group(f, "component"))
-            return response_labels(component, outputs)
-        base = response_labels(None, outputs)
+            _warn_unmatched(f, path, sources)
+            return response_labels(component, outputs, output_labels)
+        base = response_labels(None, outputs, output_labels)
         labels = dict(base.labels)
         on: dict[str, RecoveryOn] = {}
         for name, sub in subgroups(f, "recovery").items():
@@ -162,11 +181,36 @@ def read_response_labels(path: str | Path) -> ResponseLabels:
             names = read_labels(sub, "labels")
             if names:
                 labels[f"recovery/{name}"] = names
+                sources[f"recovery/{name}"] = (f"{sub.name}/labels", len(names))
         coordinates = read_labels(f, "component_labels")
         if coordinates:
             for q in ("d", "v", "a"):
                 labels[f"component/{q}"] = coordinates
+                sources[f"component/{q}"] = ("/component_labels", len(coordinates))
+        _warn_unmatched(f, path, sources)
         return ResponseLabels(labels=labels, on=on)
+
+
+class LabelWarning(UserWarning):
+    """A file's row labels do not match its rows: the rows are labelled ``row k`` instead."""
+
+
+def _warn_unmatched(f: h5py.File, path: str | Path,
+                    sources: Mapping[str, tuple[str, int]]) -> None:
+    """Warn, once per labels dataset, where its count differs from the rows of a response
+    group it labels (``sources``: group -> (labels dataset, count))."""
+    warned: set[str] = set()
+    cases = f["responses"] if isinstance(f.get("responses"), h5py.Group) else {}
+    for case in cases:
+        for group, (where, count) in sources.items():
+            node = f.get(f"responses/{case}/{group}")
+            rows = node.shape[0] if isinstance(node, h5py.Dataset) and node.ndim else None
+            if rows is not None and rows != count and where not in warned:
+                warned.add(where)
+                warnings.warn(LabelWarning(
+                    f"{path}:{where}: has {count} labels for the {rows} rows of "
+                    f"/responses/{case}/{group}; its rows are labelled 'row k' instead"),
+                    stacklevel=3)
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -263,12 +307,14 @@ def write_package(
     inputs: Provenance | None = None,
     component_file: str | Path | None = None,
     storage: Storage = "full",
+    output_labels: Sequence[str] = (),
 ) -> None:
     """Write a CLA package (FORMATS.md), static modes and provenance included.
 
     ``/component`` is ``component_file`` copied whole (every dataset and attribute, also
     those recla does not read) when it is given, else written from ``package.component``.
-    ``storage`` says which response groups are written (:data:`Storage`).
+    ``storage`` says which response groups are written (:data:`Storage`). ``output_labels``
+    (one per output DOF, ``"grid 8 T1"``) are written as ``/output_labels``.
     """
     with atomic_output(path) as f:
         modes = f.create_group("modes")
@@ -280,6 +326,7 @@ def write_package(
             write_array(modes, "static_component", package.static_component)
             write_array(modes, "static_outputs", package.static_outputs)
         write_array(f, "outputs", package.outputs, np.int64)
+        _write_output_labels(f, package.outputs, output_labels)
         for name, load in package.loads.items():
             group = f.create_group(f"loads/{name}")
             write_array(group, "time", load.time)
@@ -392,11 +439,13 @@ def write_result(
     storage: Storage = "full",
     component: CraigBampton | None = None,
     outputs: NDArray[np.int64] | None = None,
+    output_labels: Sequence[str] = (),
 ) -> None:
     """Write a reanalysis result: reduced frequencies, responses, method and provenance.
 
     With ``component`` (the changed one) and ``outputs`` (the package's main-structure output
-    DOFs) the file also holds the row labels of its groups (:func:`read_response_labels`).
+    DOFs, labelled ``output_labels``) the file also holds the row labels of its groups
+    (:func:`read_response_labels`).
 
     With ``trust``, ``/trust`` holds the indicator: attributes ``verdict``, ``estimate``,
     ``explanation`` and ``coarser_modes``, and per case and group (``labels``,
@@ -410,7 +459,7 @@ def write_result(
         f.attrs["storage"] = storage
         f.attrs["method"] = result.method
         f.attrs["damping"] = result.damping
-        _write_labels(f, component, outputs)
+        _write_labels(f, component, outputs, output_labels)
         if trust is not None:
             group = f.create_group("trust")
             group.attrs["verdict"] = trust.verdict

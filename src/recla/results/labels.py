@@ -66,12 +66,35 @@ def component_coordinate_labels(cb: CraigBampton) -> tuple[str, ...]:
     return tuple(f"q{k + 1}" for k in range(cb.n_modes)) + tuple(boundary)
 
 
+COMPONENT_NAMES = ("T1", "T2", "T3", "R1", "R2", "R3")
+"""Nastran's names of a grid's components 1-6."""
+
+
+def dof_labels(
+    dof_ids: NDArray[np.int64] | None, dofs: NDArray[np.int64] | Sequence[int]
+) -> tuple[str, ...]:
+    """Labels of main-structure DOFs: ``"grid 8 T1"`` (``"spoint 2995001"`` for component 0)
+    from the main structure's ``[grid, component]`` ids, else ``"dof 104"`` (the index)."""
+    index = np.asarray(dofs, dtype=np.int64).ravel()
+    if dof_ids is None:
+        return tuple(f"dof {int(k)}" for k in index)
+    out = []
+    for k in index:
+        grid, component = (int(v) for v in dof_ids[k])
+        out.append(f"spoint {grid}" if component == 0 else
+                   f"grid {grid} {COMPONENT_NAMES[component - 1]}" if 1 <= component <= 6
+                   else f"grid {grid} component {component}")
+    return tuple(out)
+
+
 def response_labels(
     component: CraigBampton | None = None,
     outputs: NDArray[np.int64] | Sequence[int] | None = None,
+    output_labels: Sequence[str] = (),
 ) -> ResponseLabels:
     """The labels of every group of the responses of ``component`` coupled with outputs at the
-    main-structure DOFs ``outputs``."""
+    main-structure DOFs ``outputs`` (labelled ``output_labels`` where given, one per output,
+    else ``"dof k"``)."""
     labels: dict[str, tuple[str, ...]] = {}
     on: dict[str, RecoveryOn] = {}
     if component is not None:
@@ -83,7 +106,9 @@ def response_labels(
             if rec.labels:
                 labels[f"recovery/{name}"] = tuple(rec.labels)
     if outputs is not None:
-        dofs = tuple(f"dof {int(k)}" for k in np.asarray(outputs).ravel())
+        dofs = dof_labels(None, outputs)
+        if len(output_labels) == len(dofs):
+            dofs = tuple(output_labels)
         for q in ("d", "v", "a"):
             labels[f"outputs/{q}"] = dofs
     return ResponseLabels(labels=labels, on=on)
