@@ -80,23 +80,33 @@ def command(
     examples: str,
     run: Run,
     files: Mapping[str, str] | None = None,
+    warning_files: Mapping[str, str] | None = None,
 ) -> argparse.ArgumentParser:
     """Add a subcommand with its help, examples epilog and run function.
 
     ``files`` maps the model names the library's errors use to the argument that holds each
     model's file (``{"main": "main", "component": "component"}``): the command's errors are
-    then located in the user's files.
+    then located in the user's files. ``warning_files`` adds files that only warnings name
+    (an import's output: a warning on the main structure's ``/M`` names the file written).
     """
     parser: argparse.ArgumentParser = sub.add_parser(
         name, help=help, description=description, epilog="examples:\n" + examples.rstrip()
     )
-    parser.set_defaults(run=run, files=dict(files or {}))
+    parser.set_defaults(run=run, files=dict(files or {}),
+                        warning_files=dict(warning_files or {}))
     return parser
 
 
 def input_files(args: argparse.Namespace) -> dict[str, Path]:
     """The files of the models a command read, by model name (see :func:`command`)."""
     return {model: getattr(args, attr) for model, attr in args.files.items()}
+
+
+def warned_files(args: argparse.Namespace) -> dict[str, Path]:
+    """The files a command's warnings name, by model name: its inputs and its
+    ``warning_files`` (see :func:`command`)."""
+    return {**input_files(args),
+            **{model: getattr(args, attr) for model, attr in args.warning_files.items()}}
 
 
 def not_an_input(output: Path, *inputs: Path, folder: bool = False) -> None:
@@ -110,6 +120,14 @@ def not_an_input(output: Path, *inputs: Path, folder: bool = False) -> None:
         if output.exists() and path.exists() and os.path.samefile(output, path):
             raise InputError(f"is also an input ({path}); refusing to overwrite it",
                              file=str(output))
+        if folder and inside(path, output):
+            raise InputError(f"holds the input {path}, which replacing the folder would "
+                             "delete; write the output elsewhere", file=str(output))
+
+
+def inside(path: Path, folder: Path) -> bool:
+    """Whether ``path`` lies inside ``folder`` (also through a link or another spelling)."""
+    return Path(folder).resolve() in Path(path).resolve().parents
 
 
 def add_truncation(parser: argparse.ArgumentParser, what: str) -> None:

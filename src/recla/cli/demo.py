@@ -7,9 +7,13 @@ from pathlib import Path
 from typing import Any
 
 from recla.cli.common import command, not_an_input, progress
+from recla.errors import InputError
 
 
 def _demo(args: argparse.Namespace) -> None:
+    if args.size is not None and args.name != "sclv":
+        raise InputError(f"applies to the sclv demonstration only, not to {args.name}",
+                         parameter="size")
     if args.output.parent.is_dir():  # else the demo makes it
         not_an_input(args.output, folder=True)
     if args.name == "beam":
@@ -23,7 +27,7 @@ def _demo(args: argparse.Namespace) -> None:
     else:
         from recla.demos import sclv_report
 
-        sclv_report.main(args.output, size=args.size, sweep=args.sweep,
+        sclv_report.main(args.output, size=args.size or "full", sweep=args.sweep,
                          progress=progress("sclv"))
 
 
@@ -47,9 +51,9 @@ def register(sub: Any) -> None:
                    help="which demonstration: beam (the paper's two beams), sclv (the "
                         "spacecraft on a launch vehicle; --size small for a quick look) or "
                         "nastran (pyyeti's real outboard on the real inboard)")
-    p.add_argument("--size", default="full", choices=["full", "small"],
-                   help="sclv: the paper's model size (default), or a coarse one for a quick "
-                        "look")
+    p.add_argument("--size", choices=["full", "small"],
+                   help="sclv only: the paper's model size (full, the default), or a coarse "
+                        "one for a quick look")
     p.add_argument("--sweep", action=argparse.BooleanOptionalAction, default=True,
                    help="also sweep the number of retained modes, for the error and trust "
                         "figures (default; --no-sweep skips it, the slow part)")

@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
+from recla.checks import IndefinitePartWarning
 from recla.errors import ReclaError
 from recla.reanalysis.predict import ReorderedModesWarning
 
@@ -30,6 +31,12 @@ OPTIONS: Mapping[str, str] = {
     "srs_band": "--srs-band",
     "srs_rows": "--srs-rows",
     "worst": "--worst",
+    "reference": "--reference",
+    "n_free": "--free-modes",
+    "se": "--se",
+    "units": "--units",
+    "envelope": "--envelope",
+    "size": "--size",
 }
 """The option that sets each library parameter."""
 
@@ -49,10 +56,19 @@ WARNING_ADVICE: Mapping[type[Warning], str] = {
 """Advice added to a warning, by its category."""
 
 
-def describe_warning(message: Warning | str, category: type[Warning]) -> str:
-    """The one line a command prints for a warning, with advice where there is some."""
+def describe_warning(
+    message: Warning | str, category: type[Warning], files: Mapping[str, Path | str] | None = None
+) -> str:
+    """The one line a command prints for a warning, with advice where there is some.
+
+    A warning about a part of a model (:class:`recla.checks.IndefinitePartWarning`) names the
+    file that holds the model, where ``files`` (model name to path) knows it.
+    """
+    text = f"{message}"
+    if isinstance(message, IndefinitePartWarning) and message.model in (files or {}):
+        text = f"{(files or {})[message.model]}:{message.dataset}: {message.problem}"
     advice = WARNING_ADVICE.get(category)
-    return f"{message}; {advice}" if advice else f"{message}"
+    return f"{text}; {advice}" if advice else text
 
 
 def describe(

@@ -26,7 +26,7 @@ from types import FrameType
 from typing import Any
 
 from recla.cli import analysis, demo, model, nastran, results
-from recla.cli.common import EXIT_USER_ERROR, Parser, input_files
+from recla.cli.common import EXIT_USER_ERROR, Parser, input_files, warned_files
 from recla.cli.errors import describe, describe_warning
 from recla.errors import ReclaError
 from recla.version import __version__
@@ -62,9 +62,12 @@ def build_parser() -> argparse.ArgumentParser:
 _SHOWN: set[str] = set()
 """The warnings already printed in this run: each is printed once."""
 
+_FILES: dict[str, Any] = {}
+"""The files of the models the running command reads, by model name (for warnings)."""
+
 
 def _show_warning(message: Warning | str, category: type[Warning], *_: Any, **__: Any) -> None:
-    text = describe_warning(message, category)
+    text = describe_warning(message, category, _FILES)
     if text in _SHOWN:
         return
     _SHOWN.add(text)
@@ -110,7 +113,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exit_:
         code = exit_.code
         return code if isinstance(code, int) else 0 if code is None else EXIT_USER_ERROR
-    name = f"recla {args.command}"
+    name = " ".join(["recla", args.command, *([args.kind] if args.command == "import" else [])])
+    _FILES.clear()
+    _FILES.update(warned_files(args))
     try:
         with _sigterm_raises():
             args.run(args)

@@ -10,8 +10,9 @@ from recla.cli.common import add_output, add_truncation, command, not_an_input
 
 
 def _reduce(args: argparse.Namespace) -> None:
+    from recla.checks import warnings_located
     from recla.cms.craig_bampton import craig_bampton
-    from recla.cms.interface import IFL_NET, with_fe_interface
+    from recla.cms.interface import IFL_NET, GeometryWarning, with_fe_interface
     from recla.io.models import read_fe_component, write_component
 
     not_an_input(args.output, args.fe)
@@ -26,7 +27,8 @@ def _reduce(args: argparse.Namespace) -> None:
         outputs=fe.outputs,
         output_labels=fe.output_labels,
     )
-    cb = with_fe_interface(cb, fe)
+    with warnings_located(f"{args.fe}:/xyz", GeometryWarning):
+        cb = with_fe_interface(cb, fe)
     write_component(args.output, cb, {"fe": args.fe})
     print(f"{args.output}: {cb.n_modes} fixed-interface modes up to "
           f"{cb.frequency_hz.max(initial=0.0):.4g} Hz, {cb.n_b} boundary DOFs; recovery "

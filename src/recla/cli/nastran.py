@@ -6,7 +6,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from recla.cli.common import Parser, add_output, command, not_an_input
+from recla.cli.common import Parser, add_output, command, inside, not_an_input
+from recla.errors import InputError
 
 
 def _import_cb(args: argparse.Namespace) -> None:
@@ -48,6 +49,7 @@ def _import_main(args: argparse.Namespace) -> None:
 
 
 def _export(args: argparse.Namespace) -> None:
+    from recla.io.atomic import together
     from recla.io.results import read_response_labels, read_responses
     from recla.nastran.export import export_csv, export_op4
 
@@ -55,21 +57,29 @@ def _export(args: argparse.Namespace) -> None:
         raise_missing()
     if args.op4 is not None:
         not_an_input(args.op4, args.result)
-    responses = read_responses(args.result)
-    if args.op4 is not None:
-        table = export_op4(responses, args.op4)
-        print(f"{args.op4}: {len(table)} matrices")
-        for name, (case, group) in table.items():
-            print(f"  {name:<8} {case} {group}")
     if args.csv is not None:
-        written = export_csv(responses, args.csv, read_response_labels(args.result).labels)
+        not_an_input(args.csv, args.result, folder=True)
+        if args.op4 is not None and args.op4.absolute() == args.csv.absolute():
+            raise InputError("is given to both --op4 and --csv", file=str(args.csv))
+        if args.op4 is not None and inside(args.op4, args.csv):
+            raise InputError(f"is inside the --csv folder {args.csv}, which is written "
+                             "whole; put it beside the folder", file=str(args.op4))
+    responses = read_responses(args.result)
+    labels = read_response_labels(args.result).labels
+    with together() as group:  # both outputs, or neither
+        table = export_op4(responses, args.op4, group) if args.op4 is not None else {}
+        written = (export_csv(responses, args.csv, labels, group)
+                   if args.csv is not None else [])
+    if args.op4 is not None:
+        print(f"{args.op4}: {len(table)} matrices")
+        for name, (case, group_name) in table.items():
+            print(f"  {name:<8} {case} {group_name}")
+    if args.csv is not None:
         print(f"{args.csv}: {len(written)} CSV files")
 
 
 def raise_missing() -> None:
     """Refuse an export with nowhere to write."""
-    from recla.errors import InputError
-
     raise InputError("give --op4 OUT.op4 and/or --csv DIR", parameter="export")
 
 
@@ -121,9 +131,11 @@ def register(sub: Any) -> None:
                  "--loads toes.toml -o inboard.h5\n"
                  "  recla import main nas2cam.op2 --se 101 -o inboard.h5",
         run=_import_main,
+        warning_files={"main": "output"},  # a warning on the main's /M names its file
     )
     p.add_argument("nas2cam", type=Path, metavar="NAS2CAM",
-                   help="the basename of the NAS2CAM .op2/.op4 pair, or the .op2 path")
+                   help="the basename of the NAS2CAM .op2/.op4 pair, or the path of either "
+                        "file")
     p.add_argument("--se", type=int, required=True, metavar="N",
                    help="the component's superelement id")
     p.add_argument("--loads", type=Path, metavar="SPEC",
@@ -141,8 +153,10 @@ def register(sub: Any) -> None:
         description="Hand results back to Nastran and pyyeti users. --op4 writes every "
         "response group of every case as an OUTPUT4 matrix (rows as in the file, one column "
         "per sample) named <GROUP><k> for case k (DTM1, ATM1, OA1, ...), with the times as "
-        "T<k>; the table of names is printed. --csv writes DIR/<case>/<group>.csv with a "
-        "time column and one column per row, headed by its label.",
+        "T<k>; the table of names is printed. --csv writes DIR/<case>/<part>_<name>.csv for "
+        "each group <part>/<name> (outputs_a.csv, recovery_atm.csv, ...) with a time column "
+        "and one column per row, headed by its label. With both, both are written or "
+        "neither.",
         examples="  recla export cla.h5 --op4 cla.op4\n  recla export conv.h5 --csv conv-csv",
         run=_export,
         files={"result": "result"},

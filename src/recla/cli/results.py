@@ -11,6 +11,10 @@ from typing import Any
 from recla.cli.common import command, not_an_input, progress
 from recla.errors import InputError
 
+DEFAULT_WORST = 3
+"""``--worst``'s default: ``ReportOptions().worst`` (not imported here, to keep ``recla --help``
+free of matplotlib; tests/robustness/test_help.py holds the two equal)."""
+
 
 def _finite(value: Any) -> Any:
     """JSON-safe: non-finite floats (a reference group that is all zero) become null."""
@@ -65,6 +69,7 @@ def _compare(args: argparse.Namespace) -> None:
 
 
 def _peaks(args: argparse.Namespace) -> None:
+    from recla.io.atomic import together
     from recla.io.results import read_responses
     from recla.report.loads import (
         ENVELOPE_HEADER,
@@ -77,20 +82,28 @@ def _peaks(args: argparse.Namespace) -> None:
     )
     from recla.results.peaks import envelope
 
+    if args.output is None and args.envelope is not None:
+        raise InputError("needs -o PEAKS.csv: without it the tables are printed",
+                         parameter="envelope")
+    envelope_path = None
+    if args.output is not None:
+        envelope_path = args.envelope or args.output.with_name("envelope.csv")
+        not_an_input(args.output, args.result)
+        not_an_input(envelope_path, args.result)
+        if envelope_path.absolute() == args.output.absolute() or (
+                envelope_path.exists() and args.output.exists()
+                and envelope_path.samefile(args.output)):
+            raise InputError("is also the envelope's file; give --envelope another name",
+                             file=str(args.output))
     responses = read_responses(args.result)
     peaks = labelled_peaks(responses, _labels(args.result))
     envelopes = envelope(peaks)
-    if args.output is None:
+    if args.output is None or envelope_path is None:
         print(peaks_text(peaks, envelopes), end="")
         return
-    envelope_path = args.envelope or args.output.with_name("envelope.csv")
-    not_an_input(args.output, args.result)
-    not_an_input(envelope_path, args.result)
-    if envelope_path.resolve() == args.output.resolve():
-        raise InputError("is also the envelope's file; give --envelope another name",
-                         file=str(args.output))
-    write_csv(args.output, PEAKS_HEADER, peaks_rows(peaks))
-    write_csv(envelope_path, ENVELOPE_HEADER, envelope_rows(envelopes))
+    with together() as group:  # both tables, or neither
+        write_csv(args.output, PEAKS_HEADER, peaks_rows(peaks), group)
+        write_csv(envelope_path, ENVELOPE_HEADER, envelope_rows(envelopes), group)
     rows = sum(p.n_rows for p in peaks)
     print(f"{args.output}: {rows} rows of {len(peaks)} case group(s); {envelope_path}: the "
           f"envelope over {len(responses)} case(s)")
@@ -198,8 +211,8 @@ def register(sub: Any) -> None:
                         "largest peak (default 3; srs.csv holds every row)")
     p.add_argument("--no-srs", action="store_true",
                    help="leave out the shock response spectra (they need pyyeti)")
-    p.add_argument("--worst", type=int, default=4, metavar="N",
+    p.add_argument("--worst", type=int, default=DEFAULT_WORST, metavar="N",
                    help="history overlays per reference, for the rows of largest |pct_diff| "
-                        "(default 4)")
+                        f"(default {DEFAULT_WORST})")
     p.add_argument("--title", metavar="TEXT",
                    help="the page's title (default: 'Loads report: ' and RESULT's file name)")

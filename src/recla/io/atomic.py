@@ -44,14 +44,16 @@ from recla.errors import InputError
 
 HOOK_POINTS = (
     "created", "hdf5-open", "hdf5-written", "complete",
-    "folder-created", "folder-complete", "folder-swap",
+    "folder-created", "folder-complete", "folder-swap", "together-complete",
 )
 """Where ``RECLA_TEST_HOOK`` can stop a writer. A file: its temporary exists (``created``); an
 HDF5 temporary is open, before its first dataset (``hdf5-open``) and after its last, before it
 is closed (``hdf5-written``); the content is complete, before the rename (``complete``). A
 folder: its temporary exists (``folder-created``), is complete (``folder-complete``), the old
 folder has been moved aside (``folder-swap``, with signals held back: use a signal action
-there, not ``pause``). Files written inside a folder pass the file points too."""
+there, not ``pause``). Several outputs written as one (:func:`together`): every temporary is
+complete, before the first rename (``together-complete``). Files written inside a folder pass
+the file points too."""
 
 _HOOK_VARIABLE = "RECLA_TEST_HOOK"
 
@@ -75,19 +77,36 @@ def checkpoint(point: str) -> None:
                 time.sleep(0.01)
 
 
+HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+"""The signals a swap or a cleanup holds back."""
+
+
 @contextmanager
 def _signals_held() -> Iterator[None]:
-    """Hold SIGINT and SIGTERM back in the block (main thread, POSIX); deliver them after."""
-    mask = getattr(signal, "pthread_sigmask", None)
-    if mask is None or threading.current_thread() is not threading.main_thread():
+    """Hold SIGINT and SIGTERM back in the block (main thread); deliver the first after it.
+
+    While the block runs their handlers only record them. (Blocking them with
+    ``pthread_sigmask`` is not enough: the kernel hands a signal sent to the process to any
+    thread that does not block it, a BLAS or tqdm thread, and Python then runs its handler in
+    the main thread all the same.) The recorded signal is raised again once the previous
+    handlers are back, so it ends the command as it would have, just after the block.
+    """
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    held = {signal.SIGINT, signal.SIGTERM}
-    previous = mask(signal.SIG_BLOCK, held)
+    pending: list[int] = []
+
+    def record(signum: int, _frame: object) -> None:
+        pending.append(signum)
+
+    previous = {s: signal.signal(s, record) for s in HELD_SIGNALS}
     try:
         yield
     finally:
-        mask(signal.SIG_SETMASK, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)
+        if pending:
+            signal.raise_signal(pending[0])
 
 
 def _umask() -> int:
@@ -120,9 +139,65 @@ def _unwritable(path: Path, error: OSError) -> InputError:
     return InputError(f"cannot write in {path.parent}: {error.strerror}", file=str(path))
 
 
+class Together:
+    """Several outputs committed as one (:func:`together`): the temporaries written so far,
+    renamed into place together at the end."""
+
+    def __init__(self) -> None:
+        self._pending: list[tuple[Path, Path, bool]] = []  # (temporary, destination, folder)
+
+    def defer(self, temporary: Path, path: Path, folder: bool) -> None:
+        """Rename ``temporary`` to ``path`` when the group commits (removed if it fails)."""
+        self._pending.append((temporary, path, folder))
+
+    def holds(self, temporary: Path) -> bool:
+        """Whether ``temporary`` waits for the group's commit."""
+        return any(t == temporary for t, _, _ in self._pending)
+
+    def commit(self) -> None:
+        """Rename every pending temporary into place, signals held back."""
+        checkpoint("together-complete")
+        with _signals_held():
+            for temporary, path, folder in self._pending:
+                (_install_folder if folder else os.replace)(temporary, path)
+            self._pending.clear()
+
+    def discard(self) -> None:
+        """Remove every pending temporary (after a failure; nothing is left after a commit)."""
+        with _signals_held():
+            for temporary, _, folder in self._pending:
+                if folder:
+                    shutil.rmtree(temporary, ignore_errors=True)
+                else:
+                    temporary.unlink(missing_ok=True)
+            self._pending.clear()
+
+
 @contextmanager
-def atomic_file(path: str | Path) -> Iterator[Path]:
-    """Yield a temporary path to write ``path``'s content to; rename it into place on success.
+def together() -> Iterator[Together]:
+    """Write several outputs (files and folders) as one: pass the group to each
+    :func:`atomic_file` or :func:`atomic_folder` (``group=``); each is complete before any is
+    renamed into place, and the renames run with SIGINT and SIGTERM held back, so a failure or
+    an interrupt leaves every output as it was, and a success writes them all.
+
+    ::
+
+        with together() as group:
+            write_text("peaks.csv", peaks, group=group)
+            write_text("envelope.csv", envelope, group=group)
+    """
+    group = Together()
+    try:
+        yield group
+        group.commit()
+    finally:
+        group.discard()
+
+
+@contextmanager
+def atomic_file(path: str | Path, group: Together | None = None) -> Iterator[Path]:
+    """Yield a temporary path to write ``path``'s content to; rename it into place on success
+    (or, in a ``group``, when the group commits: :func:`together`).
 
     Raises
     ------
@@ -145,15 +220,33 @@ def atomic_file(path: str | Path) -> Iterator[Path]:
         yield temporary
         checkpoint("complete")
         os.chmod(temporary, new_file_mode())
-        os.replace(temporary, path)
+        if group is not None:
+            group.defer(temporary, path, folder=False)
+        else:
+            os.replace(temporary, path)
     finally:
-        with _signals_held():  # a second interrupt does not stop the cleanup
-            temporary.unlink(missing_ok=True)
+        if group is None or not group.holds(temporary):
+            with _signals_held():  # a second interrupt does not stop the cleanup
+                temporary.unlink(missing_ok=True)
+
+
+def _install_folder(temporary: Path, path: Path) -> None:
+    """Rename the complete folder ``temporary`` to ``path``, replacing an existing folder
+    (moved aside first, removed after). Call with signals held."""
+    if path.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=path.parent))
+        os.replace(path, old / path.name)
+        checkpoint("folder-swap")
+        os.replace(temporary, path)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(temporary, path)
 
 
 @contextmanager
-def atomic_folder(path: str | Path) -> Iterator[Path]:
-    """Yield a temporary folder to build ``path`` in; rename it into place on success.
+def atomic_folder(path: str | Path, group: Together | None = None) -> Iterator[Path]:
+    """Yield a temporary folder to build ``path`` in; rename it into place on success (or, in
+    a ``group``, when the group commits: :func:`together`).
 
     An existing folder at ``path`` is replaced only when the new one is complete: it is moved
     aside, the new folder renamed into place, and the old one removed.
@@ -172,25 +265,21 @@ def atomic_folder(path: str | Path) -> Iterator[Path]:
         yield temporary
         checkpoint("folder-complete")
         os.chmod(temporary, 0o777 & ~_umask())
-        with _signals_held():
-            if path.exists():
-                old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old",
-                                            dir=path.parent))
-                os.replace(path, old / path.name)
-                checkpoint("folder-swap")
-                os.replace(temporary, path)
-                shutil.rmtree(old, ignore_errors=True)
-            else:
-                os.replace(temporary, path)
+        if group is not None:
+            group.defer(temporary, path, folder=True)
+        else:
+            with _signals_held():
+                _install_folder(temporary, path)
     finally:
-        with _signals_held():
-            if temporary.exists():
-                shutil.rmtree(temporary, ignore_errors=True)
+        if group is None or not group.holds(temporary):
+            with _signals_held():
+                if temporary.exists():
+                    shutil.rmtree(temporary, ignore_errors=True)
 
 
-def write_text(path: str | Path, text: str) -> None:
-    """Write a UTF-8 text file atomically."""
-    with atomic_file(path) as temporary:
+def write_text(path: str | Path, text: str, group: Together | None = None) -> None:
+    """Write a UTF-8 text file atomically (in ``group``: see :func:`together`)."""
+    with atomic_file(path, group) as temporary:
         temporary.write_text(text, encoding="utf-8")
 
 

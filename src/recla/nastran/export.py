@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from recla.cms.recovery import CaseResponse
 from recla.errors import InputError
-from recla.io.atomic import atomic_file, atomic_folder, write_text
+from recla.io.atomic import Together, atomic_file, atomic_folder, write_text
 from recla.nastran.lazy import pyyeti
 from recla.results.compare import response_groups
 
@@ -70,15 +70,17 @@ def matrices(responses: Mapping[str, CaseResponse]) -> dict[str, NDArray[np.floa
 
 
 def export_op4(
-    responses: Mapping[str, CaseResponse], path: str | Path
+    responses: Mapping[str, CaseResponse], path: str | Path, group: Together | None = None
 ) -> dict[str, tuple[str, str]]:
     """Write every response group as an OUTPUT4 matrix (binary, double precision).
 
-    Returns the name table (:func:`names`). Read back with ``pyyeti.nastran.op4.read``.
+    Returns the name table (:func:`names`). Read back with ``pyyeti.nastran.op4.read``. In a
+    ``group`` (:func:`recla.io.atomic.together`) the file is renamed into place with the
+    group's other outputs.
     """
     yeti = pyyeti()
     mats = matrices(responses)
-    with atomic_file(path) as temporary:
+    with atomic_file(path, group) as temporary:
         yeti.op4.write(str(temporary), dict(mats.items()), binary=True)
     return names(responses)
 
@@ -96,23 +98,26 @@ def export_csv(
     responses: Mapping[str, CaseResponse],
     folder: str | Path,
     labels: Mapping[str, tuple[str, ...]] | None = None,
+    group: Together | None = None,
 ) -> list[Path]:
-    """Write ``<folder>/<case>/<group>.csv`` (``recovery_atm.csv``, ...): a ``time`` column
-    and one column per row, headed by its label (``labels[group]``) or ``row k``.
+    """Write ``<folder>/<case>/<part>_<name>.csv`` for each group ``<part>/<name>``
+    (``recovery_atm.csv``, ``outputs_a.csv``, ...): a ``time`` column and one column per row,
+    headed by its label (``labels[group]``) or ``row k``.
 
-    Values are written with ``repr``, so they read back bit for bit.
+    Values are written with ``repr``, so they read back bit for bit. The folder is built
+    beside ``folder`` and renamed into place when complete (with a ``group``'s other outputs).
     """
     labels = labels or {}
     written: list[Path] = []
     folder = Path(folder)
-    with atomic_folder(folder) as temporary:
+    with atomic_folder(folder, group) as temporary:
         for case, response in responses.items():
             (temporary / case).mkdir()
-            for group, y in response_groups(response).items():
+            for response_group, y in response_groups(response).items():
                 if y.shape[0] == 0:
                     continue
-                name = group.replace("/", "_") + ".csv"
+                name = response_group.replace("/", "_") + ".csv"
                 write_text(temporary / case / name,
-                           _csv_text(response.time, y, labels.get(group, ())))
+                           _csv_text(response.time, y, labels.get(response_group, ())))
                 written.append(folder / case / name)
     return written

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from recla.cms.recovery import CaseResponse
-from recla.io.atomic import write_text
+from recla.io.atomic import Together, write_text
 from recla.results.compare import response_groups
 from recla.results.labels import ResponseLabels
 from recla.results.peaks import Envelope, Peaks, case_peaks
@@ -98,9 +98,10 @@ def csv_text(header: Sequence[str], rows: Iterable[Sequence[str]]) -> str:
     return buffer.getvalue()
 
 
-def write_csv(path: str | Path, header: Sequence[str], rows: Iterable[Sequence[str]]) -> None:
-    """Write one CSV table atomically."""
-    write_text(path, csv_text(header, rows))
+def write_csv(path: str | Path, header: Sequence[str], rows: Iterable[Sequence[str]],
+              group: Together | None = None) -> None:
+    """Write one CSV table atomically (in ``group``: :func:`recla.io.atomic.together`)."""
+    write_text(path, csv_text(header, rows), group)
 
 
 def read_csv(path: str | Path) -> list[dict[str, str]]:
