@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 
@@ -83,5 +84,6 @@ def test_default_grid():
     assert default_frequencies(200.0, 4.0)[-1] == pytest.approx(40.0)  # sr / 5
     with pytest.raises(InputError, match="Nyquist"):
         default_frequencies(200.0, 4.0, fmax=150.0)
-    with pytest.raises(InputError, match=r"Q must exceed 0\.5"):
-        shock_response_spectra(np.arange(10.0), np.zeros((1, 10)), f[:2], [0.5])
+    for bad in (0.5, math.nan, math.inf):
+        with pytest.raises(InputError, match=r"Q must be a finite number above 0\.5"):
+            shock_response_spectra(np.arange(10.0), np.zeros((1, 10)), f[:2], [bad])

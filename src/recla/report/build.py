@@ -12,13 +12,23 @@ previous cycle or a re-run CLA), and writes a folder::
 
 built in a temporary folder beside ``DIR`` and renamed into place when complete
 (:func:`recla.io.atomic.atomic_folder`). The page fetches nothing and runs no script.
+
+The spectra and the figures are side computations: one that fails on the data (a record too
+short for the default band, sample times that are not uniform, a figure that cannot be drawn)
+is left out with a :class:`ReportWarning` naming the file and dataset, and the rest of the
+report is written. Options the user gave (``srs_q``, ``srs_band``) are still refused when
+wrong, and so is a missing pyyeti (``--no-srs`` leaves the spectra out).
 """
 
 from __future__ import annotations
 
+import math
 import re
-from collections.abc import Callable, Mapping, Sequence
+import warnings
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +36,7 @@ from matplotlib.figure import Figure
 
 from recla.checks import fault
 from recla.cms.recovery import CaseResponse
+from recla.errors import ReclaError
 from recla.io.atomic import atomic_folder, write_text
 from recla.io.hdf5 import sha256
 from recla.io.results import FileSummary, read_response_labels, read_responses, read_summary
@@ -49,15 +60,31 @@ from recla.results.compare import response_groups
 from recla.results.labels import ResponseLabels, is_physical
 from recla.results.peaks import Envelope, Peaks, envelope
 from recla.results.percent import PercentDiff, compare_peaks, statistics, within
-from recla.results.srs import DEFAULT_Q, Spectra, case_spectra, shock_response_spectra
+from recla.results.srs import (
+    DEFAULT_Q,
+    Spectra,
+    case_spectra,
+    check_quality_factors,
+    shock_response_spectra,
+)
 from recla.tolerances import PCT_FILTER_RTOL
 from recla.values import Value
 
 FIGURE_DPI = 100
 """Resolution of the report's figures (they are many; the page shows them ~900 px wide)."""
 
-Save = Callable[[Figure, str], str]
-"""Saves a figure under a name in the report's figures/; returns its path from the page."""
+Save = Callable[[Callable[[], Figure], str], str | None]
+"""Draws a figure and saves it under a name in the report's figures/; returns its path from
+the page, or None if it could not be drawn (with a :class:`ReportWarning`)."""
+
+
+class ReportWarning(UserWarning):
+    """A part of the report (a group's spectra, a figure) was left out; the rest is written."""
+
+
+USER_OPTIONS = ("srs", "srs_q")
+"""Parameters whose errors stop the report: they are the user's to change (``srs_band`` too,
+when the user gave it)."""
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -93,6 +120,12 @@ class ReportOptions(Value):
                 raise fault(name, f"is {getattr(self, name)}; expected 0 or more")
         if not self.srs_q:
             raise fault("srs_q", "is empty; give at least one Q")
+        if self.srs:
+            check_quality_factors(self.srs_q)
+        if self.srs_band is not None and not 0 < self.srs_band[0] < self.srs_band[1] < math.inf:
+            lo, hi = self.srs_band
+            raise fault("srs_band", f"is [{lo:.4g}, {hi:.4g}] Hz: expected finite "
+                                    "0 < fmin < fmax")
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -179,9 +212,10 @@ def write_report(
         say(f"shock response spectra of {len(groups)} acceleration group(s), "
             f"Q = {', '.join(f'{q:g}' for q in options.srs_q)}")
         for case, group in track(progress, groups, "shock response spectra"):
-            spectra += case_spectra({case: main.responses[case]}, main.labels,
-                                    _grid(main.responses[case], options), options.srs_q,
-                                    groups=[group])
+            with _side(main.name, case, group, options):
+                spectra += case_spectra({case: main.responses[case]}, main.labels,
+                                        _grid(main.responses[case], options), options.srs_q,
+                                        groups=[group])
     output = Path(output)
     with atomic_folder(output) as folder:
         (folder / "figures").mkdir()
@@ -204,6 +238,23 @@ def write_report(
                   figures=tuple(output / "figures" / f for f in figures), diffs=diffs)
 
 
+@contextmanager
+def _side(file: str, case: str, group: str, options: ReportOptions) -> Iterator[None]:
+    """Leave out the spectra of ``group`` of ``case`` if they fail on the data, with a
+    :class:`ReportWarning` naming the file and dataset at fault (the group, or the case's
+    ``time``); errors of the user's options (:data:`USER_OPTIONS`) go through."""
+    try:
+        yield
+    except ReclaError as error:
+        given_band = error.parameter == "srs_band" and options.srs_band is not None
+        if error.parameter in USER_OPTIONS or given_band:
+            raise
+        at_fault = "time" if error.parameter == "time" else group
+        warnings.warn(ReportWarning(f"{file}:/responses/{case}/{at_fault}: {error.problem}; "
+                                    f"the shock response spectra of {group} are left out of "
+                                    "the report"), stacklevel=3)
+
+
 def _grid(response: CaseResponse, options: ReportOptions) -> np.ndarray | None:
     if options.srs_band is None:
         return None
@@ -221,8 +272,14 @@ def _body(
 ) -> tuple[list[str], list[str]]:
     figures: list[str] = []
 
-    def save(fig: Figure, name: str) -> str:
-        save_figure(fig, folder / "figures" / f"{name}.png", dpi=FIGURE_DPI)
+    def save(draw: Callable[[], Figure], name: str) -> str | None:
+        try:
+            save_figure(draw(), folder / "figures" / f"{name}.png", dpi=FIGURE_DPI)
+        except Exception as error:  # a figure is a side computation: the report goes on
+            text = " ".join(str(error).split())[:160]
+            warnings.warn(ReportWarning(f"figure {name}.png is left out of the report "
+                                        f"({type(error).__name__}: {text})"), stacklevel=2)
+            return None
         figures.append(f"{name}.png")
         return f"figures/{name}.png"
 
@@ -303,9 +360,11 @@ def _comparisons(main: Source, refs: Sequence[Source],
     for k, ref in enumerate(refs):
         body.append(html.heading(3, f"Against {ref.name}"))
         physical = [d for d in diffs[ref.name] if is_physical(d.group)]
+        src = None
         if any(d.compared.size for d in physical):
-            src = save(pct_figure(physical, f"{main.path.name} against {ref.path.name}"),
-                       _slug("pct", str(k)))
+            src = save(partial(pct_figure, physical, f"{main.path.name} against "
+                                                     f"{ref.path.name}"), _slug("pct", str(k)))
+        if src is not None:
             body.append(html.figure(src, "Histogram of the percent differences of every "
                                          "compared row, and each row's difference against "
                                          "its reference peak (relative to its group's "
@@ -355,9 +414,10 @@ def _worst(main: Source, refs: Sequence[Source], diffs: Mapping[str, tuple[Perce
             reference = {ref.path.name: _history(ref, d.case, d.group, r)}
             title = (f"{d.case}: {d.group} row {r} ({d.labels[r]}), "
                      f"{float(d.pct[r]):+.2f} % against {ref.path.name}")
-            src = save(overlay_figure(time, y, reference, title,
-                                      main.path.name), _slug("worst", str(k), str(rank)))
-            body.append(html.figure(src, title))
+            src = save(partial(overlay_figure, time, y, reference, title, main.path.name),
+                       _slug("worst", str(k), str(rank)))
+            if src is not None:
+                body.append(html.figure(src, title))
     return body
 
 
@@ -384,10 +444,12 @@ def _spectra(main: Source, refs: Sequence[Source], spectra: Sequence[Spectra],
                     ref_response = ref.responses[s.case]
                     ref_y = response_groups(ref_response).get(s.group)
                     if ref_y is not None and r < ref_y.shape[0]:
-                        series[ref.path.name] = shock_response_spectra(
-                            ref_response.time, ref_y[r : r + 1], s.frequency_hz, s.Q)[:, 0]
+                        with _side(ref.name, s.case, s.group, options):
+                            series[ref.path.name] = shock_response_spectra(
+                                ref_response.time, ref_y[r : r + 1], s.frequency_hz, s.Q)[:, 0]
             title = f"{s.case}: {s.group} row {r} ({s.labels[r]})"
-            src = save(srs_figure(s.frequency_hz, series, s.Q, title),
+            src = save(partial(srs_figure, s.frequency_hz, series, s.Q, title),
                        _slug("srs", s.case, s.group, str(r)))
-            body.append(html.figure(src, f"Shock response spectra, {title}"))
+            if src is not None:
+                body.append(html.figure(src, f"Shock response spectra, {title}"))
     return body

@@ -133,7 +133,8 @@ def histogram(
     """
     p = np.asarray(pct, dtype=float)
     p = p[np.isfinite(p)]
-    k = np.floor(p / inc + 0.5).astype(np.int64)
+    with np.errstate(over="ignore"):  # a difference beyond 1e308 inc is its own bin
+        k = np.floor(p / inc + 0.5)  # whole numbers, kept as floats: no integer overflow
     centres, counts = np.unique(k, return_counts=True)
     share = 100.0 * counts / max(int(counts.sum()), 1)
     return centres * inc, counts.astype(np.int64), share
@@ -163,5 +164,7 @@ def statistics(pct: NDArray[np.float64]) -> tuple[float, float, float, float]:
     p = p[np.isfinite(p)]
     if p.size == 0:
         return (np.nan, np.nan, np.nan, np.nan)
-    std = float(np.std(p, ddof=1)) if p.size > 1 else float("nan")
-    return float(p.min()), float(p.max()), float(p.mean()), std
+    with np.errstate(over="ignore", invalid="ignore"):  # beyond 1e154 %: inf, as it is
+        std = float(np.std(p, ddof=1)) if p.size > 1 else float("nan")
+        mean = float(p.mean())
+    return float(p.min()), float(p.max()), mean, std

@@ -22,6 +22,7 @@ with margin; above ``sr / 12`` pyyeti upsamples the record (``ppc=12``) for its 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -69,6 +70,10 @@ def default_frequencies(
     lo = max(FMIN_HZ, 2.0 / duration) if fmin is None else float(fmin)
     hi = min(sample_rate / 5.0, FMAX_HZ) if fmax is None else float(fmax)
     if not 0 < lo < hi:
+        if fmin is None and fmax is None:
+            raise fault("srs_band", f"the default band [{lo:.4g}, {hi:.4g}] Hz of a "
+                                    f"{duration:.4g} s record sampled at {sample_rate:.4g} Hz "
+                                    "is empty: the record is too short")
         raise fault("srs_band", f"is [{lo:.4g}, {hi:.4g}] Hz: expected 0 < fmin < fmax")
     if hi > sample_rate / 2:
         raise fault("srs_band", f"reaches {hi:.4g} Hz, above the Nyquist frequency "
@@ -89,6 +94,17 @@ def _pyyeti_srs() -> Callable[..., Any]:
     finally:
         np.set_printoptions(**options)
     return srs.srs
+
+
+def check_quality_factors(Q: Iterable[float]) -> list[float]:
+    """The quality factors as floats; raise (parameter ``srs_q``) unless each is a finite
+    number above 0.5 (damping below critical)."""
+    Qs = [float(q) for q in Q]
+    if not all(math.isfinite(q) and q > 0.5 for q in Qs):
+        shown = ", ".join(f"{q:g}" for q in Qs)
+        raise fault("srs_q", f"is [{shown}]: each Q must be a finite number above 0.5 "
+                             "(damping below critical)")
+    return Qs
 
 
 def shock_response_spectra(
@@ -116,9 +132,7 @@ def shock_response_spectra(
     """
     check_time(time, "time")
     require_shape(y, (None, np.size(time)), "y")
-    Qs = [float(q) for q in Q]
-    if any(q <= 0.5 for q in Qs):
-        raise fault("srs_q", f"is {Qs}: each Q must exceed 0.5 (damping below critical)")
+    Qs = check_quality_factors(Q)
     freq = np.asarray(frequency_hz, dtype=float)
     out = np.zeros((len(Qs), y.shape[0], freq.size))
     if y.shape[0] == 0:
