@@ -16,7 +16,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-from workspace import Outcome, run, shared, snapshot
+from workspace import answered, edit, refused, replace, run, shared
 
 from recla.cla.package import truncated
 from recla.errors import InputError
@@ -34,41 +34,6 @@ def d(files, tmp_path) -> Path:
     for name, path in files.items():
         shutil.copy(path, tmp_path / name)
     return tmp_path
-
-
-def edit(path: Path, change) -> Path:
-    with h5py.File(path, "r+") as f:
-        change(f)
-    return path
-
-
-def replace(name: str, value):
-    def change(f: h5py.File) -> None:
-        del f[name]
-        f[name] = value
-    return change
-
-
-def refused(d: Path, argv: list, *expected: str) -> str:
-    """Run ``recla argv`` in ``d`` and hold the refusal to the rule; return the error line."""
-    before = snapshot(d)
-    outcome = run([str(a) for a in argv])
-    assert outcome.status == 2, outcome.stderr
-    assert outcome.stdout == ""
-    assert len(outcome.error_lines) == 1, outcome.stderr
-    line = outcome.error_lines[0]
-    assert line.startswith(f"recla {argv[0]}: error: "), line
-    assert "Traceback" not in outcome.stderr
-    for part in expected:
-        assert part.format(d=d) in line, line
-    assert snapshot(d) == before
-    return line
-
-
-def answered(argv: list) -> Outcome:
-    outcome = run([str(a) for a in argv])
-    assert outcome.status == 0 and not outcome.error_lines, outcome.stderr
-    return outcome
 
 
 # --------------------------------------------------------------------------- load cases

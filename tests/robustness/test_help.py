@@ -121,3 +121,13 @@ def test_progress_draws_only_on_a_terminal(monkeypatch, tty):
         assert "[beam] solving" in text and "cases" in text
     else:
         assert text == ""
+
+
+def test_the_worst_default_in_the_help_is_the_reports():
+    """``recla report --worst`` states its default without importing the report (matplotlib)
+    for ``--help``; it must be ReportOptions' own."""
+    from recla.cli.results import DEFAULT_WORST
+    from recla.report.build import ReportOptions
+
+    assert DEFAULT_WORST == ReportOptions().worst
+    assert f"(default {DEFAULT_WORST})" in " ".join(_help(["report"], columns=200).split())

@@ -18,7 +18,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import h5py
 import scipy.sparse as sp
+from nastran_files import stage_nastran
 
 from recla.cli.main import main
 from recla.demos import beam
@@ -39,7 +41,11 @@ def build(folder: Path) -> dict[str, Path]:
     ``sc.h5`` and ``sc_stiff.h5`` their reductions (2 % damping); ``lv.h5`` and
     ``lv_sparse.h5`` the main structure; ``cla.h5`` the CLA package at 5 + 8 modes with
     residual flexibility; ``result.h5`` a conversion reanalysis of it, ``reference.h5`` the
-    full re-run CLA and ``cla_full.h5`` the full original CLA.
+    full re-run CLA and ``cla_full.h5`` the full original CLA. The real Nastran files
+    (:func:`nastran_files.stage_nastran`: ``outboard.op4``, ``.asm``, ``.pch``,
+    ``nas2cam.op2``, ``.op4``, ``toes.toml``, ``toes_ffns.mat``), ``ob.h5``, the outboard
+    imported with its geometry, and ``ib.h5``, the inboard with the spec's loads, complete
+    the set.
     """
     folder.mkdir(parents=True, exist_ok=True)
     lv = beam.main_structure(dt=DT)
@@ -61,6 +67,13 @@ def build(folder: Path) -> dict[str, Path]:
     for step in steps:
         done = run([folder / a if a.endswith(".h5") else a for a in step])
         assert done.status == 0, done.stderr
+    nastran = stage_nastran(folder)
+    done = run(["import", "cb", nastran["outboard.op4"], "--asm", nastran["outboard.asm"],
+                "--pch", nastran["outboard.pch"], "--units", "kg-mm-s", "-o", folder / "ob.h5"])
+    assert done.status == 0, done.stderr
+    done = run(["import", "main", folder / "nas2cam.op2", "--se", "101", "--units", "kg-mm-s",
+                "--loads", nastran["toes.toml"], "-o", folder / "ib.h5"])
+    assert done.status == 0, done.stderr
     return {p.name: p for p in folder.iterdir()}
 
 
@@ -140,3 +153,51 @@ def snapshot(folder: Path) -> dict[str, str]:
     """Every entry under ``folder`` (hidden ones included) with its SHA-256."""
     return {str(p.relative_to(folder)): sha256(p) if p.is_file() else "dir"
             for p in sorted(folder.rglob("*"))}
+
+
+# --------------------------------------------------------------------------- the rule of a run
+
+
+def edit(path: Path, change: Any) -> Path:
+    """Apply ``change`` to the HDF5 file ``path`` opened for writing; return the path."""
+    with h5py.File(path, "r+") as f:
+        change(f)
+    return path
+
+
+def replace(name: str, value: Any) -> Any:
+    """An edit that replaces the dataset ``name`` by ``value``."""
+    def change(f: h5py.File) -> None:
+        del f[name]
+        f[name] = value
+    return change
+
+
+def refused(d: Path, argv: Sequence[Any], *expected: str) -> str:
+    """Run ``recla argv`` in ``d`` and hold the refusal to the rule (exit 2, one error line
+    naming what is expected, nothing on stdout, no traceback, the folder ``d`` unchanged:
+    no output, no temporary, the inputs as they were); return the error line."""
+    before = snapshot(d)
+    outcome = run([str(a) for a in argv])
+    assert outcome.status == 2, outcome.stderr
+    assert outcome.stdout == ""
+    assert len(outcome.error_lines) == 1, outcome.stderr
+    line = outcome.error_lines[0]
+    assert line.startswith(f"recla {command_name(argv)}: error: "), line
+    assert "Traceback" not in outcome.stderr
+    for part in expected:
+        assert part.format(d=d) in line, line
+    assert snapshot(d) == before
+    return line
+
+
+def command_name(argv: Sequence[Any]) -> str:
+    """How ``recla`` names the command of ``argv`` in its messages (``import cb``, ``peaks``)."""
+    return " ".join(str(a) for a in argv[:2]) if str(argv[0]) == "import" else str(argv[0])
+
+
+def answered(argv: Sequence[Any]) -> Outcome:
+    """Run ``recla argv``; require exit 0 and no error line."""
+    outcome = run([str(a) for a in argv])
+    assert outcome.status == 0 and not outcome.error_lines, outcome.stderr
+    return outcome
