@@ -17,7 +17,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from workspace import shared, snapshot
+from workspace import command_name, run, shared, snapshot
 
 import recla
 from recla.io.atomic import HOOK_POINTS
@@ -25,7 +25,8 @@ from recla.io.hdf5 import sha256
 
 SOURCE = Path(recla.__file__).resolve().parents[1]
 
-FILE_POINTS = [p for p in HOOK_POINTS if not p.startswith("folder-")]
+FILE_POINTS = [p for p in HOOK_POINTS if not p.startswith(("folder-", "together-"))]
+"""The points every file write passes (``together-complete`` only a group of outputs)."""
 
 
 @pytest.fixture(scope="module")
@@ -160,3 +161,109 @@ def test_a_signal_during_the_folder_swap_waits_until_it_is_whole(tmp_path):
     assert done.returncode == 3, done.stderr  # the signal arrived, after the swap
     assert sorted(p.name for p in tmp_path.iterdir()) == ["demo"]
     assert {p.name: p.read_text() for p in out.iterdir()} == {"a.txt": "new", "b.txt": "new"}
+
+
+# --------------------------------------------------------------------------- the newer commands
+
+
+def _default_signals() -> None:
+    """In the child: SIGINT's default action (a shell's background job inherits it ignored,
+    and Python then never raises KeyboardInterrupt)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _interrupted(folder: Path, argv: list[object], hook: str, monkeypatch,
+                 process: bool = False) -> None:
+    """Run ``recla argv`` stopped by ``hook`` (``POINT:SIGNAL``), in this process (the
+    command's own handlers turn the signal into its exception, as in a real one) or, with
+    ``process``, in a real one; hold it to the rule: the interrupt's one line and status,
+    nothing on stdout, ``folder`` as it was (no output, no temporary, old outputs kept)."""
+    before = snapshot(folder)
+    signum = getattr(signal, hook.split(":")[1])
+    if process:
+        done = subprocess.run([sys.executable, "-m", "recla", *map(str, argv)],
+                              capture_output=True, text=True, env=_env(hook), timeout=120,
+                              preexec_fn=_default_signals)
+        status, stdout, stderr = done.returncode, done.stdout, done.stderr
+    else:
+        monkeypatch.setenv("RECLA_TEST_HOOK", hook)
+        outcome = run(argv)
+        monkeypatch.delenv("RECLA_TEST_HOOK")
+        status, stdout, stderr = outcome.status, outcome.stdout, outcome.stderr
+    assert status == 128 + signum, stderr
+    assert stdout == ""
+    assert stderr.splitlines()[-1:] == [f"recla {command_name(argv)}: interrupted by "
+                                        f"{signal.Signals(signum).name}; no partial output is "
+                                        "left"], stderr
+    assert snapshot(folder) == before
+
+
+@pytest.fixture
+def results(files, tmp_path) -> Path:
+    for name in ("result.h5", "reference.h5"):
+        shutil.copy(files[name], tmp_path / name)
+    return tmp_path
+
+
+@pytest.mark.parametrize("hook", ["folder-created:SIGTERM", "complete:SIGINT",
+                                  "folder-complete:SIGTERM", "folder-swap:SIGINT"])
+def test_an_interrupted_report_leaves_the_old_folder(results, hook, monkeypatch):
+    """The report folder: at its creation, after its first file, whole but not in place,
+    and as the old one is swapped out (signals held back: the new one is then in place)."""
+    (results / "report").mkdir()
+    (results / "report" / "index.html").write_text("the previous report")
+    argv: list[object] = ["report", results / "result.h5", "--reference",
+                          results / "reference.h5", "-o", results / "report", "--no-srs",
+                          "--worst", "0"]
+    if hook.startswith("folder-swap"):
+        monkeypatch.setenv("RECLA_TEST_HOOK", hook)
+        assert run(argv).status == 128 + signal.SIGINT
+        assert sorted(p.name for p in results.iterdir()) == ["reference.h5", "report",
+                                                             "result.h5"]
+        assert (results / "report" / "index.html").read_text().startswith("<!DOCTYPE html>")
+        assert (results / "report" / "peaks.csv").is_file()
+        return
+    _interrupted(results, argv, hook, monkeypatch)
+
+
+@pytest.mark.parametrize(("hook", "process"), [("together-complete:SIGTERM", True),
+                                               ("folder-complete:SIGINT", False),
+                                               ("complete:SIGTERM", False),
+                                               ("created:SIGINT", False)])
+def test_an_interrupted_export_writes_neither_output(results, hook, process, monkeypatch):
+    """--op4 and --csv are written together: interrupted at any point before the renames,
+    neither the OUTPUT4 file nor the CSV folder is there, and the old OUTPUT4 file is kept
+    (once in a real process)."""
+    (results / "r.op4").write_bytes(b"the previous export\n")
+    _interrupted(results, ["export", results / "result.h5", "--op4", results / "r.op4",
+                           "--csv", results / "csv"], hook, monkeypatch, process)
+
+
+def test_an_interrupted_peaks_writes_neither_table(results, monkeypatch):
+    (results / "peaks.csv").write_text("the previous table\n")
+    _interrupted(results, ["peaks", results / "result.h5", "-o", results / "peaks.csv"],
+                 "together-complete:SIGINT", monkeypatch)
+
+
+def test_an_interrupted_demo_nastran_leaves_the_old_folder(tmp_path, monkeypatch):
+    """The real-model demonstration stopped as its folder is made, and as its first file is
+    complete: nothing is left, and the previous demonstration's folder stays."""
+    (tmp_path / "demo").mkdir()
+    (tmp_path / "demo" / "summary.json").write_text("{}")
+    for hook in ("folder-created:SIGTERM", "complete:SIGINT"):
+        _interrupted(tmp_path, ["demo", "nastran", "--no-sweep", "-o", tmp_path / "demo"],
+                     hook, monkeypatch)
+
+
+@pytest.mark.parametrize("command", ["cb", "main"])
+def test_an_interrupted_import_leaves_nothing(tmp_path, command, monkeypatch):
+    from nastran_files import stage_nastran
+
+    staged = stage_nastran(tmp_path)
+    argv: list[object] = (
+        ["import", "cb", staged["outboard.op4"], "--asm", staged["outboard.asm"], "-o",
+         tmp_path / "ob.h5"] if command == "cb" else
+        ["import", "main", tmp_path / "nas2cam", "--se", "101", "--loads", staged["toes.toml"],
+         "-o", tmp_path / "ib.h5"])
+    hook = "hdf5-written:SIGINT" if command == "cb" else "complete:SIGTERM"
+    _interrupted(tmp_path, argv, hook, monkeypatch)
