@@ -33,10 +33,13 @@ read by role, the workspace's valid files by name, and the output."""
 
 KINDS: Mapping[str, str] = {
     "fe.h5": "fe", "fe_stiff.h5": "fe", "fe_sparse.h5": "fe",
-    "sc.h5": "component", "sc_stiff.h5": "component",
-    "lv.h5": "main", "lv_sparse.h5": "main",
+    "sc.h5": "component", "sc_stiff.h5": "component", "ob.h5": "component",
+    "lv.h5": "main", "lv_sparse.h5": "main", "ib.h5": "main",
     "cla.h5": "package", "cla_full.h5": "package", "reference.h5": "package",
     "result.h5": "result",
+    "outboard.op4": "op4", "outboard.asm": "asm", "outboard.pch": "pch",
+    "nas2cam.op2": "op2", "nas2cam.op4": "nas2cam op4", "toes.toml": "spec",
+    "toes_ffns.mat": "mat",
 }
 """The kind of each workspace file: a swap puts a file of another kind in a role."""
 
@@ -53,6 +56,7 @@ class Case:
     verify: Verify | None = None
     hdf5: bool = True
     blame_any_input: bool = False  # a mismatch between two inputs may name either
+    verify_always: bool = False  # every answer is checked by verify, not by the baseline
 
     def command_line(self, files: Mapping[str, Path], out: Path | None,
                      options: Options | None = None) -> list[str]:
@@ -279,7 +283,199 @@ CASES: tuple[Case, ...] = (
         options={"--size": st.sampled_from(["huge", "", "Small"])},
     ),
 )
-"""Every fuzzed command. The lead extends it with the commands of the other branches."""
+"""Every fuzzed command of issue 10. The lead extends it with the commands of the other
+branches."""
 
 OUTPUT_PROBLEMS = ("missing directory", "a directory", "an input", "an existing file")
 """Output paths the fuzzer tries: all refused but the last (replaced on success)."""
+
+
+# --------------------------------------------------------------------------- the newer commands
+
+
+def _raw_groups(path: Path) -> dict[tuple[str, str], tuple[np.ndarray, np.ndarray]]:
+    """``(case, group) -> (time, rows)`` straight from a response file's datasets, as the
+    readers must give them (float64 of the stored values)."""
+    out = {}
+    with h5py.File(path, "r") as f:
+        for case, node in f["responses"].items():
+            time = (node["time"] if "time" in node else f[f"loads/{case}/time"])[()]
+            for part in ("component", "outputs", "recovery"):
+                for name, data in (node[part].items() if part in node else ()):
+                    if data.shape[0]:
+                        out[(case, f"{part}/{name}")] = (time.astype(float),
+                                                          data[()].astype(float))
+    return out
+
+
+def _peaks_of(path: Path) -> dict[tuple[str, str, int], tuple[float, float, float, float]]:
+    """``(case, group, row) -> (max, t_max, min, t_min)`` recomputed from the raw datasets."""
+    out = {}
+    for (case, group), (time, y) in _raw_groups(path).items():
+        for row in range(y.shape[0]):
+            k, j = int(np.argmax(y[row])), int(np.argmin(y[row]))
+            out[(case, group, row)] = (y[row, k], time[k], y[row, j], time[j])
+    return out
+
+
+def _check_peaks_csv(table: Path, result: Path) -> None:
+    from recla.report.loads import read_csv
+
+    rows = read_csv(table)
+    expected = _peaks_of(result)
+    got = {(r["case"], r["group"], int(r["row"])):
+           tuple(float(r[k]) for k in ("max", "t_max", "min", "t_min")) for r in rows}
+    assert got == expected, sorted(set(got) ^ set(expected))[:5]
+
+
+def _verify_peaks(outcome: Outcome, options: Options, inputs: Mapping[str, Path],
+                  files: Mapping[str, Path], output: Path | None) -> None:
+    """Every row's extremes and their times, recomputed from the raw datasets, and the
+    envelope over the cases of those."""
+    from recla.report.loads import read_csv
+
+    assert output is not None
+    _check_peaks_csv(output, inputs["result"])
+    peaks = _peaks_of(inputs["result"])
+    for row in read_csv(output.with_name("envelope.csv")):
+        over = [v for (case, group, r), v in peaks.items()
+                if group == row["group"] and r == int(row["row"])]
+        assert float(row["max"]) == max(v[0] for v in over)
+        assert float(row["min"]) == min(v[2] for v in over)
+
+
+def _verify_export_csv(outcome: Outcome, options: Options, inputs: Mapping[str, Path],
+                       files: Mapping[str, Path], output: Path | None) -> None:
+    """Each CSV is its raw dataset, bit for bit, with the times in the first column."""
+    import csv
+
+    assert output is not None
+    expected = _raw_groups(inputs["result"])
+    found = set()
+    for table in sorted(output.rglob("*.csv")):
+        case, name = table.parent.name, table.stem.replace("_", "/", 1)
+        with open(table, newline="", encoding="utf-8") as stream:
+            rows = list(csv.reader(stream))
+        values = np.array([[float(v) for v in row] for row in rows[1:]])
+        time, y = expected[(case, name)]
+        np.testing.assert_array_equal(values[:, 0], time)
+        np.testing.assert_array_equal(values[:, 1:].T, y)
+        found.add((case, name))
+    assert found == set(expected)
+
+
+def _verify_report(outcome: Outcome, options: Options, inputs: Mapping[str, Path],
+                   files: Mapping[str, Path], output: Path | None) -> None:
+    """The report's peaks are the raw data's; compare.csv's peaks are each row's largest
+    magnitude in the result and in the reference, and pct_diff their rptpct difference."""
+    from recla.report.loads import read_csv
+
+    assert output is not None and (output / "index.html").is_file()
+    _check_peaks_csv(output / "peaks.csv", inputs["result"])
+    ours, theirs = _raw_groups(inputs["result"]), _raw_groups(inputs["reference"])
+    for row in read_csv(output / "compare.csv"):
+        key, r = (row["case"], row["group"]), int(row["row"])
+        assert float(row["peak"]) == np.abs(ours[key][1][r]).max()
+        reference = np.abs(theirs[key][1][r]).max()
+        assert float(row["reference_peak"]) == reference
+        if row["pct_diff"]:
+            pct = 100 * (float(row["peak"]) - reference) / reference
+            assert np.isclose(float(row["pct_diff"]), pct, rtol=1e-12, atol=1e-12)
+
+
+def _table(text: str, section: str, column: int) -> list[float]:
+    """A column of the numbered rows of a section's table in ``recla check``'s report."""
+    lines = text.split(section)[1].split("\n## ")[0].splitlines()
+    return [float(line.split("|")[column]) for line in lines
+            if line.startswith("|") and line.split("|")[1].strip().isdigit()]
+
+
+def _verify_check(outcome: Outcome, options: Options, inputs: Mapping[str, Path],
+                  files: Mapping[str, Path], output: Path | None) -> None:
+    """The report is of the file given, and its frequencies are those of the uncorrupted
+    file: the fixed-interface ones, and the lowest ``--free-modes N`` free-free ones. (What
+    an optional dataset adds, the rigid-body mass of the geometry, is checked by the targeted
+    tests, test_result_inputs.py.)"""
+    from recla.cms.checks import check_model
+    from recla.io.models import read_component
+
+    assert outcome.stdout.startswith(f"# Model check: {inputs['component']}\n")
+    n_free = int(options.get("--free-modes") or 25)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        component = read_component(files["ob.h5"])
+        expected = check_model(component, n_free=n_free).free_free_hz
+    np.testing.assert_allclose(_table(outcome.stdout, "## Free-free modes", 2), expected,
+                               rtol=1e-5, atol=1e-9)
+    fixed = "## Fixed-interface modes"
+    if fixed in outcome.stdout:
+        np.testing.assert_allclose(_table(outcome.stdout, fixed, 2), component.frequency_hz,
+                                   rtol=1e-3)
+
+
+def _verify_import_main(outcome: Outcome, options: Options, inputs: Mapping[str, Path],
+                        files: Mapping[str, Path], output: Path | None) -> None:
+    """With another ``--zeta`` the main structure is the workspace's, with that damping."""
+    assert output is not None
+    with h5py.File(output, "r") as ours, h5py.File(files["ib.h5"], "r") as theirs:
+        assert ours.attrs["zeta"] == float(options.get("--zeta") or 0.0)
+        for name in ("M", "K", "boundary", "dof_ids", "loads/toes_1/force"):
+            np.testing.assert_array_equal(ours[name][()], theirs[name][()])
+
+
+NEWER_CASES: tuple[Case, ...] = (
+    Case(
+        name="check",
+        argv=("check", "{component}"),
+        inputs={"component": "ob.h5"},
+        output=None,
+        options={"--free-modes": _integers(-2, 60)},
+        verify=_verify_check,
+        verify_always=True,
+    ),
+    Case(
+        name="peaks",
+        argv=("peaks", "{result}", "-o", "{out}"),
+        inputs={"result": "result.h5"},
+        output="peaks.csv",
+        verify=_verify_peaks,
+        verify_always=True,
+    ),
+    Case(
+        name="export",
+        argv=("export", "{result}", "--csv", "{out}"),
+        inputs={"result": "result.h5"},
+        output="csv",
+        verify=_verify_export_csv,
+        verify_always=True,
+    ),
+    Case(
+        name="report",
+        argv=("report", "{result}", "--reference", "{reference}", "-o", "{out}", "--no-srs",
+              "--worst", "0"),
+        inputs={"result": "result.h5", "reference": "reference.h5"},
+        output="report",
+        verify=_verify_report,
+        verify_always=True,
+    ),
+    Case(
+        name="import cb",
+        argv=("import", "cb", "{op4}", "--asm", "{asm}", "--pch", "{pch}", "-o", "{out}"),
+        inputs={"op4": "outboard.op4", "asm": "outboard.asm", "pch": "outboard.pch"},
+        hdf5=False,
+    ),
+    Case(
+        name="import main",
+        argv=("import", "main", "{op2}", "--se", "101", "--units", "kg-mm-s", "--loads",
+              "{spec}", "-o", "{out}"),
+        inputs={"op2": "nas2cam.op2", "op4": "nas2cam.op4", "spec": "toes.toml",
+                "mat": "toes_ffns.mat"},
+        options={"--zeta": ZETA},
+        verify=_verify_import_main,
+        hdf5=False,
+    ),
+)
+"""The commands added since issue 10, fuzzed by ``test_fuzz_newer_commands``. Nastran's files
+are not HDF5: they get the file-level corruptions and, the text ones, a line removed."""
+
+ALL_CASES = CASES + NEWER_CASES

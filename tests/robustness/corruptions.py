@@ -350,3 +350,50 @@ def _respellings(value: Any) -> dict[str, Any]:
         out["as int32"] = np.int32(value)
         out["as a one-element array"] = np.array([int(value)])
     return out
+
+
+CARD_FILES = (".asm", ".pch")
+"""Text files of Nastran cards: a line removed is a card (or its continuation) lost, which
+must be refused or not matter. (A spec without one of its keys is another valid spec.)"""
+
+
+def _drop_line(index: int) -> Edit:
+    def edit(path: Path) -> None:
+        lines = path.read_text(encoding="utf-8").splitlines(keepends=True)
+        del lines[index % len(lines)]
+        path.write_text("".join(lines), encoding="utf-8")
+
+    return edit
+
+
+def _is_text(path: Path) -> bool:
+    try:
+        path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        return False
+    return True
+
+
+@st.composite
+def file_corruptions(draw: st.DrawFn, role: str, path: Path, others: tuple[Path, ...]
+                     ) -> Corruption:
+    """A random corruption of a file that is not HDF5 (Nastran's ``.op4``, ``.op2``, ``.asm``,
+    ``.pch``, a TOML spec, a MATLAB file): cut at a byte, replaced by a foreign file or a file
+    of another kind, or, for Nastran's card files (:data:`CARD_FILES`), one line removed."""
+    cards = path.suffix in CARD_FILES and _is_text(path)
+    kinds = ["truncate", "foreign", "swap"] + (["line"] if cards else [])
+    kind = draw(st.sampled_from(kinds))
+    if kind == "foreign":
+        name, content = draw(st.sampled_from(FOREIGN))
+        return Corruption(role, kind, "", name, _replace_bytes(content))
+    if kind == "swap" and others:
+        source = draw(st.sampled_from(others))
+        return Corruption(role, kind, "", f"replaced by {source.name}", _copy_from(source))
+    if kind == "line":
+        count = len(path.read_text(encoding="utf-8").splitlines())
+        index = draw(st.integers(0, max(count - 1, 0)))
+        return Corruption(role, kind, "", f"line {index + 1} of {count} removed",
+                          _drop_line(index))
+    size = path.stat().st_size
+    cut = draw(st.integers(0, size - 1))
+    return Corruption(role, "truncate", "", f"cut at byte {cut} of {size}", _truncate(cut))

@@ -15,10 +15,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from cases import CASES, KINDS, OUTPUT_PROBLEMS, Case, Options
-from corruptions import Corruption, corruptions
+from corruptions import Corruption, corruptions, file_corruptions
 from hypothesis import strategies as st
 from oracle import Rules, judge
-from workspace import Outcome, run, snapshot, stage
+from workspace import Outcome, command_name, run, snapshot, stage
 
 
 @dataclass(frozen=True)
@@ -44,12 +44,13 @@ class Plan:
         return f"Plan({self.case.name!r}: {what})"
 
 
-def plans(files: Mapping[str, Path]) -> st.SearchStrategy[Plan]:
-    """Every kind of fuzz case over the workspace ``files``."""
+def plans(files: Mapping[str, Path], cases: tuple[Case, ...] = CASES
+          ) -> st.SearchStrategy[Plan]:
+    """Every kind of fuzz case of ``cases`` over the workspace ``files``."""
 
     @st.composite
     def draw_plan(draw: st.DrawFn) -> Plan:
-        case = draw(st.sampled_from(CASES))
+        case = draw(st.sampled_from(cases))
         kinds = []
         if case.inputs:
             kinds.append("corrupt")
@@ -63,7 +64,8 @@ def plans(files: Mapping[str, Path]) -> st.SearchStrategy[Plan]:
             path = files[case.inputs[role]]
             kind = KINDS[case.inputs[role]]
             others = tuple(files[name] for name in sorted(files) if KINDS.get(name) != kind)
-            corruption = draw(corruptions(role, path, others))
+            strategy = corruptions if case.hdf5 else file_corruptions
+            corruption = draw(strategy(role, path, others))
             return Plan(case, corruption=corruption)
         if kind == "options":
             names = draw(st.lists(st.sampled_from(sorted(case.options)), min_size=1,
@@ -73,6 +75,8 @@ def plans(files: Mapping[str, Path]) -> st.SearchStrategy[Plan]:
             return Plan(case, options={n: draw(case.options[n]) for n in names})
         # A demo makes a missing parent folder and replaces a folder: only a file is refused.
         problems = OUTPUT_PROBLEMS if case.output != "demo-out" else ("an existing file",)
+        if case.output is not None and "." not in case.output:  # a folder: one is replaced
+            problems = (*(p for p in problems if p != "an existing file"), "a file")
         return Plan(case, output_problem=draw(st.sampled_from(problems)))
 
     return draw_plan()
@@ -131,7 +135,7 @@ class Fuzzer:
             blamed = list(plan.options)
         before = snapshot(folder)
         outcome = run(case.command_line(roles, out, plan.options))
-        rules = Rules(command=case.argv[0], folder=folder, inputs=roles,
+        rules = Rules(command=command_name(case.argv), folder=folder, inputs=roles,
                       output=out if outcome.status == 0 else None, blamed=blamed,
                       before=before)
         if plan.output_problem == "an input":
@@ -148,7 +152,10 @@ class Fuzzer:
 
         verify = None
         swapped = plan.corruption is not None and plan.corruption.kind == "swap"
-        if (plan.options or swapped) and case.verify is not None:
+        # A precision change of a stdout answer is judged against the equivalent float64 run.
+        equivalent_stdout = equivalent is not None and case.output is None
+        always = case.verify_always and not equivalent_stdout
+        if (plan.options or swapped or always) and case.verify is not None:
             check = case.verify
 
             def verify(outcome: Outcome) -> None:
@@ -172,5 +179,8 @@ class Fuzzer:
             return out
         if problem == "an input":
             return next(iter(roles.values()))
+        if problem == "a file":  # where a folder goes: refused
+            out.write_bytes(b"not a folder\n")
+            return out
         out.write_bytes(b"an older output\n")  # "an existing file": replaced on success
         return out

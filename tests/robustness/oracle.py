@@ -9,8 +9,9 @@ Or it answers (exit 0) and the answer is verified: the output exists, no tempora
 the inputs are untouched, and the output equals the one the command gives on the uncorrupted
 inputs (the corruption did not touch what the command reads, or respelled an attribute), or
 the one on the equivalent input (a precision change), or, for the removal of an optional
-dataset, the uncorrupted output without what depended on it. Never a traceback, a hang, another
-exit status, a partial file or an answer nobody checked.
+dataset, the uncorrupted output without what depended on it, or, for a card removed from a
+Nastran text file, any answer a warning naming that file announces. Never a traceback, a hang,
+another exit status, a partial file or an answer nobody checked.
 """
 
 from __future__ import annotations
@@ -92,9 +93,9 @@ def check_answer(outcome: Outcome, rules: Rules) -> None:
     hidden = [name for name in after if Path(name).name.startswith(".")]
     if hidden:
         raise _fail(outcome, f"temporary files left: {hidden}")
-    if rules.output is not None and not rules.output.is_file():
-        raise _fail(outcome, "exit 0 without the output file")
-    if rules.output is not None:
+    if rules.output is not None and not rules.output.exists():
+        raise _fail(outcome, "exit 0 without the output")
+    if rules.output is not None and rules.output.is_file() and h5py.is_hdf5(rules.output):
         _check_provenance(outcome, rules)
 
 
@@ -234,6 +235,16 @@ def same_stdout(a: Any, b: Any, dropped: bool = False) -> bool:
     return bool(a == b)
 
 
+def _announced(outcome: Outcome, rules: Rules, corruption: Corruption | None) -> bool:
+    """A card lost from a Nastran text file (a line removed) may change the answer, if a
+    warning names that file: a GRID's continuation lost moves the grid, and the geometry
+    check says so (a grounded component's K_bb may not move rigidly, so it only warns)."""
+    if corruption is None or corruption.kind != "line":
+        return False
+    path = str(rules.inputs[corruption.role])
+    return any(path in line for line in outcome.warnings)
+
+
 Reference = Callable[[], tuple[Outcome, Path | None, Path]]
 """Runs the same command on other inputs; gives its outcome, output and folder."""
 
@@ -278,6 +289,8 @@ def judge(
         return "answered"
     assert reference_output is not None
     found = differences(read_content(rules.output), read_content(reference_output), dropped)
+    if found and _announced(outcome, rules, corruption):
+        return "answered"
     if found:
         what = corruption.describes if corruption else "options"
         raise _fail(outcome, f"an unchecked answer after {what}: {found[:6]}")

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections import Counter
 
 import pytest
-from cases import CASES
+from cases import ALL_CASES, CASES, NEWER_CASES, Case
 from fuzzer import Fuzzer, plans
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -20,6 +20,9 @@ from workspace import shared
 
 FAST_EXAMPLES = 40
 """Fuzz cases in ``make test`` (a few seconds)."""
+
+FAST_NEWER_EXAMPLES = 40
+"""Fuzz cases of the commands added since issue 10 in ``make test`` (a few seconds)."""
 
 BENCHMARK_EXAMPLES = 600
 """Fuzz cases in the benchmark run (at least 500, the issue's floor)."""
@@ -30,19 +33,20 @@ def fuzzer(tmp_path_factory) -> Fuzzer:
     return Fuzzer(shared(tmp_path_factory), tmp_path_factory.mktemp("fuzz"))
 
 
-def _fuzz(fuzzer: Fuzzer, examples: int, derandomize: bool) -> None:
+def _fuzz(fuzzer: Fuzzer, examples: int, derandomize: bool,
+          cases: tuple[Case, ...] = CASES) -> None:
     @settings(max_examples=examples, deadline=None, database=None, derandomize=derandomize,
               suppress_health_check=list(HealthCheck), print_blob=True)
     @given(data=st.data())
     def one(data: st.DataObject) -> None:
-        fuzzer.execute(data.draw(plans(fuzzer.files), label="plan"))
+        fuzzer.execute(data.draw(plans(fuzzer.files, cases), label="plan"))
 
     one()
 
 
 def test_every_case_runs_clean_on_valid_inputs(fuzzer):
     """The registry's commands answer on the uncorrupted files (the oracle's references)."""
-    for case in CASES:
+    for case in ALL_CASES:
         if case.name == "demo":
             continue
         outcome = fuzzer.baseline(case)[0]
@@ -55,10 +59,19 @@ def test_fuzz_fast_subset(fuzzer):
     assert fuzzer.counts["total"] >= FAST_EXAMPLES
 
 
+def test_fuzz_newer_commands(fuzzer):
+    """A fixed sample of the commands added since issue 10 (check, peaks, export, report,
+    import cb, import main), on recla's files and on pyyeti's real Nastran files."""
+    _fuzz(fuzzer, FAST_NEWER_EXAMPLES, derandomize=True, cases=NEWER_CASES)
+    newer = {case.name for case in NEWER_CASES}
+    assert sum(v for k, v in fuzzer.counts.items()
+               if k.split(" / ")[0] in newer) >= FAST_NEWER_EXAMPLES
+
+
 @pytest.mark.benchmark
 def test_fuzz_benchmark(fuzzer, capsys):
     """At least 500 random cases; prints the count of each kind and verdict."""
-    _fuzz(fuzzer, BENCHMARK_EXAMPLES, derandomize=False)
+    _fuzz(fuzzer, BENCHMARK_EXAMPLES, derandomize=False, cases=ALL_CASES)
     counts = fuzzer.counts
     assert counts["total"] >= 500
     by_kind: Counter[tuple[str, str]] = Counter()
