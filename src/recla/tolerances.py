@@ -27,7 +27,23 @@ interface (-1.0e-5 in pyyeti's CLA test data). Beyond it the part is refused."""
 DENSE_LIMIT = 3000
 """Above this order, sparse factorisations take over from dense eigen-decompositions: in the
 definiteness check (an LDL^T inertia count) and in truncated eigen-solutions (shift-invert
-Lanczos)."""
+Lanczos), whose dense path would need several n x n matrices. At or below it, a truncated
+eigen-solution takes the path of lower estimated cost (:mod:`recla.dynamics.eigencost`)."""
+
+# --------------------------------------------------------------------------- eigen-solver cost
+
+DENSE_FLOPS = 10.0
+"""Flops of the dense eigen-path per ``n^3``: condensation, ``eigh`` with vectors, and the
+sharpening of the low end (:mod:`recla.dynamics.eigencost`)."""
+
+DENSE_FLOP_RATE = 5e9
+"""Flops per second of the dense path (LAPACK, one core of the project's machine)."""
+
+SPARSE_FLOP_RATE = 1e9
+"""Flops per second of the sparse path (SuperLU solves and ARPACK, memory-bound)."""
+
+SPARSE_OVERHEAD = 2e-3
+"""Seconds of the sparse path's fixed set-up (SuperLU, ARPACK, the purification)."""
 
 # --------------------------------------------------------------------------- modes
 
@@ -109,6 +125,29 @@ RIGID_GEOMETRY_RTOL = 1e-6
 boundary geometry describes, before the net interface loads warn (:mod:`recla.cms.interface`).
 """
 
+# --------------------------------------------------------------------------- time integration
+
+RIGID_DAMPING_RTOL = 1e-9
+"""A rigid-body mode of a coupled system whose row and column of the modal damping
+``Phi^T C Phi`` are below this fraction of its largest entry is undamped: it is integrated
+exactly as a double integral, apart from the elastic modes, and that roundoff is dropped (as
+pyyeti drops it). A projected damping carries about 1e-12 there (1.4e-9 against 1028 on the
+SC-LV model); a real dashpot on a rigid-body motion is far above it."""
+
+DEFECTIVE_RCOND = 1e-11
+"""Smallest reciprocal condition number of the complex eigenvectors of a coupled system's
+elastic modes accepted without a warning: below it the modes are nearly defective (coupled
+critical damping) and the exact modal recurrences lose accuracy."""
+
+DAMPING_SYMMETRY_RTOL = 1e-13
+"""A modal damping symmetric to this fraction of its largest entry lets the left eigenvectors
+of the complex modes follow from the right ones (a J-symmetry), without a factorisation."""
+
+LEFT_EIGENVECTOR_RTOL = 1e-10
+"""The left eigenvectors from the J-symmetry are used when they invert the right ones to this
+fraction on a random probe (``U (U^-1 x) = x``); otherwise (repeated eigenvalues, whose
+eigenvectors LAPACK returns in no particular basis) an LU factorisation gives them."""
+
 # --------------------------------------------------------------------------- time series
 
 UNIFORM_RTOL = 1e-6
@@ -133,6 +172,23 @@ inertia-relief flexibility ``G_e`` are rounding noise and are set to zero (vendo
 DEPENDENT_RTOL = 1e-10
 """Basis directions whose Jacobi-scaled ``M + K`` eigenvalue is below this fraction of the
 largest are linearly dependent."""
+
+ENRICH_RTOL = 1e-12
+"""An enrichment direction whose energy norm, after orthogonalisation against the basis before
+it (Jacobi-scaled), is below this is already in that basis and is dropped
+(:mod:`recla.reanalysis.orthogonal`). Such a direction's main-structure part is a difference
+of numbers of order 1 (``I - phi_c^T M_c phi_c``), known to about ``eps``; at ``1e-12`` it is
+still known to about ``2e-4`` of itself. On the real model, directions down to ``1e-13``
+carry real information (measured against an exact projection of the whole system)."""
+
+ENRICH_NOISE_FACTOR = 100.0
+"""An enrichment direction must also exceed this multiple of the rounding level seen in the
+data (the most negative eigenvalue of a Gram matrix that must be semidefinite)."""
+
+QUASI_STATIC_FACTOR = 10.0
+"""Modes of a reduced changed system above this multiple of the highest frequency the data
+describe (the changed component's highest fixed-interface mode, the package's highest mode)
+are solved quasi-statically (:func:`recla.reanalysis.solve.reduce_changed_system`)."""
 
 DAMPING_ON_STATIC_RTOL = 1e-12
 """Projected damping on massless coordinates above this fraction of ``max|C|`` is refused."""

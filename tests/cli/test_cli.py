@@ -28,6 +28,7 @@ from recla.demos import beam
 from recla.demos.beam_report import write_inputs
 from recla.io.hdf5 import sha256
 from recla.io.models import read_component, read_fe_component, write_fe_component, write_main
+from recla.io.results import read_method
 from recla.reanalysis.methods import METHODS
 
 DT = 1e-2
@@ -219,6 +220,18 @@ def test_residual_flexibility_flows_file_to_file(flow):
     assert tip["residual"] < tip["projection"]
 
 
+def test_auto_records_the_method_it_ran(flow):
+    """--method auto runs enriched-residual on a package with residual flexibility, says so,
+    stores both names, and its responses are those of enriched-residual."""
+    d: Path = flow["dir"]
+    assert flow["stdout"]["cla13r_auto.h5"].startswith(
+        f"{d / 'cla13r_auto.h5'}: auto (enriched-residual), damping modal")
+    assert read_method(d / "cla13r_auto.h5") == ("auto", "enriched-residual")
+    assert read_method(d / "cla13r_enriched.h5") == ("enriched", "enriched")
+    same = compare_json(d / "cla13r_auto.h5", d / "cla13r_enriched-residual.h5")
+    assert max(r["max_dev"] for r in same) == 0.0
+
+
 def test_reanalyze_prints_and_stores_the_trust_indicator(flow):
     d: Path = flow["dir"]
     out = flow["stdout"]["cla13r_conversion.h5"]
@@ -264,6 +277,75 @@ def test_projected_damping_is_recorded(flow, tmp_path):
             "--method", "projection", "--damping", "projected"])
     with h5py.File(tmp_path / "out.h5") as f:
         assert f.attrs["damping"] == "projected"
+
+
+def _elastic_by_hand(path: Path, case: str, group: str) -> np.ndarray:
+    """A group's history less its rigid share, straight from the file's datasets."""
+    with h5py.File(path) as f:
+        y = f[f"responses/{case}/{group}"][()]
+        part, name = group.split("/")
+        modal = {q: f[f"responses/{case}/rigid/{q}"][()] for q in "dva"}
+        if part == "recovery":
+            terms = {q: f[f"rigid/recovery/{name}/{q}"][()] for q in f[f"rigid/recovery/{name}"]}
+        else:
+            terms = {name: f[f"rigid/{part}"][()]}
+    return y - sum(S @ modal[q] for q, S in terms.items())
+
+
+def test_compare_elastic_takes_out_the_rigid_body_motion(flow, tmp_path):
+    d: Path = flow["dir"]
+    result, reference = d / "cla7_conversion.h5", d / "reference.h5"
+    plain = {r["group"]: r for r in compare_json(result, reference)}
+    elastic = {r["group"]: r for r in json.loads(run_ok(["compare", result, reference,
+                                                         "--elastic", "--json"]))}
+    assert elastic.keys() == plain.keys() == GROUPS
+    for group in ("outputs/d", "recovery/dtm", "recovery/ifl", "component/a"):
+        y, y_ref = _elastic_by_hand(result, "lateral", group), \
+            _elastic_by_hand(reference, "lateral", group)
+        expected = np.abs(y - y_ref).max() / np.abs(y_ref).max()
+        assert elastic[group]["max_dev"] == pytest.approx(expected, rel=1e-9), group
+    # the floating beam's rigid-body share is a few per cent of its displacement peaks: taking
+    # it out must move max_dev (a no-op --elastic would not)
+    for group in ("outputs/d", "recovery/ifl"):
+        assert abs(elastic[group]["max_dev"] - plain[group]["max_dev"]) > \
+            0.01 * plain[group]["max_dev"], group
+    for row in json.loads(run_ok(["compare", d / "cla_all_projection.h5", reference,
+                                  "--elastic", "--json"])):
+        assert row["max_dev"] < 1e-8, row
+    old = tmp_path / "old.h5"
+    shutil.copy(reference, old)
+    with h5py.File(old, "a") as f:
+        del f["rigid"]
+    status, out, err = run(["compare", result, old, "--elastic"])
+    assert status == 2 and out == ""
+    assert err.startswith(f"recla compare: error: {old}:/rigid: is missing") and "without " \
+        "--elastic" in err and err.count("\n") == 1
+    run_ok(["compare", result, old])  # without --elastic the file is as good as before
+
+
+def test_cla_initial_static_is_recorded_and_followed(flow, tmp_path):
+    """--initial static: the package says so per case, and an all-mode reanalysis starts the
+    same way as the re-run CLA of the changed beam from static equilibrium."""
+    d: Path = flow["dir"]
+    out = run_ok(["cla", d / "beam_b.h5", d / "sc.h5", "-o", tmp_path / "static.h5",
+                  "--initial", "static"])
+    assert "1 load case(s) (1 from static equilibrium)" in out
+    with h5py.File(tmp_path / "static.h5") as f:
+        assert f["loads/lateral"].attrs["initial"] == "static"
+    with h5py.File(d / "cla_all.h5") as f:
+        assert f["loads/lateral"].attrs["initial"] == "rest"
+    run_ok(["cla", d / "beam_b.h5", d / "sc_stiff.h5", "-o", tmp_path / "rerun.h5",
+            "--initial", "static"])
+    run_ok(["reanalyze", tmp_path / "static.h5", d / "sc_stiff.h5", "-o", tmp_path / "r.h5",
+            "--method", "projection", "--no-trust"])
+    for row in compare_json(tmp_path / "r.h5", tmp_path / "rerun.h5"):
+        assert row["max_dev"] < 1e-8, row
+    # from rest, the same change gives another response
+    worst = max(r["max_dev"] for r in compare_json(tmp_path / "r.h5", d / "reference.h5"))
+    assert worst > 1e-2
+    status, _, err = run(["cla", d / "beam_b.h5", d / "sc.h5", "-o", tmp_path / "x.h5",
+                          "--initial", "moving"])
+    assert status == 2 and "--initial" in err and not (tmp_path / "x.h5").exists()
 
 
 def test_the_console_command_in_a_subprocess(flow, tmp_path):

@@ -18,6 +18,7 @@ from recla.cms.interface import (
     net_load_recovery,
     rigid_body_transform,
     with_interface_recovery,
+    with_interface_refreshed,
 )
 from recla.cms.recovery import recover
 from recla.demos import beam
@@ -140,3 +141,29 @@ def test_recovery_on_ad_checks_its_matrices():
     with pytest.raises(InputError, match="matrix_a"):
         CraigBampton(M=np.eye(2), K=np.eye(2), n_modes=0, zeta=np.zeros(0),
                      recovery={"ifl": Recovery(on="ad", matrix_a=A, matrix_d=A)})
+
+
+@pytest.mark.parametrize("change", ["stiffer", "heavier", "interface_mass"])
+def test_a_changed_component_has_the_interface_forces_of_its_own_matrices(change):
+    """After a change of M or K, ``ifl`` and ``ifl_net`` (about an off-centre point) equal
+    those built afresh from the changed matrices and the geometry."""
+    from recla.studies import changes
+
+    _, _, nodes, dofs, cb = _beam_cb([0, 6])
+    geometry = _basic_geometry(nodes, dofs)
+    r_0 = np.array([0.3, -0.2, 0.1])
+    cb = with_interface_recovery(cb, geometry, reference=r_0)
+    changed = {
+        "stiffer": lambda: changes.stiffer(cb, 1.3),
+        "heavier": lambda: changes.heavier(cb, 1.2),
+        "interface_mass": lambda: changes.interface_mass(cb, np.array([[0, 1, 2], [6, 7, 8]]),
+                                                         0.5),
+    }[change]()
+    fresh = with_interface_recovery(changed, geometry, reference=r_0)
+    for name in ("ifl", "ifl_net"):
+        for q, R in fresh.recovery[name].terms.items():
+            # R^T K_bb is rounding noise of K_bb's scale (rigid motions do not strain)
+            scale = np.abs(fresh.recovery["ifl"].terms[q]).max() * max(1.0, np.abs(r_0).max())
+            np.testing.assert_allclose(changed.recovery[name].terms[q], R, rtol=1e-9,
+                                       atol=1e-12 * scale)
+    assert with_interface_refreshed(cb.with_(recovery={})).recovery == {}

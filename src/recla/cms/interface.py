@@ -208,3 +208,29 @@ def with_fe_interface(cb: CraigBampton, fe: FEComponent) -> CraigBampton:
     labels = (geometry_labels(geometry, grid="dof") if geometry is not None
               else tuple(f"dof {k}" for k in fe.boundary))
     return with_interface_recovery(cb, geometry, labels=labels)
+
+
+def with_interface_refreshed(cb: CraigBampton) -> CraigBampton:
+    """``cb`` with its ``ifl`` and ``ifl_net`` recomputed from its own ``M`` and ``K``: what a
+    change of the mass or stiffness must be followed by (no-op without ``ifl``).
+
+    Notes
+    -----
+    ``ifl`` is rebuilt by :func:`boundary_force_recovery` with its labels. ``ifl_net`` is a
+    fixed combination ``T`` (6, n_b) of the ``ifl`` rows (``R^T`` of
+    :func:`net_load_recovery`), which the old pair holds: ``T`` solves
+    ``ifl_net_a = T ifl_a`` exactly (``ifl_a = [M_bq M_bb]`` has full row rank), so the net
+    loads keep their reference point without the geometry.
+    """
+    if IFL not in cb.recovery:
+        return cb
+    recovery = dict(cb.recovery)
+    old = recovery[IFL]
+    ifl = boundary_force_recovery(cb, old.labels)
+    recovery[IFL] = ifl
+    if IFL_NET in recovery:
+        net = recovery[IFL_NET]
+        T = np.linalg.lstsq(old.terms["a"].T, net.terms["a"].T, rcond=None)[0].T
+        recovery[IFL_NET] = Recovery(on="ad", matrix_a=T @ ifl.terms["a"],
+                                     matrix_d=T @ ifl.terms["d"], labels=net.labels)
+    return cb.with_(recovery=recovery)

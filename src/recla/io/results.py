@@ -11,7 +11,9 @@ reanalysis result  :func:`read_responses`          :func:`write_result`
 
 Extensions to the contract, all optional: ``/modes/static_component``,
 ``/modes/static_outputs`` and ``/loads/<case>/static_force`` (static modes, written when every
-mode is kept); ``/residual/{flexibility,mass,outputs}`` (the truncation's residual vectors,
+mode is kept); ``/loads/<case>/@initial`` (how the case starts, ``"rest"`` if absent); the
+rigid-body share of the responses (``/rigid``, ``/responses/<case>/rigid``,
+:mod:`recla.io.rigid`); ``/residual/{flexibility,mass,outputs}`` (the truncation's residual vectors,
 :mod:`recla.cla.residual`); ``/responses/<case>/time``; provenance attributes on ``/``; and in
 a result, ``/trust`` (:mod:`recla.reanalysis.trust`), ``/pairing``
 (:mod:`recla.reanalysis.pairing`) and the row labels (``/recovery/<name>/{@on, labels}``,
@@ -57,7 +59,8 @@ from recla.io.hdf5 import (
     write_array,
     write_labels,
 )
-from recla.io.models import read_cb_group, write_cb_group
+from recla.io.models import read_cb_group, read_initial, write_cb_group
+from recla.io.rigid import read_rigid, write_rigid
 from recla.reanalysis.pairing import Pairing
 from recla.reanalysis.solve import Reanalysis
 from recla.reanalysis.trust import Trust
@@ -97,6 +100,7 @@ def _write_responses(
                     write_array(group, f"{part}/{q}", getattr(getattr(response, part), q))
         for name, y in response.recovered.items():
             write_array(group, f"recovery/{name}", y)
+    write_rigid(f, responses)
 
 
 def _read_history(group: h5py.Group, name: str, n_t: int) -> NDArray[np.float64]:
@@ -195,22 +199,20 @@ class LabelWarning(UserWarning):
     """A file's row labels do not match its rows: the rows are labelled ``row k`` instead."""
 
 
-def _warn_unmatched(f: h5py.File, path: str | Path,
-                    sources: Mapping[str, tuple[str, int]]) -> None:
+def _warn_unmatched(f: h5py.File, path: str | Path, sources: Mapping[str, tuple[str, int]]
+                    ) -> None:
     """Warn, once per labels dataset, where its count differs from the rows of a response
     group it labels (``sources``: group -> (labels dataset, count))."""
     warned: set[str] = set()
-    cases = f["responses"] if isinstance(f.get("responses"), h5py.Group) else {}
-    for case in cases:
+    for case in f["responses"] if isinstance(f.get("responses"), h5py.Group) else {}:
         for group, (where, count) in sources.items():
             node = f.get(f"responses/{case}/{group}")
-            rows = node.shape[0] if isinstance(node, h5py.Dataset) and node.ndim else None
-            if rows is not None and rows != count and where not in warned:
+            rows = node.shape[0] if isinstance(node, h5py.Dataset) and node.ndim else count
+            if rows != count and where not in warned:
                 warned.add(where)
-                warnings.warn(LabelWarning(
-                    f"{path}:{where}: has {count} labels for the {rows} rows of "
-                    f"/responses/{case}/{group}; its rows are labelled 'row k' instead"),
-                    stacklevel=3)
+                warnings.warn(LabelWarning(f"{path}:{where}: has {count} labels for the {rows} "
+                                           f"rows of /responses/{case}/{group}; its rows are "
+                                           "labelled 'row k' instead"), stacklevel=3)
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -295,7 +297,7 @@ def read_responses(path: str | Path) -> dict[str, CaseResponse]:
                 time=time, component=parts["component"], outputs=parts["outputs"],
                 recovered=recovered, absent=frozenset(absent),
             )
-    return out
+        return read_rigid(f, out)
 
 
 # --------------------------------------------------------------------------- CLA package
@@ -331,6 +333,7 @@ def write_package(
             group = f.create_group(f"loads/{name}")
             write_array(group, "time", load.time)
             write_array(group, "modal_force", load.modal_force)
+            group.attrs["initial"] = load.initial
             if package.n_static:
                 write_array(group, "static_force", load.static_force)
         if component_file is None:
@@ -411,7 +414,8 @@ def read_package(path: str | Path) -> ClaPackage:
             static = read_optional_array(group, "static_force", 2)
             static = np.zeros((n_s, time.size)) if static is None else static
             require_shape(static, (n_s, time.size), f"{where}/static_force")
-            loads[name] = ModalLoad(time=time, modal_force=force, static_force=static)
+            loads[name] = ModalLoad(time=time, modal_force=force, static_force=static,
+                                    initial=read_initial(group))
         residual = _read_residual(f, n_c, outputs.size)
         return ClaPackage(
             frequency_hz=frequency,
@@ -445,11 +449,13 @@ def write_result(
 
     With ``component`` (the changed one) and ``outputs`` (the package's main-structure output
     DOFs, labelled ``output_labels``) the file also holds the row labels of its groups
-    (:func:`read_response_labels`).
+    (:func:`read_response_labels`). ``/@method`` is the method asked for; for ``auto``,
+    ``/@chosen_method`` names the method it ran (read both with :func:`read_method`).
 
     With ``trust``, ``/trust`` holds the indicator: attributes ``verdict``, ``estimate``,
-    ``explanation`` and ``coarser_modes``, and per case and group (``labels``,
-    ``"case/group"``) the datasets ``spread``, ``truncation`` and ``estimate``. With
+    ``explanation``, ``coarser_modes`` and ``load_above``, and per case and group
+    (``labels``, ``"case/group"``) the datasets ``spread``, ``truncation``, ``tail`` and
+    ``estimate``. With
     ``pairing``, ``/pairing`` holds ``order``, ``sign`` and ``mac`` (slot k holds the changed
     mode ``order[k]`` times ``sign[k]``) and the attribute ``threshold``.
     """
@@ -458,6 +464,8 @@ def write_result(
         _write_responses(f, result.responses, storage)
         f.attrs["storage"] = storage
         f.attrs["method"] = result.method
+        if result.chosen_method is not None:
+            f.attrs["chosen_method"] = result.chosen_method
         f.attrs["damping"] = result.damping
         _write_labels(f, component, outputs, output_labels)
         if trust is not None:
@@ -466,8 +474,9 @@ def write_result(
             group.attrs["estimate"] = trust.estimate
             group.attrs["explanation"] = trust.explain()
             group.attrs["coarser_modes"] = trust.coarser_modes
+            group.attrs["load_above"] = trust.load_above
             write_labels(group, "labels", tuple(f"{r.case}/{r.group}" for r in trust.rows))
-            for name in ("spread", "truncation", "estimate"):
+            for name in ("spread", "truncation", "tail", "estimate"):
                 group.create_dataset(
                     name, data=np.array([getattr(r, name) for r in trust.rows], dtype=float)
                 )
@@ -478,3 +487,13 @@ def write_result(
             write_array(group, "mac", pairing.mac)
             group.attrs["threshold"] = pairing.threshold
         stamp(f, inputs or {})
+
+
+def read_method(path: str | Path) -> tuple[str, str]:
+    """A result's ``(method, chosen_method)``; the two are equal unless the method is
+    ``auto``."""
+    with open_input(path) as f:
+        if "method" not in f.attrs:
+            raise fault("/@method", "is missing: the file is not a reanalysis result")
+        method = str(f.attrs["method"])
+        return method, str(f.attrs.get("chosen_method", method))

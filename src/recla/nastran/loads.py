@@ -15,14 +15,18 @@ per case, which history drives which grid components with which scale::
     rows = [0, 1, 2]                     # cases toes_1, toes_2, toes_3 (or row = 0: case toes)
     dofs = [[8, 1], [8, 2], [24, 1], [24, 3]]   # [grid, component]
     scale = [1.0, 0.1, 1.0, 0.1]         # force on each DOF = scale * history
+    initial = "rest"                     # optional: "rest" (default) or "static"
 
 A case's force on DOF ``dofs[k]`` is ``scale[k]`` times the history, in the model's units.
-The times must be uniformly sampled; the response starts from rest.
+The times must be uniformly sampled. The response starts from rest, or with ``initial =
+"static"`` in static equilibrium with the first sample (an engine cutoff, which begins under
+thrust); the main file records it as ``/loads/<case>/@initial``.
 
 The spec is read strictly, because a spec that reads differently from what its author meant
 gives a wrong answer without a word: an unknown key (``scales`` for ``scale``), a value of the
 wrong type (``row = 0.5``, ``dofs = [8, 1]``), a repeated DOF or row, a scale of another length
-than ``dofs``, a NaN or a case name used twice are refused, naming the key (``cases.toes.dofs``).
+than ``dofs``, a NaN, an ``initial`` other than ``"rest"`` or ``"static"`` or a case name used
+twice are refused, naming the key (``cases.toes.dofs``).
 """
 
 from __future__ import annotations
@@ -38,12 +42,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from recla.cla.coupling import LoadCase, MainStructure, check_load_case, check_time
+from recla.dynamics.response import INITIAL
 from recla.errors import InputError, ReclaError
 from recla.nastran.system import find_dofs
 
 TOP_KEYS = ("outputs", "histories", "cases")
 HISTORY_KEYS = ("file", "time", "values")
-CASE_KEYS = ("history", "rows", "row", "dofs", "scale")
+CASE_KEYS = ("history", "rows", "row", "dofs", "scale", "initial")
 
 
 def _type_name(value: Any) -> str:
@@ -272,6 +277,10 @@ def _cases(
             factors = np.array([_number(s, f"{where}.scale") for s in scale])
         else:
             factors = np.full(dofs.size, _number(scale, f"{where}.scale"))
+        initial = case.get("initial", "rest")
+        if initial not in INITIAL:
+            raise InputError(f"is {initial!r}; expected one of {', '.join(INITIAL)}",
+                             dataset=f"{where}.initial")
         for case_name, row in _case_rows(case, name, where).items():
             if not 0 <= row < values.shape[0]:
                 raise InputError(f"row {row} is outside [0, {values.shape[0]})",
@@ -281,7 +290,7 @@ def _cases(
                                  dataset=where)
             with np.errstate(over="ignore", invalid="ignore"):  # refused just below
                 force = factors[:, None] * values[row][None, :]
-            load = LoadCase(time=time, dofs=dofs, force=force)
+            load = LoadCase(time=time, dofs=dofs, initial=initial, force=force)
             try:
                 check_load_case(load, main.K.shape[0], "")
             except ReclaError as error:  # a scale times a history beyond the float range

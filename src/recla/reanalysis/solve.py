@@ -6,9 +6,12 @@ basis. :func:`reduce_changed_system` projects the changed system on it::
     M_r = main_M + B^T M~_c B,   K_r = main_K + B^T K~_c B,   C_r = main_C + B^T C~_c B
 
 condenses what the method asks to condense, drops linearly dependent directions
-(:func:`independent_directions`) and solves the reduced eigenproblem. :func:`reanalyze` then
+(:func:`independent_directions`) and solves the reduced eigenproblem; modes far above anything
+the package or the component describes are solved quasi-statically
+(:func:`quasi_static_above`). :func:`reanalyze` then
 integrates every load case exactly (modal damping, or the projected damping as a coupled
-system) and recovers the component's outputs::
+system), starting as the package says (from rest, or in static equilibrium with the first
+force sample), and recovers the component's outputs::
 
     M_r z'' + C_r z' + K_r z = force [f_j; f_s],    p = T B z
 
@@ -30,14 +33,20 @@ from numpy.typing import NDArray
 from recla.checks import fault
 from recla.cla.package import ClaPackage
 from recla.cms.component import CraigBampton, check_craig_bampton
-from recla.cms.recovery import CaseResponse, case_response
+from recla.cms.recovery import CaseResponse, case_response, rigid_part
 from recla.dynamics.integrate import Response, solve_coupled, solve_modal, static_response
 from recla.dynamics.modal import Modes, normal_modes
+from recla.dynamics.response import Initial
 from recla.dynamics.rigid import RoundedPart, unit_roundoff
 from recla.dynamics.superposition import superpose
 from recla.errors import InputError, NumericalError
-from recla.reanalysis.methods import METHODS, Method
-from recla.tolerances import DAMPING_ON_STATIC_RTOL, DEPENDENT_RTOL, SEMIDEFINITE_RTOL
+from recla.reanalysis.methods import METHODS, Method, chosen_method
+from recla.tolerances import (
+    DAMPING_ON_STATIC_RTOL,
+    DEPENDENT_RTOL,
+    QUASI_STATIC_FACTOR,
+    SEMIDEFINITE_RTOL,
+)
 from recla.values import Value
 
 DampingRule = Literal["modal", "projected"]
@@ -98,7 +107,7 @@ class Reanalysis(Value):
     Attributes
     ----------
     method : Method
-        The method used.
+        The method asked for.
     damping : {"modal", "projected"}
         The damping rule used.
     frequency_hz : ndarray
@@ -111,6 +120,13 @@ class Reanalysis(Value):
     damping: DampingRule
     frequency_hz: NDArray[np.float64]
     responses: Mapping[str, CaseResponse]
+    chosen_method: Method | None = None
+    """For ``"auto"``, the method it chose (:func:`recla.reanalysis.methods.chosen_method`)."""
+
+    @property
+    def basis(self) -> Method:
+        """The method whose basis was used: ``chosen_method`` for ``"auto"``, else ``method``."""
+        return self.chosen_method or self.method
 
 
 def check_changed(package: ClaPackage, changed: CraigBampton) -> None:
@@ -212,15 +228,40 @@ def reduce_changed_system(
         RoundedPart(K=package.component.K, unit_roundoff=unit_roundoff(package.component.K),
                     coordinates=g.B @ T),
     )
+    cutoff = QUASI_STATIC_FACTOR * max(
+        float(changed.frequency_hz.max(initial=0.0)), float(package.frequency_hz.max(initial=0.0))
+    )
     return ReducedSystem(
         M=M_r,
         C=C_r,
         K=K_r,
-        modes=normal_modes(M_r, K_r, rounding=rounding),
+        modes=quasi_static_above(normal_modes(M_r, K_r, rounding=rounding), cutoff),
         to_component=to_component,
         to_outputs=g.to_outputs @ T,
         force=T.T @ g.force,
     )
+
+
+def quasi_static_above(modes: Modes, cutoff_hz: float) -> Modes:
+    """The modes above ``cutoff_hz`` moved to the static modes, as ``phi / omega``.
+
+    Notes
+    -----
+    A static mode ``psi`` with ``psi^T K psi = 1`` follows its force, ``q = psi^T F``
+    (:func:`recla.dynamics.integrate.static_response`), so ``psi = phi / omega`` gives the
+    mode's quasi-static response ``phi phi^T F / omega^2`` and its acceleration from the
+    force's second derivative. A reduced basis can hold directions of almost no mass (the
+    residual vectors of massless beam rotations): their Ritz frequencies are thousands of
+    times above anything the package or the component describes (7 MHz on the paper's beam,
+    whose highest mode is 2.2 kHz), and a load that starts with a step makes them ring at
+    the amplitude of the load over their tiny mass. Above :data:`QUASI_STATIC_FACTOR` times the
+    highest frequency of the data they are solved quasi-statically instead.
+    """
+    high = modes.omega > 2 * np.pi * cutoff_hz
+    if not high.any():
+        return modes
+    Psi = np.hstack([modes.Psi, modes.Phi[:, high] / modes.omega[high]])
+    return Modes(modes.omega[~high], modes.Phi[:, ~high], Psi)
 
 
 def nearest_damping(
@@ -239,13 +280,22 @@ def _solve_reduced(
     force: NDArray[np.float64],
     h: float,
     damping: DampingRule,
-) -> Response:
-    """Response of the reduced coordinates ``[Q; Q_s]`` to the reduced force (n_r, n_t)."""
+    initial: Initial = "rest",
+) -> tuple[Response, Response]:
+    """Response of the reduced coordinates to the reduced force (n_r, n_t), and the modal
+    response ``Q`` of the reduced system's modes (rigid-body modes first).
+
+    Both damping rules start the same way (``initial``): the elastic modes from rest or in
+    static equilibrium with the first force sample, the rigid-body modes from rest. With the
+    projected damping the rigid-body modes are integrated apart from the elastic ones
+    (:func:`~recla.dynamics.coupled.coupled_recurrence`), exactly as with modal damping.
+    """
     modes = reduced.modes
     Phi, Psi = modes.Phi, modes.Psi
+    rigid = modes.omega == 0
     if damping == "modal":
         zeta = nearest_damping(package.frequency_hz, package.zeta, modes.frequency_hz)
-        Q = solve_modal(modes.omega, zeta, Phi.T @ force, h)
+        Q = solve_modal(modes.omega, zeta, Phi.T @ force, h, initial=initial, rigid=rigid)
     else:
         C = Phi.T @ reduced.C @ Phi
         if _negative_directions(C)[0]:
@@ -259,8 +309,9 @@ def _solve_reduced(
             raise NumericalError(
                 "the projected damping acts on massless coordinates", parameter="damping"
             )
-        Q = solve_coupled(np.eye(Phi.shape[1]), C, np.diag(modes.omega**2), Phi.T @ force, h)
-    return superpose(Q, static_response(Psi.T @ force, h), Phi, Psi)
+        Q = solve_coupled(np.eye(Phi.shape[1]), C, np.diag(modes.omega**2), Phi.T @ force, h,
+                          initial=initial)
+    return superpose(Q, static_response(Psi.T @ force, h), Phi, Psi), Q
 
 
 def reanalyze(
@@ -289,7 +340,10 @@ def reanalyze(
         * ``"residual"``, ``"residual-guyan"``, ``"residual-vectors"``: the modes plus the
           vendor's residual vectors (Eq. 8; its Guyan form, Eq. 34; with their own residual
           mass); they need the package's residual flexibility;
-        * ``"enriched"``: the modes plus unit vectors on the component's modal coordinates.
+        * ``"enriched"``: the modes plus unit vectors on the component's modal coordinates;
+          ``"enriched-residual"`` adds the residual vectors (needs the residual flexibility);
+        * ``"auto"``: the most complete of these the package allows
+          (:func:`recla.reanalysis.methods.chosen_method`), recorded in ``chosen_method``.
     damping : {"modal", "projected"}
         ``"modal"`` gives each mode of the reduced system the damping ratio of the original
         mode nearest in frequency, the rule the re-run CLA follows. ``"projected"`` uses the
@@ -310,10 +364,14 @@ def reanalyze(
     responses: dict[str, CaseResponse] = {}
     for name, load in package.loads.items():
         force = reduced.force @ np.vstack([load.modal_force, load.static_force])
-        x = _solve_reduced(reduced, package, force, load.dt, damping)
+        x, Q = _solve_reduced(reduced, package, force, load.dt, damping, load.initial)
+        Phi_r = reduced.modes.Phi[:, reduced.modes.omega == 0]
+        rigid = rigid_part(changed, Q.rows(reduced.modes.omega == 0),
+                           reduced.to_component @ Phi_r, reduced.to_outputs @ Phi_r)
         responses[name] = case_response(
-            changed, load.time, x.map(reduced.to_component), x.map(reduced.to_outputs)
+            changed, load.time, x.map(reduced.to_component), x.map(reduced.to_outputs), rigid
         )
     return Reanalysis(
-        method=method, damping=damping, frequency_hz=reduced.frequency_hz, responses=responses
+        method=method, damping=damping, frequency_hz=reduced.frequency_hz, responses=responses,
+        chosen_method=chosen_method(package) if method == "auto" else None,
     )
