@@ -178,7 +178,9 @@ def together() -> Iterator[Together]:
     """Write several outputs (files and folders) as one: pass the group to each
     :func:`atomic_file` or :func:`atomic_folder` (``group=``); each is complete before any is
     renamed into place, and the renames run with SIGINT and SIGTERM held back, so a failure or
-    an interrupt leaves every output as it was, and a success writes them all.
+    an interrupt while they are written leaves every output as it was, and a success writes
+    them all. (A rename that fails part-way, which the destination checks made first make
+    unlikely, leaves the outputs renamed before it: several renames are not one atomic step.)
 
     ::
 
