@@ -164,6 +164,27 @@ def test_scaled_mode_keeps_the_residual_mass_and_scales_the_frequency():
     assert la.eigvalsh(changed.M).min() > -1e-12 * np.abs(changed.M).max()
 
 
+def test_a_scaled_component_carries_its_own_boundary_forces():
+    """A mass factor changes M_bq and M_bb: the variant's ifl is formed from them (the old
+    one mapped would recover the forces of the original masses, which the model check
+    refuses), and ifl_net keeps its reference point."""
+    from recla.cms.component import check_craig_bampton
+    from recla.cms.interface import boundary_force_recovery, with_fe_interface
+
+    fe = beam.component_fe(1.0)
+    cb = with_fe_interface(craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs), fe)
+    n_i = cb.n_modes
+    changed = scaled_component(cb, np.linspace(0.6, 1.5, n_i), np.linspace(1.4, 0.7, n_i))
+    check_craig_bampton(changed, "changed")
+    expected = boundary_force_recovery(changed)
+    for q in ("a", "d"):
+        np.testing.assert_array_equal(changed.recovery["ifl"].terms[q], expected.terms[q])
+    if "ifl_net" in cb.recovery:
+        same = scaled_component(cb, np.ones(n_i), np.ones(n_i))
+        np.testing.assert_allclose(same.recovery["ifl_net"].terms["a"],
+                                   cb.recovery["ifl_net"].terms["a"], rtol=1e-10, atol=1e-12)
+
+
 def test_peaks_equal_a_single_reanalysis_of_each_variant(inputs, tmp_path):
     status, out, err = run(["sweep", inputs / "cla.h5", inputs / "beams", "-o",
                             tmp_path / "s.h5", "--method", "conversion", "--workers", "0"])

@@ -56,6 +56,7 @@ from numpy.typing import NDArray
 
 from recla.checks import fault, require_shape
 from recla.cms.component import CraigBampton
+from recla.cms.interface import with_interface_refreshed
 from recla.errors import InputError
 from recla.io.hdf5 import sha256
 from recla.values import Value
@@ -352,7 +353,8 @@ def scaled_component(
             M_bb' = M_bb + L^T (F - I) L
             k_i'  = s_i k_i / f_i
 
-        and the recovery columns of ``q`` divided by ``sqrt(f_i)``.
+        and the recovery columns of ``q`` divided by ``sqrt(f_i)``; the boundary forces
+        ``ifl`` and ``ifl_net`` formed anew from ``M'`` and ``K'``.
 
     Notes
     -----
@@ -381,4 +383,6 @@ def scaled_component(
     K[i, i] = component.K[i, i] * stiffness / mass
     recovery = {name: rec.mapped(lambda R: R * t[None, :])
                 for name, rec in component.recovery.items()}
-    return component.with_(M=M, K=K, recovery=recovery)
+    # The boundary forces are [M_bq M_bb] and [0 K_bb] of the new M and K, not the old ones
+    # mapped: a mass factor changes M_bq and M_bb (the model check refuses a stale ifl).
+    return with_interface_refreshed(component.with_(M=M, K=K, recovery=recovery))
