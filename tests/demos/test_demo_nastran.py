@@ -100,6 +100,7 @@ def test_the_tables_and_the_summary_are_the_csv_rows(demo, rows):
     assert summary["case_set"] == criteria(rows, AUTO)
 
 
+@pytest.mark.filterwarnings("ignore::recla.checks.IndefinitePartWarning")  # the real main
 def test_the_case_set_is_what_the_library_computes(demo):
     """One change at one truncation, from recla's Nastran import of pyyeti's data directly (the
     loads spec kept in memory), gives the demonstration's lines digit for digit."""

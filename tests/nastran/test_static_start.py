@@ -16,6 +16,7 @@ from pyyeti import ode
 from recla.checks import IndefinitePartWarning
 from recla.cla.coupling import LoadCase
 from recla.cla.package import run_cla
+from recla.cms.interface import with_interface_refreshed
 from recla.reanalysis.solve import reanalyze, reduce_changed_system
 from recla.results.compare import compare, response_groups
 
@@ -28,7 +29,8 @@ def _cla(main, component, **options):
 
 @pytest.fixture(scope="module")
 def changed(outboard):
-    return outboard.with_(K=1.3 * outboard.K)
+    """30 % stiffer, its boundary forces formed from the new K (a stale ifl is refused)."""
+    return with_interface_refreshed(outboard.with_(K=1.3 * outboard.K))
 
 
 @pytest.fixture(scope="module")

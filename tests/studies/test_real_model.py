@@ -21,6 +21,7 @@ pytest.importorskip("pyyeti")
 from recla.checks import IndefinitePartWarning
 from recla.cla.coupling import couple
 from recla.cla.package import run_cla, truncated
+from recla.cms.interface import with_interface_refreshed
 from recla.demos import nastran
 from recla.demos.accuracy_cases import TOES_CASES, real_cases
 from recla.nastran.system import read_nas2cam
@@ -49,6 +50,7 @@ def test_the_cases_are_the_imported_model_under_the_seven_toes_cases(cases):
     assert la.eigvalsh(main.M)[0] < 0  # the main's mass alone, as imported: indefinite
 
 
+@pytest.mark.filterwarnings("ignore::recla.checks.IndefinitePartWarning")  # the real main
 def test_coupled_modes_are_nastrans(cases):
     """The 51 elastic roots below 150 Hz of the assembled system against nas2cam's lambda."""
     nas = read_nas2cam(nastran.data_folder() / "nas2cam")
@@ -103,7 +105,8 @@ def _split(cases):
     M_main[np.ix_(main.boundary, main.boundary)] += D
     M_c = original.M.copy()
     M_c[original.n_modes:, original.n_modes:] -= D
-    return main.with_(M=M_main), original.with_(M=M_c)
+    # the component's boundary forces follow its own M (the groups compared below do not use them)
+    return main.with_(M=M_main), with_interface_refreshed(original.with_(M=M_c))
 
 
 @pytest.mark.parametrize("n_modes", [21, 57])

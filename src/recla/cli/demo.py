@@ -7,9 +7,28 @@ from pathlib import Path
 from typing import Any
 
 from recla.cli.common import command, not_an_input, progress
+from recla.errors import InputError
+
+DEFAULT_DOF = 100_000
+"""``demo lv --dof``'s default."""
+
+
+APPLIES_TO = {"size": ("sclv",), "case_set": ("beam", "sclv"), "dof": ("lv",)}
+"""The demonstrations each option is for: given to another, it is refused, not ignored."""
+
+
+def check_options(args: argparse.Namespace) -> None:
+    """Refuse an option given for a demonstration it does not apply to."""
+    for name, demos in APPLIES_TO.items():
+        value = getattr(args, name)
+        if value not in (None, False) and args.name not in demos:
+            raise InputError(f"applies to the {' and '.join(demos)} demonstration"
+                             f"{'s' if len(demos) > 1 else ''} only, not to {args.name}",
+                             parameter=name)
 
 
 def _demo(args: argparse.Namespace) -> None:
+    check_options(args)
     if args.output.parent.is_dir():  # else the demo makes it
         not_an_input(args.output, folder=True)
     if args.name == "beam":
@@ -24,11 +43,11 @@ def _demo(args: argparse.Namespace) -> None:
     elif args.name == "lv":
         from recla.demos import lv_report
 
-        lv_report.main(args.output, dof=args.dof, progress=progress("lv"))
+        lv_report.main(args.output, dof=args.dof or DEFAULT_DOF, progress=progress("lv"))
     else:
         from recla.demos import sclv_report
 
-        sclv_report.main(args.output, size=args.size, sweep=args.sweep,
+        sclv_report.main(args.output, size=args.size or "full", sweep=args.sweep,
                          progress=progress("sclv"), case_set=args.case_set)
 
 
@@ -58,17 +77,17 @@ def register(sub: Any) -> None:
                         "spacecraft on a launch vehicle; --size small for a quick look), "
                         "nastran (pyyeti's real outboard on the real inboard) or lv (a shell "
                         "launch vehicle of --dof DOFs, for scale)")
-    p.add_argument("--size", default="full", choices=["full", "small"],
-                   help="sclv: the paper's model size (default), or a coarse one for a quick "
-                        "look")
+    p.add_argument("--size", choices=["full", "small"],
+                   help="sclv only: the paper's model size (full, the default), or a coarse "
+                        "one for a quick look")
     p.add_argument("--sweep", action=argparse.BooleanOptionalAction, default=True,
                    help="also sweep the number of retained modes, for the error and trust "
                         "figures (default; --no-sweep skips it, the slow part)")
-    p.add_argument("--dof", type=int, default=100_000, metavar="N",
-                   help="lv: the launch vehicle's size in DOFs, about (default 100000; "
-                        "1000 to 2000000)")
+    p.add_argument("--dof", type=int, metavar="N",
+                   help=f"lv only: the launch vehicle's size in DOFs, about (default "
+                        f"{DEFAULT_DOF}; 1000 to 2000000)")
     p.add_argument("--case-set", action="store_true",
-                   help="beam, sclv: also run the model's accuracy case set (every change, "
+                   help="beam and sclv only: also run the model's accuracy case set (every change, "
                         "truncation and method against full re-runs, docs/accuracy.md) and "
                         "write case_set.md; about a minute for beam, five for sclv")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR",
