@@ -10,14 +10,17 @@ modes kept.
 
 The design change is a 30 % stiffer outboard: every fixed-interface stiffness and the
 boundary stiffness scaled by 1.3 (the CB model of the outboard's FE model with every modulus
-1.3 times larger; the mode shapes and the mass are unchanged). The load is TOES (a thrust
-oscillation event, which starts from rest) on the inboard DOFs of pyyeti's CLA tutorial.
-TOECO (engine cutoff) starts under load and needs static initial conditions
+1.3 times larger; the mode shapes and the mass are unchanged), so its element forces
+(``ltm``) scale by 1.3 and its interface forces follow the new ``K_bb``
+(:func:`recla.studies.changes.stiffer`, the case set's ``stiffness`` change). The load is
+TOES (a thrust oscillation event, which starts from rest) on the inboard DOFs of pyyeti's CLA
+tutorial. TOECO (engine cutoff) starts under load and needs static initial conditions
 (``/loads/<case>/@initial = "static"``); it is left out until recla has them.
 """
 
 from __future__ import annotations
 
+import tomllib
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,11 +31,11 @@ from recla.checks import IndefinitePartWarning
 from recla.cla.coupling import MainStructure
 from recla.cms.checks import ModelCheck, check_model
 from recla.cms.component import CraigBampton
-from recla.cms.interface import with_interface_recovery
 from recla.nastran.cb import read_craig_bampton
 from recla.nastran.lazy import pyyeti
-from recla.nastran.loads import read_loads
+from recla.nastran.loads import loads_from_table, read_loads
 from recla.nastran.system import read_main_structure
+from recla.studies import changes
 from recla.studies.study import Output, Progress, Scenario, Study, run_study
 from recla.values import Value
 
@@ -74,10 +77,9 @@ def data_folder() -> Path:
     return Path(pyyeti().nastran.__file__).parent.parent / "tests" / "cla_test_data_2020"
 
 
-def loads_spec(data: Path) -> str:
-    """The ``--loads`` TOML spec of the demonstration."""
-    return LOADS_SPEC.format(mat=(data / "toes_ffns.mat").as_posix(),
-                             rows=list(CASES))
+def loads_spec(data: Path, rows: tuple[int, ...] = CASES) -> str:
+    """The ``--loads`` TOML spec of the demonstration (``rows``: the TOES cases, 0-based)."""
+    return LOADS_SPEC.format(mat=(data / "toes_ffns.mat").as_posix(), rows=list(rows))
 
 
 def outputs(component: CraigBampton) -> dict[str, Output]:
@@ -107,13 +109,43 @@ class NastranStudy(Value):
 def models(spec_path: Path, data: Path | None = None) -> tuple[MainStructure, CraigBampton]:
     """Import the inboard (with the spec's loads) and the outboard, as ``recla import`` does."""
     data = data or data_folder()
-    outboard = read_craig_bampton(data / "outboard.op4", data / "outboard.asm",
-                                  data / "outboard.pch", units=UNITS)
+    main = inboard(data)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", IndefinitePartWarning)  # reported by the check
-        main = read_main_structure(data / "nas2cam", 101, zeta=ZETA, units=UNITS)
         loads, outs = read_loads(spec_path, main)
-    return main.with_(loads=loads, outputs=outs), outboard
+    return main.with_(loads=loads, outputs=outs), outboard(data)
+
+
+def imported_models(
+    rows: tuple[int, ...] = CASES, data: Path | None = None
+) -> tuple[MainStructure, CraigBampton]:
+    """:func:`models` with the spec :func:`loads_spec` of the TOES ``rows`` kept in memory."""
+    data = data or data_folder()
+    main = inboard(data)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IndefinitePartWarning)
+        loads, outs = loads_from_table(tomllib.loads(loads_spec(data, rows)), main, data)
+    return main.with_(loads=loads, outputs=outs), outboard(data)
+
+
+def outboard(data: Path) -> CraigBampton:
+    """The outboard, as ``recla import cb outboard.op4 --asm --pch`` reads it."""
+    return read_craig_bampton(data / "outboard.op4", data / "outboard.asm",
+                              data / "outboard.pch", units=UNITS)
+
+
+def inboard(data: Path) -> MainStructure:
+    """The inboard without loads, as ``recla import main nas2cam --se 101`` reads it (its
+    mass alone slightly indefinite: the warning is the model check's to report)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IndefinitePartWarning)
+        return read_main_structure(data / "nas2cam", 101, zeta=ZETA, units=UNITS)
+
+
+def stiffer(original: CraigBampton) -> CraigBampton:
+    """The design change: every stiffness times :data:`STIFFNESS_CHANGE`, element forces and
+    interface forces with it (:func:`recla.studies.changes.stiffer`)."""
+    return changes.stiffer(original, STIFFNESS_CHANGE)
 
 
 def run(spec_path: Path, sweep: bool = True, progress: Progress | None = None) -> NastranStudy:
@@ -121,8 +153,7 @@ def run(spec_path: Path, sweep: bool = True, progress: Progress | None = None) -
     say = progress or (lambda message: None)
     say("import the outboard (CB set) and the inboard (NAS2CAM less SE 101)")
     main, original = models(spec_path)
-    # The boundary forces (ifl, ifl_net) are formed from K_bb: formed anew for the new K.
-    changed = with_interface_recovery(original.with_(K=STIFFNESS_CHANGE * original.K))
+    changed = stiffer(original)
     scenario = Scenario(
         main=main, original=original, changed=changed, n_rigid=N_RIGID,
         elastic_cases=ELASTIC_CASES, outputs=outputs(original),

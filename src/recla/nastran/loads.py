@@ -227,7 +227,7 @@ def read_loads(
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
         raise InputError(f"is not a TOML file ({error})", file=str(spec)) from None
     try:
-        return _cases(spec, table, main)
+        return loads_from_table(table, main, spec.parent)
     except ReclaError as error:
         raise error.filled(file=str(spec)) from None
 
@@ -248,12 +248,14 @@ def _case_rows(case: Mapping[str, Any], name: str, where: str) -> dict[str, int]
     return {f"{name}_{r + 1}": r for r in picked}
 
 
-def _cases(
-    spec: Path, table: Mapping[str, Any], main: MainStructure
+def loads_from_table(
+    table: Mapping[str, Any], main: MainStructure, folder: Path
 ) -> tuple[dict[str, LoadCase], NDArray[np.int64]]:
+    """:func:`read_loads` of a spec already parsed (``tomllib.loads``), its history files'
+    paths relative to ``folder``: a spec kept in memory, as a study builds one."""
     _known_keys(table, TOP_KEYS, "")
     sources = _table(table.get("histories", {}), "histories")
-    histories = {name: _history_values(spec.parent, name, source)
+    histories = {name: _history_values(folder, name, source)
                  for name, source in sources.items()}
     loads: dict[str, LoadCase] = {}
     for name, case in _table(table.get("cases", {}), "cases").items():
