@@ -322,3 +322,19 @@ def test_histories_only_on_request(inputs, tmp_path):
         y = f["variants/stiff-2/responses/lateral/recovery/atm"][()]
         np.testing.assert_allclose(y, reference, rtol=1e-12, atol=1e-12 * np.abs(reference).max())
         assert bool(f.attrs["histories"]) and "responses" not in g["variants/stiff-2"]
+
+
+def test_local_workers_run_with_one_blas_thread_and_glibc_s_own_trim_threshold():
+    """The environment the sweep's own LocalCluster gives its workers: one BLAS thread, and
+    not dask's MALLOC_TRIM_THRESHOLD_ (which made a variant 2.5 times slower)."""
+    import os
+
+    from recla.sweep.run import BLAS_ENVIRONMENT, UNSET_ENVIRONMENT, _client
+
+    def environment() -> dict[str, str | None]:
+        return {name: os.environ.get(name) for name in (*BLAS_ENVIRONMENT, *UNSET_ENVIRONMENT)}
+
+    with _client(1, None, None) as (client, n_workers):
+        (seen,) = client.run(environment).values()
+    assert n_workers == 1
+    assert seen == {**BLAS_ENVIRONMENT, **dict.fromkeys(UNSET_ENVIRONMENT)}

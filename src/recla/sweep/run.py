@@ -48,6 +48,13 @@ BLAS_ENVIRONMENT = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
                     "OPENBLAS_NUM_THREADS": "1"}
 """Set in every local worker before it starts: one BLAS thread per worker process."""
 
+UNSET_ENVIRONMENT = ("MALLOC_TRIM_THRESHOLD_",)
+"""dask's defaults for its workers that a sweep's local workers start without. dask sets
+``MALLOC_TRIM_THRESHOLD_=65536``, which fixes glibc's trim threshold low and so hands every
+freed temporary array back to the system: a variant's many short-lived arrays of a few MB then
+page-fault afresh each time, and one SC-LV variant took 0.46 s in a worker against 0.18 s in
+the parent process (0.21 s with glibc's own, adaptive threshold)."""
+
 Progress = Callable[[int], None]
 """Called with the number of variants just recorded."""
 
@@ -138,6 +145,8 @@ def _client(workers: int, scheduler: str | None, client: Any) -> Iterator[tuple[
             yield joined, len(joined.scheduler_info()["workers"])
         return
     environ = {**config.get("distributed.nanny.pre-spawn-environ", {}), **BLAS_ENVIRONMENT}
+    for name in UNSET_ENVIRONMENT:
+        environ.pop(name, None)
     with warnings.catch_warnings():
         # The scheduler's HTTP routes move to another port when 8787 is taken: no matter.
         warnings.filterwarnings("ignore", message="Port .* is already in use")
