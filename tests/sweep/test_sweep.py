@@ -324,9 +324,10 @@ def test_histories_only_on_request(inputs, tmp_path):
         assert bool(f.attrs["histories"]) and "responses" not in g["variants/stiff-2"]
 
 
-def test_local_workers_run_with_one_blas_thread_and_glibc_s_own_trim_threshold():
+def test_local_workers_run_with_one_blas_thread_and_glibc_s_own_trim_threshold(monkeypatch):
     """The environment the sweep's own LocalCluster gives its workers: one BLAS thread, and
-    not dask's MALLOC_TRIM_THRESHOLD_ (which made a variant 2.5 times slower)."""
+    not dask's MALLOC_TRIM_THRESHOLD_ (which made a variant 2.2 times slower), even after an
+    earlier cluster's nanny copied it into this process's environment."""
     import os
 
     from recla.sweep.run import BLAS_ENVIRONMENT, UNSET_ENVIRONMENT, _client
@@ -334,7 +335,9 @@ def test_local_workers_run_with_one_blas_thread_and_glibc_s_own_trim_threshold()
     def environment() -> dict[str, str | None]:
         return {name: os.environ.get(name) for name in (*BLAS_ENVIRONMENT, *UNSET_ENVIRONMENT)}
 
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")  # as an earlier nanny leaves it
     with _client(1, None, None) as (client, n_workers):
         (seen,) = client.run(environment).values()
+    assert os.environ["MALLOC_TRIM_THRESHOLD_"] == "65536"  # this process's is given back
     assert n_workers == 1
     assert seen == {**BLAS_ENVIRONMENT, **dict.fromkeys(UNSET_ENVIRONMENT)}

@@ -138,7 +138,7 @@ def _client(workers: int, scheduler: str | None, client: Any) -> Iterator[tuple[
         yield client, len(client.scheduler_info()["workers"])
         return
     from dask import config
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     if scheduler is not None:
         with Client(scheduler) as joined:
@@ -147,15 +147,29 @@ def _client(workers: int, scheduler: str | None, client: Any) -> Iterator[tuple[
     environ = {**config.get("distributed.nanny.pre-spawn-environ", {}), **BLAS_ENVIRONMENT}
     for name in UNSET_ENVIRONMENT:
         environ.pop(name, None)
+    # A nanny copies its pre-spawn environment into this process's own (and spawned workers
+    # inherit it), so an earlier cluster's MALLOC_TRIM_THRESHOLD_ is taken out while ours start.
+    held = {name: os.environ.pop(name) for name in UNSET_ENVIRONMENT if name in os.environ}
+    try:
+        cluster = _local_cluster(workers, environ)
+    finally:
+        os.environ.update(held)
+    with cluster, Client(cluster) as local:
+        yield local, workers
+
+
+def _local_cluster(workers: int, environ: dict[str, Any]) -> Any:
+    """A LocalCluster of ``workers`` one-thread processes started with ``environ``."""
+    from dask import config
+    from distributed import LocalCluster
+
     with warnings.catch_warnings():
         # The scheduler's HTTP routes move to another port when 8787 is taken: no matter.
         warnings.filterwarnings("ignore", message="Port .* is already in use")
         with config.set({"distributed.nanny.pre-spawn-environ": environ}):
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   host="127.0.0.1", dashboard_address=None,
-                                   silence_logs=logging.CRITICAL)
-    with cluster, Client(cluster) as local:
-        yield local, workers
+            return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                host="127.0.0.1", dashboard_address=None,
+                                silence_logs=logging.CRITICAL)
 
 
 def compute(
