@@ -131,16 +131,16 @@ def test_auto_is_at_or_below_the_floor_but_on_the_net_interface_loads(rows):
             assert error <= r.floor / 2, r
 
 
-def test_trust_is_only_ever_optimistic_on_the_enriched_interface_forces(rows):
-    """docs/accuracy.md: every trust estimate is at least the true error but those of the
-    enriched bases on the boundary forces, and no verdict is better than the true error's;
-    no estimate exceeds 3 times a true error above 1 %."""
+def test_trust_is_never_optimistic(rows):
+    """docs/accuracy.md: every trust estimate is at least the true error (the boundary forces
+    of the enriched bases too, since the extrapolation term), and no verdict is better than
+    the true error's; no estimate exceeds 3 times a true error above 1 %."""
     counts = criteria(rows, AUTO)
     assert counts["optimistic_verdicts"] == 0
     assert counts["beyond_three"] == 0
+    assert counts["optimistic_estimates"] == 0
     for r in rows:
         for method, error in r.error.items():
             estimate = r.estimate[method]
-            if np.isfinite(estimate) and estimate < error:
-                assert r.group == "recovery/ifl", (r, method)
-                assert method in ("enriched", "enriched-residual"), (r, method)
+            if np.isfinite(estimate):
+                assert estimate >= error, (r, method)

@@ -138,3 +138,34 @@ def test_the_octave_tail_of_a_slow_load_is_a_third_of_the_top_octave(beams):
         phi @ solve_modal(omega, slow.zeta, load.modal_force, load.dt).d).max())
     np.testing.assert_allclose(tail, np.abs(static).max() / 3 / peak, rtol=0.02)
     assert np.abs(whole).max() > np.abs(static).max()
+
+
+def test_the_truncation_term_is_carried_on_by_the_load_above_the_modes(beams):
+    """docs/accuracy.md: with more than LOAD_ABOVE_POOR of the load above the highest mode,
+    every group's truncation term is carried on by the load above over the load of the band
+    it measured; with less, only a recovery on the boundary accelerations (``"ad"``) is, by
+    the next band's load. Tones on exact FFT bins: 40 Hz in the band (20.7, 63.5] Hz, 100 Hz
+    above it and in the next band (63.5, 195] Hz."""
+    from recla.cla.package import ModalLoad
+    from recla.reanalysis.trust import LOAD_ABOVE_POOR, extrapolation
+
+    complete, _, _ = beams
+    package = truncated(complete, 13)
+    time = np.arange(4000) * 1e-3
+    assert package.frequency_hz[coarser_truncation(package) - 1] < 40 < package.frequency_hz.max()
+
+    def loaded(above: float):
+        g = np.cos(2 * np.pi * 40 * time) + above * np.cos(2 * np.pi * 100 * time)
+        load = ModalLoad(time=time, modal_force=package.phi_outputs[0][:, None] * g,
+                         static_force=np.zeros((0, time.size)))
+        return package.with_(loads={"c": load})
+
+    rho = extrapolation(loaded(0.5))
+    assert 0.5 / 1.5 > LOAD_ABOVE_POOR
+    assert {"recovery/dtm", "recovery/atm", "outputs/a"} <= {g for _, g in rho}
+    np.testing.assert_allclose(list(rho.values()), 0.5, rtol=1e-9)
+    assert not any(r.on == "ad" for r in package.component.recovery.values())
+    assert extrapolation(loaded(0.1)) == {}
+    rows = (TrustRow(case="c", group="recovery/atm", spread=0.0, truncation=0.1,
+                     extrapolation=0.05, tail=0.01),)
+    assert Trust(method="auto", coarser_modes=9, rows=rows).estimate == pytest.approx(0.16)

@@ -454,8 +454,8 @@ def write_result(
 
     With ``trust``, ``/trust`` holds the indicator: attributes ``verdict``, ``estimate``,
     ``explanation``, ``coarser_modes`` and ``load_above``, and per case and group
-    (``labels``, ``"case/group"``) the datasets ``spread``, ``truncation``, ``tail`` and
-    ``estimate``. With
+    (``labels``, ``"case/group"``) the datasets ``spread``, ``truncation``,
+    ``extrapolation``, ``tail`` and ``estimate``. With
     ``pairing``, ``/pairing`` holds ``order``, ``sign`` and ``mac`` (slot k holds the changed
     mode ``order[k]`` times ``sign[k]``) and the attribute ``threshold``.
     """
@@ -476,7 +476,7 @@ def write_result(
             group.attrs["coarser_modes"] = trust.coarser_modes
             group.attrs["load_above"] = trust.load_above
             write_labels(group, "labels", tuple(f"{r.case}/{r.group}" for r in trust.rows))
-            for name in ("spread", "truncation", "tail", "estimate"):
+            for name in ("spread", "truncation", "extrapolation", "tail", "estimate"):
                 group.create_dataset(
                     name, data=np.array([getattr(r, name) for r in trust.rows], dtype=float)
                 )

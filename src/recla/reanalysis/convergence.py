@@ -13,9 +13,11 @@ the trust indicator (:mod:`recla.reanalysis.trust`):
   CLA) response, is the estimate: a fraction of the response, like ``max_dev``.
 * :func:`load_above`: the share of the load resultants' amplitude spectrum above ``f_max``.
   The rigid-body modal forces are the resultants of the applied loads; what they hold above
-  ``f_max`` drives modes the package does not have. It is reported, not added: on the
+  ``f_max`` drives modes the package does not have. It is not added as such: on the
   demonstrations it is as large for loads whose truncation error is small (booster ignition)
-  as for those whose error is large (engine cutoff).
+  as for those whose error is large (engine cutoff). The trust indicator uses it to carry
+  its truncation term on above ``f_max`` (:func:`recla.reanalysis.trust.extrapolation`, with
+  :func:`load_spectrum` and :func:`band`).
 """
 
 from __future__ import annotations
@@ -102,18 +104,32 @@ def octave_tail(package: ClaPackage) -> dict[Key, float]:
     return out
 
 
+def load_spectrum(package: ClaPackage) -> dict[str, tuple[NDArray[np.float64],
+                                                            NDArray[np.float64]]]:
+    """Per load case ``(hz, amplitude)``: the amplitude spectrum of the load resultants (the
+    rigid-body modal forces), summed over the rigid-body modes. Empty without rigid-body
+    modes or elastic modes."""
+    rigid = package.frequency_hz == 0
+    if not rigid.any() or rigid.all():
+        return {}
+    return {
+        case: (np.fft.rfftfreq(load.modal_force.shape[1], load.dt).astype(np.float64),
+               np.abs(np.fft.rfft(load.modal_force[rigid], axis=1)).sum(axis=0))
+        for case, load in package.loads.items()
+    }
+
+
+def band(spectrum: tuple[NDArray[np.float64], NDArray[np.float64]], lo: float,
+         hi: float = np.inf) -> float:
+    """The share of a load spectrum (:func:`load_spectrum`) in ``(lo, hi]`` Hz (0 if it is
+    zero)."""
+    hz, amplitude = spectrum
+    total = float(amplitude.sum())
+    return float(amplitude[(hz > lo) & (hz <= hi)].sum()) / total if total > 0 else 0.0
+
+
 def load_above(package: ClaPackage) -> float:
     """The largest share, over load cases, of the load resultants' amplitude spectrum above
     the highest retained mode (0 without rigid-body modes or elastic modes)."""
-    rigid = package.frequency_hz == 0
-    if not rigid.any() or rigid.all():
-        return 0.0
-    f_max = float(package.frequency_hz.max())
-    share = 0.0
-    for load in package.loads.values():
-        spectrum = np.abs(np.fft.rfft(load.modal_force[rigid], axis=1)).sum(axis=0)
-        hz = np.fft.rfftfreq(load.modal_force.shape[1], load.dt)
-        total = float(spectrum.sum())
-        if total > 0:
-            share = max(share, float(spectrum[hz > f_max].sum()) / total)
-    return share
+    f_max = float(package.frequency_hz.max(initial=0.0))
+    return max((band(s, f_max) for s in load_spectrum(package).values()), default=0.0)

@@ -11,15 +11,49 @@ companion: the ``auto`` reanalysis, the most complete basis the package allows
 * **truncation** ``|y_auto(n_j) - y_auto(n_j')|``: how much the companion's answer moves when
   the package is cut back to about half its elastic modes, ``n_j'`` (whole clusters, every
   rigid-body mode kept): the convergence seen over the modes kept.
+* **extrapolation** ``rho * truncation`` (:func:`extrapolation`): the truncation movement
+  carried on above the highest retained mode in proportion to the load that lies there
+  (Notes). Zero for most groups.
 * **tail** (:func:`recla.reanalysis.convergence.octave_tail`): what modes like the top
   retained octave, moved up octave by octave and driven by the actual loads, would add: the
   convergence not yet seen.
 
-``estimate = max(spread + truncation + tail, RESOLUTION)``. The verdict reads it on the
-spacecraft's recovered outputs (:func:`judged_groups`) against :data:`GOOD` and :data:`FAIR`.
+``estimate = max(spread + truncation + extrapolation + tail, RESOLUTION)``. The verdict
+reads it on the spacecraft's recovered outputs (:func:`judged_groups`) against :data:`GOOD`
+and :data:`FAIR`.
 The share of the load resultants' spectrum above the highest retained mode
 (:func:`recla.reanalysis.convergence.load_above`) is reported beside it. How well it tracks
 the true error on the accuracy case set is in docs/accuracy.md.
+
+Notes
+-----
+The truncation term ``T = |y(n_j) - y(n_j')|`` is what the modes of the band
+``(f_c, f_max]`` (``f_c`` the highest mode of the coarser cut) added to the answer. Those
+modes were driven by the load's content in that band, a share ``s_1`` of the load resultants'
+amplitude spectrum :math:`S(f)` (:func:`recla.reanalysis.convergence.load_spectrum`). A mode
+driven at its own frequency responds in acceleration in proportion to the force content
+there, whatever its frequency, so if the modes above ``f_max`` were as coupled to the
+outputs as those of the band, a share ``s`` above ``f_max`` would add ``T s / s_1``. That is
+the extrapolation ``rho T`` of :func:`extrapolation`, per load case, with
+
+* ``rho = s_above / s_1`` (all of the load above ``f_max``) where ``s_above`` exceeds
+  :data:`LOAD_ABOVE_POOR`: the package's modes then do not span the excitation, and the
+  octave tail, built from the top octave's modes, does not see what they miss (the SC-LV
+  engine cutoff at 5 + 8 modes: tail 0.004, true errors 0.63-0.81, ``T`` 0.16-0.29);
+* ``rho = s_next / s_1`` (the load of the next band, ``(f_max, f_max^2 / f_c]``, the same
+  frequency ratio as the band seen) for a recovery on the boundary accelerations and
+  displacements (``on="ad"``, the interface forces). Those read the boundary motion through
+  the component's boundary mass and stiffness, unfiltered by the component's own modes, so
+  the next band moves them as the last one did; on the real model their true error was up to
+  1/0.905 of ``T + tail`` for the enriched bases;
+* ``rho = 0`` otherwise. Interior outputs are filtered by the component's modes above their
+  own frequencies, and the octave tail covers them: the next-band term on every group added
+  23 estimates beyond 3 times the true error on the SC-LV model and removed no optimistic
+  one.
+
+The extrapolation assumes a flat transmission to the outputs above ``f_max``, pessimistic
+for a spacecraft that isolates itself from high frequencies: on the SC-LV model at 5 + 20
+modes the estimates are 3.4-11 times the true error.
 """
 
 from __future__ import annotations
@@ -34,7 +68,7 @@ from recla.cla.package import ClaPackage, truncated
 from recla.cms.component import CraigBampton
 from recla.dynamics.modal import splits_cluster
 from recla.errors import NumericalError, ReclaError
-from recla.reanalysis.convergence import load_above, octave_tail
+from recla.reanalysis.convergence import band, load_above, load_spectrum, octave_tail
 from recla.reanalysis.methods import Method, chosen_method
 from recla.reanalysis.solve import DampingRule, Reanalysis, reanalyze
 from recla.results.compare import compare
@@ -82,11 +116,13 @@ class TrustRow(Value):
     spread: float
     truncation: float
     tail: float = 0.0
+    extrapolation: float = 0.0
 
     @property
     def estimate(self) -> float:
-        """``max(spread + truncation + tail, RESOLUTION)``."""
-        return max(self.spread + self.truncation + self.tail, RESOLUTION)
+        """``max(spread + truncation + extrapolation + tail, RESOLUTION)``."""
+        return max(self.spread + self.truncation + self.extrapolation + self.tail,
+                   RESOLUTION)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -213,6 +249,39 @@ def coarser_truncation(package: ClaPackage) -> int:
     return 0
 
 
+def extrapolation(package: ClaPackage) -> dict[tuple[str, str], float]:
+    """Per load case and response group, the factor ``rho`` that carries the truncation term
+    on above the highest retained mode (module notes). A pure function of the package, like
+    :func:`recla.reanalysis.convergence.octave_tail`.
+
+    Returns
+    -------
+    dict of (case, group) to float
+        Only the nonzero factors; empty without a coarser truncation or rigid-body modes.
+    """
+    n_coarse = coarser_truncation(package)
+    spectra = load_spectrum(package)
+    if not n_coarse or not spectra:
+        return {}
+    f = package.frequency_hz
+    f_max, f_c = float(f.max()), float(f[n_coarse - 1])
+    ad = [f"recovery/{name}" for name, rec in package.component.recovery.items()
+          if rec.on == "ad"]
+    groups = [*(f"{p}/{q}" for p in ("component", "outputs") for q in "dva"),
+              *(f"recovery/{name}" for name in package.component.recovery)]
+    out: dict[tuple[str, str], float] = {}
+    for case, spectrum in spectra.items():
+        seen = band(spectrum, f_c, f_max)
+        if seen == 0.0:
+            continue
+        if band(spectrum, f_max) > LOAD_ABOVE_POOR:
+            rho, chosen = band(spectrum, f_max) / seen, groups
+        else:
+            rho, chosen = band(spectrum, f_max, f_max**2 / f_c) / seen, ad
+        out.update({(case, group): rho for group in chosen if rho > 0.0})
+    return out
+
+
 def companion_results(
     package: ClaPackage,
     changed: CraigBampton,
@@ -250,6 +319,7 @@ def assess(
     window: tuple[float, float] | None = None,
     companions: tuple[Reanalysis, Reanalysis | None] | None = None,
     tail: dict[tuple[str, str], float] | None = None,
+    extrapolated: dict[tuple[str, str], float] | None = None,
 ) -> Trust:
     """The trust indicator of ``result``, a reanalysis of ``changed`` from ``package``.
 
@@ -270,6 +340,8 @@ def assess(
     tail : dict of (case, group) to float, optional
         :func:`recla.reanalysis.convergence.octave_tail` of the package, if already computed
         (it does not depend on the method).
+    extrapolated : dict of (case, group) to float, optional
+        :func:`extrapolation` of the package, if already computed (neither does it).
 
     Returns
     -------
@@ -289,16 +361,19 @@ def assess(
         moved = {(r.case, r.group): r.max_dev for r in compare(coarse.responses,
                                                                 best.responses, window)}
     tail = octave_tail(package) if tail is None else tail
-    rows = tuple(
-        TrustRow(
+    rho = extrapolation(package) if extrapolated is None else extrapolated
+    rows = []
+    for (case, group), value in spread.items():
+        truncation = moved.get((case, group), np.nan)
+        factor = rho.get((case, group), 0.0)
+        rows.append(TrustRow(
             case=case,
             group=group,
             spread=0.0 if best is result else value,
-            truncation=moved.get((case, group), np.nan),
+            truncation=truncation,
             tail=tail.get((case, group), 0.0),
-        )
-        for (case, group), value in spread.items()
-    )
+            extrapolation=factor * truncation if factor else 0.0,
+        ))
     f = package.frequency_hz
-    return Trust(method=result.method, coarser_modes=n_coarse, rows=rows,
+    return Trust(method=result.method, coarser_modes=n_coarse, rows=tuple(rows),
                  load_above=load_above(package), highest_hz=float(f.max(initial=0.0)))

@@ -33,7 +33,14 @@ from recla.cms.recovery import CaseResponse
 from recla.reanalysis.convergence import octave_tail
 from recla.reanalysis.methods import NEEDS_RESIDUAL, Method
 from recla.reanalysis.solve import reanalyze
-from recla.reanalysis.trust import FAIR, GOOD, assess, companion_results, judged_groups
+from recla.reanalysis.trust import (
+    FAIR,
+    GOOD,
+    assess,
+    companion_results,
+    extrapolation,
+    judged_groups,
+)
 from recla.results.compare import compare
 from recla.studies.study import STUDY_METHODS
 from recla.values import Value
@@ -135,6 +142,7 @@ def _case(
     same = _judged(own_responses(same_package), rerun.responses)
     companions = companion_results(package, changed)
     tail = octave_tail(package)
+    extrapolated = extrapolation(package)
     errors: dict[str, dict[Key, float]] = {}
     estimates: dict[str, dict[Key, float]] = {}
     verdicts: dict[str, str] = {}
@@ -143,7 +151,8 @@ def _case(
             continue
         result = reanalyze(package, changed, method=method)
         errors[method] = _judged(result.responses, rerun.responses)
-        trust = assess(package, changed, result, companions=companions, tail=tail)
+        trust = assess(package, changed, result, companions=companions, tail=tail,
+                       extrapolated=extrapolated)
         estimates[method] = {(r.case, r.group): r.estimate for r in trust.verdict_rows}
         verdicts[method] = trust.verdict
     return [

@@ -35,7 +35,13 @@ from recla.progress import Progress, track
 from recla.reanalysis.convergence import octave_tail
 from recla.reanalysis.methods import METHODS, Method
 from recla.reanalysis.solve import Reanalysis, reanalyze
-from recla.reanalysis.trust import Verdict, assess, companion_results, judged_groups
+from recla.reanalysis.trust import (
+    Verdict,
+    assess,
+    companion_results,
+    extrapolation,
+    judged_groups,
+)
 from recla.results.compare import compare, frequency_error_pct, max_dev, peak_err
 from recla.values import Value
 
@@ -273,9 +279,11 @@ def _assess_all(
 ) -> dict[Method, MethodTrust]:
     companions = companion_results(package, scenario.changed)
     tail = octave_tail(package)
+    extrapolated = extrapolation(package)
     out = {}
     for method, result in results.items():
-        trust = assess(package, scenario.changed, result, companions=companions, tail=tail)
+        trust = assess(package, scenario.changed, result, companions=companions, tail=tail,
+                       extrapolated=extrapolated)
         out[method] = MethodTrust(estimate=trust.estimate, verdict=trust.verdict)
     return out
 
