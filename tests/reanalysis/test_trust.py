@@ -11,6 +11,7 @@ from recla.cla.package import run_cla, truncated
 from recla.cms.craig_bampton import craig_bampton
 from recla.demos import beam
 from recla.dynamics.integrate import solve_modal
+from recla.reanalysis.convergence import load_above, octave_tail
 from recla.reanalysis.solve import reanalyze
 from recla.reanalysis.trust import (
     FAIR,
@@ -20,6 +21,7 @@ from recla.reanalysis.trust import (
     assess,
     coarser_truncation,
     judged_groups,
+    trust_reference,
 )
 from recla.results.compare import compare
 
@@ -60,6 +62,27 @@ def test_enriched_has_no_spread_and_others_are_measured_against_it(beams):
     for row in other.rows:
         assert row.spread == spread[(row.case, row.group)]
         assert row.truncation == own.rows[other.rows.index(row)].truncation
+
+
+def test_a_precomputed_reference_and_judged_rows_give_the_same_verdict(beams):
+    """What a sweep does (the package-only terms once, the verdict's groups only) gives the
+    indicator of the whole computation: the same rows, verdict, estimate and explanation."""
+    complete, changed, _ = beams
+    package = truncated(complete, 11, residual=True)
+    result = reanalyze(package, changed, method="conversion")
+    reference = trust_reference(package)
+    assert reference.coarser_modes == coarser_truncation(package)
+    assert reference.tail == octave_tail(package)
+    assert reference.load_above == load_above(package)
+    whole = assess(package, changed, result)
+    quick = assess(package, changed, result, reference=reference, rows="judged")
+    judged = judged_groups(row.group for row in whole.rows)
+    assert {row.group for row in quick.rows} == judged != {row.group for row in whole.rows}
+    assert quick.rows == tuple(row for row in whole.rows if row.group in judged)
+    assert (quick.verdict, quick.estimate, quick.explain()) == (
+        whole.verdict, whole.estimate, whole.explain())
+    with pytest.raises(Exception, match="rows"):
+        assess(package, changed, result, rows="some")  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("n_modes", [9, 11, 13, 15])

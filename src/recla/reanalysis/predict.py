@@ -22,7 +22,7 @@ from recla.errors import ReclaError
 from recla.reanalysis.methods import Method
 from recla.reanalysis.pairing import Pairing, pair_modes, paired
 from recla.reanalysis.solve import DampingRule, Reanalysis, check_changed, reanalyze
-from recla.reanalysis.trust import Trust, assess
+from recla.reanalysis.trust import Rows, Trust, TrustReference, assess
 from recla.values import Value
 
 PairRule = Literal["slot", "mac"]
@@ -78,6 +78,8 @@ def predict(
     pair: PairRule = "slot",
     pair_basis: str = "dtm",
     trust: bool = True,
+    reference: TrustReference | None = None,
+    trust_rows: Rows = "all",
 ) -> Prediction:
     """Pair the changed modes, reanalyze, and form the trust indicator.
 
@@ -98,6 +100,12 @@ def predict(
         The recovery matrix whose shapes MAC compares, or ``"mass"``.
     trust : bool
         Form the trust indicator (two more reduced solves).
+    reference : TrustReference, optional
+        The package's :func:`recla.reanalysis.trust.trust_reference`, if already computed
+        (a sweep computes it once for every variant).
+    trust_rows : {"all", "judged"}
+        The indicator's rows: every case and group, or only the groups its verdict reads
+        (the same verdict and estimate, for less work).
 
     Returns
     -------
@@ -114,11 +122,11 @@ def predict(
         changed = paired(changed, pairing)
     else:
         _check_slots(package, changed, pair_basis)
-    result = reanalyze(package, changed, method=method, damping=damping)
+    result = reanalyze(package, changed, method=method, damping=damping, check=False)
     indicator = None
     if trust:
         try:
-            indicator = assess(package, changed, result)
+            indicator = assess(package, changed, result, reference=reference, rows=trust_rows)
         except ReclaError as error:
             indicator = Trust.unavailable(method, error.problem)
     return Prediction(result=result, pairing=pairing, trust=indicator)

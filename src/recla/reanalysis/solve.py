@@ -180,7 +180,8 @@ def _guyan(K: NDArray[np.float64], n: int) -> NDArray[np.float64]:
 
 
 def reduce_changed_system(
-    package: ClaPackage, changed: CraigBampton, method: Method = "projection"
+    package: ClaPackage, changed: CraigBampton, method: Method = "projection",
+    check: bool = True,
 ) -> ReducedSystem:
     """Project the changed system on ``method``'s basis.
 
@@ -192,6 +193,9 @@ def reduce_changed_system(
         The changed component; its slot k replaces the original slot k.
     method : Method
         One of :data:`~recla.reanalysis.methods.METHODS`.
+    check : bool
+        Check the changed component against the package (:func:`check_changed`); False when
+        the caller has already (a trust indicator's companions, after the reanalysis).
 
     Returns
     -------
@@ -199,7 +203,8 @@ def reduce_changed_system(
     """
     if method not in METHODS:
         raise fault("method", f"is {method!r}; choose from {', '.join(METHODS)}")
-    check_changed(package, changed)
+    if check:
+        check_changed(package, changed)
     g = METHODS[method](package, changed)
     c = g.coords
     M_r, K_r, C_r = (
@@ -320,6 +325,7 @@ def reanalyze(
     *,
     method: Method = "projection",
     damping: DampingRule = "modal",
+    check: bool = True,
 ) -> Reanalysis:
     """Predict the coupled response of the system with the ``changed`` component.
 
@@ -349,6 +355,9 @@ def reanalyze(
         mode nearest in frequency, the rule the re-run CLA follows. ``"projected"`` uses the
         literal ``c_j + B^T dC B`` with ``C_c`` from each component's ``zeta``; the reduced
         equations are then coupled through damping and solved as such.
+    check : bool
+        Check the changed component against the package first (:func:`check_changed`);
+        False only when the caller has already checked this pair.
 
     Returns
     -------
@@ -360,7 +369,7 @@ def reanalyze(
     if not package.loads:
         raise InputError("holds no load case: there is nothing to reanalyze", model="package",
                          dataset="/loads")
-    reduced = reduce_changed_system(package, changed, method)
+    reduced = reduce_changed_system(package, changed, method, check)
     responses: dict[str, CaseResponse] = {}
     for name, load in package.loads.items():
         force = reduced.force @ np.vstack([load.modal_force, load.static_force])

@@ -30,6 +30,7 @@ from typing import Literal
 
 import numpy as np
 
+from recla.checks import fault
 from recla.cla.package import ClaPackage, truncated
 from recla.cms.component import CraigBampton
 from recla.dynamics.modal import splits_cluster
@@ -37,11 +38,14 @@ from recla.errors import NumericalError, ReclaError
 from recla.reanalysis.convergence import load_above, octave_tail
 from recla.reanalysis.methods import Method, chosen_method
 from recla.reanalysis.solve import DampingRule, Reanalysis, reanalyze
-from recla.results.compare import compare
+from recla.results.compare import compare, response_groups
 from recla.values import Value
 
 Verdict = Literal["good", "fair", "poor", "unknown"]
 """How far a reanalysis can be trusted (see :attr:`Trust.verdict`)."""
+
+Rows = Literal["all", "judged"]
+"""Which rows :func:`assess` forms: every case and group, or the verdict's groups only."""
 
 GOOD = 0.05
 """An estimate up to this fraction of the peak response reads "good"."""
@@ -213,21 +217,69 @@ def coarser_truncation(package: ClaPackage) -> int:
     return 0
 
 
+@dataclass(frozen=True, eq=False, kw_only=True)
+class TrustReference(Value):
+    """What the indicator takes from the package alone (:func:`trust_reference`).
+
+    It does not depend on the changed component or the method, so a study or a sweep that
+    assesses many reanalyses of one package computes it once.
+
+    Attributes
+    ----------
+    coarser_modes : int
+        :func:`coarser_truncation` of the package (0: none).
+    coarse : ClaPackage or None
+        The package cut to ``coarser_modes`` (with its residual flexibility where the package
+        has one), or None.
+    tail : dict of (case, group) to float
+        :func:`recla.reanalysis.convergence.octave_tail` of the package.
+    load_above : float
+        :func:`recla.reanalysis.convergence.load_above` of the package.
+    highest_hz : float
+        The package's highest retained mode (Hz).
+    """
+
+    coarser_modes: int
+    coarse: ClaPackage | None
+    tail: dict[tuple[str, str], float]
+    load_above: float
+    highest_hz: float
+
+
+def trust_reference(package: ClaPackage) -> TrustReference:
+    """The package-only parts of the indicator: the coarser package, the octave tail and the
+    load spectrum's share above the highest retained mode."""
+    n_coarse = coarser_truncation(package)
+    coarse = None
+    if n_coarse:
+        coarse = truncated(package, n_coarse, static=True,
+                           residual=package.residual is not None)
+    return TrustReference(
+        coarser_modes=n_coarse, coarse=coarse, tail=octave_tail(package),
+        load_above=load_above(package),
+        highest_hz=float(package.frequency_hz.max(initial=0.0)),
+    )
+
+
 def companion_results(
     package: ClaPackage,
     changed: CraigBampton,
     damping: DampingRule = "modal",
     best: Reanalysis | None = None,
+    reference: TrustReference | None = None,
 ) -> tuple[Reanalysis, Reanalysis | None]:
     """The companion reanalysis at the package's truncation (``best``, if already computed)
     and at the next coarser one (with the residual flexibility of that truncation, where the
-    package has it)."""
+    package has it); ``reference`` is the package's :func:`trust_reference`, if computed."""
     best = best or _companion(package, changed, damping, "at the package's truncation")
-    n_coarse = coarser_truncation(package)
-    if not n_coarse:
+    if reference is None:
+        n_coarse = coarser_truncation(package)
+        coarse_package = truncated(package, n_coarse, static=True,
+                                   residual=package.residual is not None) if n_coarse else None
+    else:
+        n_coarse, coarse_package = reference.coarser_modes, reference.coarse
+    if coarse_package is None:
         return best, None
-    coarse_package = truncated(package, n_coarse, static=True,
-                               residual=package.residual is not None)
     return best, _companion(coarse_package, changed, damping, f"cut to {n_coarse} modes")
 
 
@@ -236,7 +288,9 @@ def _companion(
 ) -> Reanalysis:
     """The companion reanalysis of ``package``; a failure says which companion failed."""
     try:
-        return reanalyze(package, changed, method=COMPANION, damping=damping)
+        # The pair was checked by the reanalysis assessed (the coarse package has the same
+        # component).
+        return reanalyze(package, changed, method=COMPANION, damping=damping, check=False)
     except ReclaError as error:
         raise NumericalError(
             f"the {COMPANION} companion reanalysis {where} failed: {error.problem}"
@@ -250,6 +304,8 @@ def assess(
     window: tuple[float, float] | None = None,
     companions: tuple[Reanalysis, Reanalysis | None] | None = None,
     tail: dict[tuple[str, str], float] | None = None,
+    reference: TrustReference | None = None,
+    rows: Rows = "all",
 ) -> Trust:
     """The trust indicator of ``result``, a reanalysis of ``changed`` from ``package``.
 
@@ -270,6 +326,13 @@ def assess(
     tail : dict of (case, group) to float, optional
         :func:`recla.reanalysis.convergence.octave_tail` of the package, if already computed
         (it does not depend on the method).
+    reference : TrustReference, optional
+        The package's :func:`trust_reference`, if already computed (a sweep computes it once
+        for all its variants); it supplies the tail, unless ``tail`` is given.
+    rows : {"all", "judged"}
+        Form a row for every case and group, or only for the groups the verdict reads
+        (:func:`judged_groups`): the verdict, the estimate and :meth:`Trust.explain` are the
+        same, for less work.
 
     Returns
     -------
@@ -277,28 +340,37 @@ def assess(
         Uses two more reanalyses (one for the companion's own method), with the result's
         damping rule, and the octave tail's modal solutions.
     """
+    if rows not in ("all", "judged"):
+        raise fault("rows", f"is {rows!r}; choose from all, judged")
+    reference = reference or trust_reference(package) if tail is None else reference
     own = result if result.basis == chosen_method(package) else None
-    best, coarse = companions or companion_results(package, changed, result.damping, own)
+    best, coarse = companions or companion_results(package, changed, result.damping, own,
+                                                   reference)
     if own is not None:
         best = own
-    spread = {(r.case, r.group): r.max_dev for r in compare(result.responses, best.responses,
-                                                             window)}
-    n_coarse = coarser_truncation(package)
+    groups = None
+    if rows == "judged":
+        groups = judged_groups(response_groups(next(iter(result.responses.values())))
+                               if result.responses else ())
+    spread = {(r.case, r.group): r.max_dev
+              for r in compare(result.responses, best.responses, window, groups=groups)}
     moved = {}
     if coarse is not None:
-        moved = {(r.case, r.group): r.max_dev for r in compare(coarse.responses,
-                                                                best.responses, window)}
-    tail = octave_tail(package) if tail is None else tail
-    rows = tuple(
-        TrustRow(
-            case=case,
-            group=group,
-            spread=0.0 if best is result else value,
-            truncation=moved.get((case, group), np.nan),
-            tail=tail.get((case, group), 0.0),
-        )
-        for (case, group), value in spread.items()
-    )
+        moved = {(r.case, r.group): r.max_dev
+                 for r in compare(coarse.responses, best.responses, window, groups=groups)}
+    if tail is None:
+        assert reference is not None
+        tail = reference.tail
     f = package.frequency_hz
-    return Trust(method=result.method, coarser_modes=n_coarse, rows=rows,
-                 load_above=load_above(package), highest_hz=float(f.max(initial=0.0)))
+    return Trust(
+        method=result.method,
+        coarser_modes=reference.coarser_modes if reference else coarser_truncation(package),
+        rows=tuple(
+            TrustRow(case=case, group=group, spread=0.0 if best is result else value,
+                     truncation=moved.get((case, group), np.nan),
+                     tail=tail.get((case, group), 0.0))
+            for (case, group), value in spread.items()
+        ),
+        load_above=reference.load_above if reference else load_above(package),
+        highest_hz=float(f.max(initial=0.0)),
+    )

@@ -13,7 +13,7 @@ one number covers the group; per-row values are reported alongside.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +31,12 @@ def _ratio(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[np.flo
     out = np.where(num == 0, 0.0, np.inf)
     np.divide(num, den, out=out, where=den != 0)
     return out
+
+
+def _row_peaks(y: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``max |y|`` of each row of (n, n_t), as the larger of ``max y`` and ``-min y``: two
+    passes over ``y`` without the temporary ``|y|``."""
+    return np.maximum(np.max(y, axis=1), -np.min(y, axis=1))
 
 
 def row_max_dev(y: NDArray[np.float64], y_ref: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -102,6 +108,7 @@ def compare(
     reference: Mapping[str, CaseResponse],
     window: tuple[float, float] | None = None,
     elastic: bool = False,
+    groups: Collection[str] | None = None,
 ) -> list[Deviation]:
     """Compare every response group of ``result`` with ``reference``.
 
@@ -116,6 +123,8 @@ def compare(
         (:meth:`~recla.cms.recovery.CaseResponse.elastic`). Under a net thrust a free vehicle's
         rigid-body motion grows without bound and swamps the peaks of displacements (and of
         accelerations, for a steady thrust); the elastic part is what loads come from.
+    groups : collection of str, optional
+        Compare only these groups (default: every group).
 
     Returns
     -------
@@ -143,7 +152,7 @@ def compare(
                 raise fault("window", f"{window} holds no sample of case {case!r}")
         ref_groups = response_groups(ref)
         for group, y in response_groups(response).items():
-            if group not in ref_groups:
+            if group not in ref_groups or (groups is not None and group not in groups):
                 continue
             y_ref = ref_groups[group]
             if y.shape != y_ref.shape:
@@ -152,9 +161,9 @@ def compare(
             y, y_ref = y[:, keep], y_ref[:, keep]
             if y.size == 0:
                 continue
-            # One pass over each array: the group's maxima are the largest of the rows'.
-            deviation = np.max(np.abs(y - y_ref), axis=1)
-            peak, peak_ref = np.max(np.abs(y), axis=1), np.max(np.abs(y_ref), axis=1)
+            # The group's maxima are the largest of the rows'.
+            deviation = _row_peaks(y - y_ref)
+            peak, peak_ref = _row_peaks(y), _row_peaks(y_ref)
             top_ref = peak_ref.max()
             rows.append(
                 Deviation(

@@ -2,8 +2,9 @@
 
 :func:`run_sweep` reads the package and the variants, opens the side folder
 (:mod:`recla.sweep.store`; a resumed sweep skips what is recorded there), sends the variants
-in batches to a dask cluster, records each finished variant as soon as its batch returns,
-and assembles the sweep file when all are recorded.
+in batches to a dask cluster, and records each finished variant as soon as its batch returns,
+in its part file and in the sweep file being written; the sweep file is complete (and renamed
+into place) when all are recorded.
 
 The cluster is, by default, a ``LocalCluster`` of ``workers`` processes with one thread
 each and BLAS pinned to one thread (``OMP_NUM_THREADS=1`` and the like, and threadpoolctl in
@@ -19,6 +20,7 @@ read here, so the workers need no access to the files.
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 import time
@@ -35,8 +37,18 @@ from recla.errors import InputError, ReclaError
 from recla.io.hdf5 import sha256
 from recla.io.models import read_component
 from recla.io.results import read_package
+from recla.reanalysis.trust import TrustReference, trust_reference
 from recla.sweep.spec import Variant, Variants, read_variants
-from recla.sweep.store import assemble, open_parts, parts_folder, write_part
+from recla.sweep.store import (
+    open_parts,
+    part_content,
+    part_file,
+    parts_folder,
+    read_part,
+    remove_parts,
+    sweep_file,
+    write_part,
+)
 from recla.sweep.variant import Outcome, SweepOptions, run_batch
 from recla.values import Value
 
@@ -83,7 +95,8 @@ class SweepSummary(Value):
     compute_seconds : float
         Sum of the variants' own compute times in the workers.
     record_seconds : float
-        Time spent here writing the finished variants' part files.
+        Time spent here recording the finished variants (their part files and their groups
+        of the sweep file).
     workers : int
         The number of workers that computed (0: in this process).
     outcomes : tuple of Outcome
@@ -172,6 +185,15 @@ def _local_cluster(workers: int, environ: dict[str, Any]) -> Any:
                                 silence_logs=logging.CRITICAL)
 
 
+def _reference(package: ClaPackage) -> TrustReference | None:
+    """The package's trust reference, computed once for every variant; None if it cannot be
+    formed (each variant's indicator then says why, with the verdict "unknown")."""
+    try:
+        return trust_reference(package)
+    except Exception:  # a side computation: each variant forms it again and says why not
+        return None
+
+
 def compute(
     package: ClaPackage,
     tasks: Sequence[Task],
@@ -189,17 +211,19 @@ def compute(
     the number of workers, the start-up time (cluster and package) and the compute time.
     """
     begin = time.perf_counter()
+    reference = _reference(package)
     if workers == 0 and scheduler is None and client is None:
         for task in tasks:
-            for outcome in run_batch(package, (task,), options):
+            for outcome in run_batch(package, (task,), options, reference=reference):
                 record(outcome)
         return 0, 0.0, time.perf_counter() - begin
     from distributed import as_completed
 
     with _client(workers, scheduler, client) as (dask, n_workers):
-        shared = dask.scatter(package, broadcast=True)
+        shared, shared_reference = dask.scatter([package, reference], broadcast=True)
         start = time.perf_counter()
-        sent = {dask.submit(run_batch, shared, tuple(b), options, pure=False): b
+        sent = {dask.submit(run_batch, shared, tuple(b), options, reference=shared_reference,
+                            pure=False): b
                 for b in batches(tasks, n_workers, batch_size)}
         futures = list(sent)
         try:
@@ -282,26 +306,6 @@ def run_sweep(
     outcomes: list[Outcome] = []
 
     writing = [0.0]
-
-    def record(outcome: Outcome) -> None:
-        began = time.perf_counter()
-        write_part(folder, by_name[outcome.name], outcome)
-        writing[0] += time.perf_counter() - began
-        outcomes.append(outcome)
-        tell(1)
-        if stop_after is not None and len(outcomes) >= stop_after:
-            raise KeyboardInterrupt(f"{STOP_AFTER}={stop_after}")
-
-    tasks: list[Task] = []
-    for v in todo:
-        try:
-            tasks += _tasks([v])
-        except ReclaError as error:
-            record(Outcome.failed(v.name, error))
-    n_workers = workers if workers is not None else (os.cpu_count() or 1)
-    used, startup, seconds = compute(
-        package, tasks, options, record, workers=n_workers, scheduler=scheduler,
-        client=client, batch_size=batch_size) if tasks else (0, 0.0, 0.0)
     labels = {f"recovery/{name}": rec.labels for name, rec in package.component.recovery.items()
               if rec.labels}
     attributes = {**options.as_dict(), "variants_source": variants.source,
@@ -309,7 +313,34 @@ def run_sweep(
     inputs: dict[str, Path] = {"package": package_file}
     if variants.source == "spec":
         inputs["variants"] = variants.path
-    failed, verdicts = assemble(output, variants.items, attributes, inputs, labels)
+    n_workers = workers if workers is not None else (os.cpu_count() or 1)
+    with sweep_file(output) as sweep:
+
+        def record(outcome: Outcome) -> None:
+            began = time.perf_counter()
+            meta, arrays = part_content(by_name[outcome.name], outcome)
+            write_part(folder, outcome.name, (meta, arrays))
+            sweep.add(outcome.name, json.loads(json.dumps(meta)), arrays)
+            writing[0] += time.perf_counter() - began
+            outcomes.append(outcome)
+            tell(1)
+            if stop_after is not None and len(outcomes) >= stop_after:
+                raise KeyboardInterrupt(f"{STOP_AFTER}={stop_after}")
+
+        for name in sorted(done):
+            sweep.add(name, *read_part(part_file(folder, name)))
+        tasks: list[Task] = []
+        for v in todo:
+            try:
+                tasks += _tasks([v])
+            except ReclaError as error:
+                record(Outcome.failed(v.name, error))
+        used, startup, seconds = compute(
+            package, tasks, options, record, workers=n_workers, scheduler=scheduler,
+            client=client, batch_size=batch_size) if tasks else (0, 0.0, 0.0)
+        sweep.finish(attributes, inputs, labels)
+    remove_parts(output)
+    failed, verdicts = sweep.failed, sweep.verdicts
     return SweepSummary(
         output=output, n_variants=len(variants.items), resumed=len(done), failed=failed,
         verdicts=verdicts, seconds=seconds, startup_seconds=startup,

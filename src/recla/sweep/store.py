@@ -1,18 +1,21 @@
 """A sweep's side folder of finished variants, and the sweep file assembled from it.
 
-While a sweep runs, every finished variant is written as a complete HDF5 file of its own,
-atomically, in the side folder ``SWEEP.h5.parts/`` beside the output::
+While a sweep runs, every finished variant is written as a complete file of its own (NumPy's
+``.npz``, read back without unpickling), atomically, in the side folder ``SWEEP.h5.parts/``
+beside the output::
 
     SWEEP.h5.parts/
         sweep.json        the manifest: hashes of the inputs and the arguments
-        <name>.h5         one per finished variant, ok or failed (the layout of
-                          /variants/<name> in the sweep file)
+        <name>.npz        one per finished variant, ok or failed: what the sweep file's
+                          /variants/<name> holds, its peaks concatenated (:func:`part_content`)
 
 A file there is complete or absent (:mod:`recla.io.atomic`), so an interrupted sweep keeps
 exactly the variants it finished. A re-run with the same arguments reads the manifest, refuses
 if any hash differs, and computes only the missing variants. When every variant is recorded,
-:func:`assemble` copies the parts into the sweep file in name order, adds the envelopes across
-the variants, writes it atomically and removes the side folder. The sweep file holds nothing
+The sweep file is written beside, atomically (:func:`sweep_file`): the variants recorded by an
+earlier run are read back from their parts, each new one goes in as it is recorded, and when
+all are in, the envelopes are added, the file is renamed into place and the side folder
+removed. The sweep file holds nothing
 that depends on scheduling or timing, so a resumed sweep's file equals an uninterrupted one's.
 """
 
@@ -20,7 +23,8 @@ from __future__ import annotations
 
 import json
 import shutil
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +32,7 @@ import h5py
 import numpy as np
 
 from recla.errors import InputError
-from recla.io.atomic import atomic_folder, write_json
+from recla.io.atomic import atomic_file, atomic_folder, write_json
 from recla.io.hdf5 import Provenance, atomic_output, sha256, stamp, write_labels
 from recla.sweep.spec import Variant
 from recla.sweep.variant import Outcome
@@ -37,8 +41,8 @@ from recla.version import __version__
 MANIFEST = "sweep.json"
 """The manifest's name in the side folder."""
 
-FORMAT = 1
-"""The side folder's format version, in the manifest."""
+FORMAT = 2
+"""The side folder's format version, in the manifest (2: part files are ``.npz``)."""
 
 
 def parts_folder(output: str | Path) -> Path:
@@ -49,7 +53,7 @@ def parts_folder(output: str | Path) -> Path:
 
 def part_file(folder: Path, name: str) -> Path:
     """The file of variant ``name`` in the side folder."""
-    return folder / f"{name}.h5"
+    return folder / f"{name}.npz"
 
 
 def open_parts(output: str | Path, manifest: Mapping[str, Any]) -> set[str]:
@@ -81,7 +85,7 @@ def open_parts(output: str | Path, manifest: Mapping[str, Any]) -> set[str]:
             f"holds a sweep started with other inputs or arguments ({', '.join(differ)} "
             "differ); re-run with the same ones to resume, or remove the folder to start "
             "again", file=str(folder))
-    return {p.stem for p in folder.glob("*.h5") if not p.name.startswith(".")}
+    return {p.stem for p in folder.glob("*.npz") if not p.name.startswith(".")}
 
 
 COMPACT_BYTES = 32_768
@@ -89,142 +93,241 @@ COMPACT_BYTES = 32_768
 sweep file holds a few hundred thousand small peak vectors, and this halves the cost of
 creating and copying each."""
 
-
-def small_dataset(group: h5py.Group, name: str, data: np.ndarray) -> None:
-    """A float64 dataset, in the compact layout when it is small."""
-    data = np.ascontiguousarray(data, dtype=np.float64)
-    if data.nbytes > COMPACT_BYTES or data.size == 0:
-        group.create_dataset(name, data=data)
-        return
-    space = h5py.h5s.create_simple(data.shape)
-    dcpl = h5py.h5p.create(h5py.h5p.DATASET_CREATE)
-    dcpl.set_layout(h5py.h5d.COMPACT)
-    dataset = h5py.h5d.create(group.id, name.encode(), h5py.h5t.IEEE_F64LE, space, dcpl=dcpl)
-    dataset.write(h5py.h5s.ALL, h5py.h5s.ALL, data)
+PEAK_FIELDS = ("max", "min", "t_max", "t_min")
+"""The per-row peak vectors of each case and group."""
 
 
-def _write_peaks(group: h5py.Group, outcome: Outcome) -> None:
-    for p in outcome.peaks:
-        sub = group.create_group(f"peaks/{p.case}/{p.group}")
-        for name in ("max", "min", "t_max", "t_min"):
-            small_dataset(sub, name, getattr(p, name))
+class FastWriter:
+    """Small float64 datasets and groups through HDF5's low-level calls, with one set of
+    property lists for all (compact layout, no fill, no time stamps).
 
-
-def _write_responses(group: h5py.Group, outcome: Outcome) -> None:
-    for case, response in (outcome.responses or {}).items():
-        sub = group.create_group(f"responses/{case}")
-        sub.create_dataset("time", data=response.time)
-        for part in ("component", "outputs"):
-            for q in ("d", "v", "a"):
-                sub.create_dataset(f"{part}/{q}", data=getattr(getattr(response, part), q))
-        for name, y in response.recovered.items():
-            sub.create_dataset(f"recovery/{name}", data=y)
-
-
-def write_part(folder: Path, variant: Variant, outcome: Outcome) -> None:
-    """Record one finished variant, atomically, as ``<name>.h5`` in the side folder.
-
-    Attributes ``status`` ("ok" or "failed"), ``error`` (failed), ``trust``,
-    ``trust_estimate``, ``trust_explanation`` and ``warnings`` (ok); datasets
-    ``peaks/<case>/<group>/{max,min,t_max,t_min}``, ``modes/frequency_hz``, the spec
-    variant's ``factors/{stiffness,mass}`` or the folder variant's ``component_file`` and
-    ``component_sha256`` attributes, and ``responses`` when asked for.
+    A sweep file holds some 90 objects per variant (10,000 variants: 900,000); through h5py's
+    high-level calls each costs about twice as much, and the time stamps HDF5 adds by default
+    would make two runs' files differ byte for byte.
     """
-    with atomic_output(part_file(folder, variant.name)) as f:
-        f.attrs["status"] = outcome.status
-        if variant.stiffness is not None and variant.mass is not None:
-            factors = f.create_group("factors")
-            small_dataset(factors, "stiffness", variant.stiffness)
-            small_dataset(factors, "mass", variant.mass)
-        elif variant.file is not None:
-            f.attrs["component_file"] = variant.file.name
-            f.attrs["component_sha256"] = sha256(variant.file)
-        if outcome.status == "failed":
-            f.attrs["error"] = outcome.error
+
+    def __init__(self) -> None:
+        self.compact = h5py.h5p.create(h5py.h5p.DATASET_CREATE)
+        self.compact.set_layout(h5py.h5d.COMPACT)
+        self.compact.set_fill_time(h5py.h5d.FILL_TIME_NEVER)
+        self.compact.set_obj_track_times(False)
+        self.group_plist = h5py.h5p.create(h5py.h5p.GROUP_CREATE)
+        self.group_plist.set_obj_track_times(False)
+        self.link_plist = h5py.h5p.create(h5py.h5p.LINK_CREATE)
+        self.link_plist.set_create_intermediate_group(True)
+        self.spaces: dict[int, h5py.h5s.SpaceID] = {}
+
+    def group(self, parent: h5py.h5g.GroupID, path: str) -> h5py.h5g.GroupID:
+        """A new group at ``path`` under ``parent``, with any missing intermediate groups."""
+        return h5py.h5g.create(parent, path.encode(), lcpl=self.link_plist,
+                               gcpl=self.group_plist)
+
+    def dataset(self, parent: h5py.h5g.GroupID, name: str, data: np.ndarray) -> None:
+        """A 1-D float64 dataset: compact when small, h5py's default layout otherwise."""
+        data = np.ascontiguousarray(data, dtype=np.float64)
+        if data.ndim != 1 or data.nbytes > COMPACT_BYTES or data.size == 0:
+            h5py.Group(parent).create_dataset(name, data=data)
             return
-        f.attrs["trust"] = outcome.trust
-        f.attrs["trust_estimate"] = outcome.trust_estimate
-        f.attrs["trust_explanation"] = outcome.trust_explanation
-        write_labels(f, "warnings", outcome.warnings)
-        small_dataset(f.create_group("modes"), "frequency_hz", outcome.frequency_hz)
-        _write_peaks(f, outcome)
-        _write_responses(f, outcome)
+        space = self.spaces.get(data.size)
+        if space is None:
+            space = self.spaces[data.size] = h5py.h5s.create_simple(data.shape)
+        dataset = h5py.h5d.create(parent, name.encode(), h5py.h5t.IEEE_F64LE, space,
+                                  dcpl=self.compact)
+        dataset.write(h5py.h5s.ALL, h5py.h5s.ALL, data)
 
 
-def _peak_groups(f: h5py.File) -> Iterable[tuple[str, str, h5py.Group]]:
-    """``(case, group, node)`` of every peak group in a part file, in file order."""
-    if "peaks" not in f:
-        return
-    for case, node in f["peaks"].items():
-        found: list[tuple[str, h5py.Group]] = []
-        node.visititems(lambda name, obj, found=found: found.append((name, obj))
-                        if isinstance(obj, h5py.Group) and "max" in obj else None)
-        for name, obj in found:
-            yield case, name, obj
+PartContent = tuple[dict[str, Any], dict[str, np.ndarray]]
+"""A part's attributes (JSON-ready) and its arrays by path."""
+
+PeakTable = dict[tuple[str, str], dict[str, np.ndarray]]
+"""A variant's peaks: ``{(case, group): {"max": ..., "min": ..., "t_max": ..., "t_min": ...}}``."""
 
 
-def assemble(
-    output: str | Path,
-    variants: tuple[Variant, ...],
-    attributes: Mapping[str, Any],
-    inputs: Provenance,
-    labels: Mapping[str, tuple[str, ...]],
-) -> tuple[dict[str, str], dict[str, int]]:
-    """Write the sweep file from the side folder, then remove the folder.
+def part_content(variant: Variant, outcome: Outcome) -> PartContent:
+    """What the part file of a finished variant holds, and its sweep file group: ``meta``
+    and ``arrays`` (:func:`write_part`).
 
-    Parameters
-    ----------
-    output : path
-        The sweep file.
-    variants : tuple of Variant
-        Every variant, each recorded in the side folder.
-    attributes : mapping
-        Root attributes (the options, the variants' source).
-    inputs : Provenance
-        Files to stamp (name and SHA-256), as every recla output.
-    labels : mapping of group name to row labels
-        Written beside the envelope of each group that has labels.
-
-    Returns
-    -------
-    failed : dict of str to str
-        The failed variants' errors, by name.
-    verdicts : dict of str to int
-        How many variants got each trust verdict.
-
-    Notes
-    -----
-    ``/envelope/<case>/<group>/{max,min}`` is the largest maximum and the smallest minimum of
-    each row over the variants whose status is "ok", and ``variant_max``, ``variant_min``
-    name the variant that set each (the first one on a tie, in name order). A group whose row
-    count differs between variants (folder variants with other recovery matrices) gets no
-    envelope.
+    The file is NumPy's ``.npz`` (read back with ``allow_pickle=False``): ``meta``, a JSON
+    text of the variant's attributes as in the sweep file's ``/variants/<name>`` (``status``,
+    ``error``, ``trust``, ``trust_estimate``, ``trust_explanation``, ``component_file``,
+    ``component_sha256``), its ``warnings`` and the ``case``, ``group`` and row count of each
+    peak group; the arrays ``factors/stiffness``, ``factors/mass``, ``modes/frequency_hz``,
+    ``peaks/{max,min,t_max,t_min}`` (every group's rows, concatenated in that order) and, when
+    asked for, ``responses/<case>/...`` as in the sweep file. Writing it costs a fraction of
+    a millisecond, against several for the ninety HDF5 objects of the same variant.
     """
-    folder = parts_folder(output)
-    failed: dict[str, str] = {}
-    verdicts: dict[str, int] = {}
-    tops: dict[tuple[str, str], list[tuple[str, np.ndarray, np.ndarray]]] = {}
-    ordered = sorted(variants, key=lambda v: v.name)
-    with atomic_output(output) as out:
-        root = out.create_group("variants")
-        for variant in ordered:
-            with h5py.File(part_file(folder, variant.name), "r") as part:
-                group = root.create_group(variant.name)
-                for key in part:
-                    part.copy(part[key], group)
-                for key, value in part.attrs.items():
-                    group.attrs[key] = value
-                if part.attrs["status"] != "ok":
-                    failed[variant.name] = str(part.attrs["error"])
-                    continue
-                verdict = str(part.attrs["trust"])
-                verdicts[verdict] = verdicts.get(verdict, 0) + 1
-                for case, name, node in _peak_groups(part):
-                    tops.setdefault((case, name), []).append(
-                        (variant.name, node["max"][()], node["min"][()]))
-        for (case, name), rows in tops.items():
-            sizes = {r[1].size for r in rows}
-            if len(sizes) != 1 or len(rows) != len(ordered) - len(failed):
+    meta: dict[str, Any] = {"status": outcome.status}
+    arrays: dict[str, np.ndarray] = {}
+    if variant.stiffness is not None and variant.mass is not None:
+        arrays["factors/stiffness"] = np.asarray(variant.stiffness, dtype=np.float64)
+        arrays["factors/mass"] = np.asarray(variant.mass, dtype=np.float64)
+    elif variant.file is not None:
+        meta["component_file"] = variant.file.name
+        meta["component_sha256"] = sha256(variant.file)
+    if outcome.status == "failed":
+        meta["error"] = outcome.error
+    else:
+        meta.update(trust=outcome.trust, trust_estimate=outcome.trust_estimate,
+                    trust_explanation=outcome.trust_explanation,
+                    warnings=list(outcome.warnings),
+                    peaks=[[p.case, p.group, p.n_rows] for p in outcome.peaks])
+        arrays["modes/frequency_hz"] = np.asarray(outcome.frequency_hz, dtype=np.float64)
+        for name in PEAK_FIELDS:
+            arrays[f"peaks/{name}"] = np.concatenate(
+                [getattr(p, name) for p in outcome.peaks] or [np.zeros(0)])
+        for case, response in (outcome.responses or {}).items():
+            arrays[f"responses/{case}/time"] = response.time
+            for part in ("component", "outputs"):
+                for q in ("d", "v", "a"):
+                    arrays[f"responses/{case}/{part}/{q}"] = getattr(getattr(response, part), q)
+            for key, y in response.recovered.items():
+                arrays[f"responses/{case}/recovery/{key}"] = y
+    return meta, arrays
+
+
+def write_part(folder: Path, name: str, content: PartContent) -> None:
+    """Record one finished variant's :func:`part_content`, atomically, as ``<name>.npz`` in
+    the side folder."""
+    meta, arrays = content
+    with atomic_file(part_file(folder, name)) as temporary, open(temporary, "wb") as handle:
+        # Written without pickles (a pickled array fails here, and is refused on reading).
+        np.savez(handle, allow_pickle=False,
+                 **{"meta": np.array(json.dumps(meta)), **arrays})
+
+
+
+
+def read_part(path: Path) -> PartContent:
+    """A part file's attributes (the JSON ``meta``) and arrays.
+
+    Raises
+    ------
+    InputError
+        If it is not a readable part file (it was changed after the sweep wrote it).
+    """
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            arrays = {key: npz[key] for key in npz.files}
+        meta = json.loads(str(arrays.pop("meta")))
+        if not isinstance(meta, dict) or meta.get("status") not in ("ok", "failed"):
+            raise ValueError("no status")
+        peak_table(meta, arrays)
+    except (OSError, ValueError, KeyError, TypeError, EOFError) as error:
+        raise InputError(f"is not a readable part file ({error}); remove it and re-run to "
+                         "compute that variant again", file=str(path)) from None
+    return meta, arrays
+
+
+def peak_table(meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> PeakTable:
+    """A part's peaks, case and group by case and group, in the order written.
+
+    Raises
+    ------
+    ValueError
+        If the arrays do not hold the rows ``meta`` lists.
+    """
+    table: PeakTable = {}
+    edges = np.cumsum([0] + [int(rows) for _, _, rows in meta.get("peaks", ())])
+    fields = {name: arrays.get(f"peaks/{name}", np.zeros(0)) for name in PEAK_FIELDS}
+    if any(v.dtype != np.float64 or v.shape != (edges[-1],) for v in fields.values()):
+        raise ValueError(f"the peaks are not {edges[-1]} float64 rows")
+    for k, (case, group, _) in enumerate(meta.get("peaks", ())):
+        table[(str(case), str(group))] = {
+            name: values[edges[k]:edges[k + 1]] for name, values in fields.items()}
+    return table
+
+
+ATTRIBUTES = ("status", "error", "trust", "trust_estimate", "trust_explanation",
+              "component_file", "component_sha256")
+"""A part's ``meta`` entries that become attributes of ``/variants/<name>``."""
+
+
+def write_variant(out: h5py.Group, meta: Mapping[str, Any],
+                  arrays: Mapping[str, np.ndarray], writer: FastWriter) -> PeakTable:
+    """Write a part's variant into the sweep file's group ``out`` (``/variants/<name>``);
+    its peaks, for the envelopes."""
+    for key in ATTRIBUTES:
+        if key in meta:
+            out.attrs[key] = meta[key]
+    write_labels(out, "warnings", tuple(meta.get("warnings", ())))
+    heads: dict[str, h5py.h5g.GroupID] = {}
+    for path in ("factors/stiffness", "factors/mass", "modes/frequency_hz"):
+        if path in arrays:
+            head, name = path.split("/")
+            if head not in heads:
+                heads[head] = writer.group(out.id, head)
+            writer.dataset(heads[head], name, arrays[path])
+    peaks = peak_table(meta, arrays)
+    cases: dict[str, h5py.h5g.GroupID] = {}
+    for (case, group), values in peaks.items():
+        if case not in cases:
+            cases[case] = writer.group(out.id, f"peaks/{case}")
+        node = writer.group(cases[case], group)
+        for name in PEAK_FIELDS:
+            writer.dataset(node, name, values[name])
+    for path, data in arrays.items():
+        if path.startswith("responses/"):
+            out.create_dataset(path, data=data)
+    return peaks
+
+
+class SweepFile:
+    """The sweep file while it is written (:func:`sweep_file`): each recorded variant goes in
+    as it comes, and :meth:`finish` adds the envelopes and the root attributes.
+
+    Variants may come in any order (as the workers finish them): HDF5 keeps a group's members
+    in name order, and the envelopes are formed in name order at the end, so the file does
+    not depend on the order.
+    """
+
+    def __init__(self, out: h5py.File) -> None:
+        self._out = out
+        self._root = out.create_group("variants").id
+        self._writer = FastWriter()
+        self._tops: dict[tuple[str, str], list[tuple[str, np.ndarray, np.ndarray]]] = {}
+        self.failed: dict[str, str] = {}
+        self.verdicts: dict[str, int] = {}
+        self.names: set[str] = set()
+
+    def add(self, name: str, meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> None:
+        """Write variant ``name`` (a part's content: :func:`part_content`, :func:`read_part`)."""
+        group = h5py.Group(self._writer.group(self._root, name))
+        peaks = write_variant(group, meta, arrays, self._writer)
+        self.names.add(name)
+        if meta["status"] != "ok":
+            self.failed[name] = str(meta.get("error", ""))
+            return
+        verdict = str(meta.get("trust", ""))
+        self.verdicts[verdict] = self.verdicts.get(verdict, 0) + 1
+        for key, values in peaks.items():
+            self._tops.setdefault(key, []).append((name, values["max"], values["min"]))
+
+    def finish(self, attributes: Mapping[str, Any], inputs: Provenance,
+               labels: Mapping[str, tuple[str, ...]]) -> None:
+        """The envelopes across the variants, and the root attributes.
+
+        Parameters
+        ----------
+        attributes : mapping
+            Root attributes (the options, the variants' source).
+        inputs : Provenance
+            Files to stamp (name and SHA-256), as every recla output.
+        labels : mapping of group name to row labels
+            Written beside the envelope of each group that has labels.
+
+        Notes
+        -----
+        ``/envelope/<case>/<group>/{max,min}`` is the largest maximum and the smallest minimum
+        of each row over the variants whose status is "ok", and ``variant_max``,
+        ``variant_min`` name the variant that set each (the first one on a tie, in name
+        order). A group whose row count differs between variants (folder variants with other
+        recovery matrices) gets no envelope.
+        """
+        out = self._out
+        n_ok = len(self.names) - len(self.failed)
+        for (case, name), rows in self._tops.items():
+            rows = sorted(rows, key=lambda row: row[0])
+            if len({r[1].size for r in rows}) != 1 or len(rows) != n_ok:
                 continue
             top, bottom = np.vstack([r[1] for r in rows]), np.vstack([r[2] for r in rows])
             i_max, i_min = np.argmax(top, axis=0), np.argmin(bottom, axis=0)
@@ -237,9 +340,21 @@ def assemble(
             write_labels(env, "labels", tuple(labels.get(name, ())))
         for key, value in attributes.items():
             out.attrs[key] = value
-        out.attrs["n_variants"] = len(ordered)
-        out.attrs["n_failed"] = len(failed)
+        out.attrs["n_variants"] = len(self.names)
+        out.attrs["n_failed"] = len(self.failed)
         out.attrs["recla_version"] = __version__
         stamp(out, inputs)
-    shutil.rmtree(folder, ignore_errors=True)
-    return failed, verdicts
+
+
+@contextmanager
+def sweep_file(output: str | Path) -> Iterator[SweepFile]:
+    """Write the sweep file ``output`` atomically: it appears when the block ends normally
+    (after :meth:`SweepFile.finish`), and a failure or an interrupt leaves nothing (the side
+    folder keeps what was recorded)."""
+    with atomic_output(output) as out:
+        yield SweepFile(out)
+
+
+def remove_parts(output: str | Path) -> None:
+    """Remove the side folder of the written sweep file ``output``."""
+    shutil.rmtree(parts_folder(output), ignore_errors=True)

@@ -26,6 +26,7 @@ from recla.errors import ReclaError
 from recla.reanalysis.methods import Method
 from recla.reanalysis.predict import PairRule, predict
 from recla.reanalysis.solve import DampingRule
+from recla.reanalysis.trust import TrustReference
 from recla.results.peaks import Peaks, case_peaks
 from recla.sweep.spec import Variant, scaled_component
 from recla.values import Value
@@ -127,6 +128,7 @@ def run_variant(
     variant: Variant,
     options: SweepOptions,
     component: CraigBampton | None = None,
+    reference: TrustReference | None = None,
 ) -> Outcome:
     """Reanalyse one variant and tabulate its peaks; a failure becomes a failed outcome.
 
@@ -139,6 +141,10 @@ def run_variant(
     options : SweepOptions
     component : CraigBampton, optional
         The changed component of a folder variant, read by the caller.
+    reference : TrustReference, optional
+        The package's :func:`recla.reanalysis.trust.trust_reference`, computed once per sweep
+        (else here). The trust indicator forms only the rows its verdict reads: a sweep
+        records the verdict, the estimate and the explanation, which are the same.
     """
     start = time.perf_counter()
     try:
@@ -147,7 +153,8 @@ def run_variant(
             changed = changed_component(package, variant, component)
             prediction = predict(package, changed, method=options.method,
                                  damping=options.damping, pair=options.pair,
-                                 pair_basis=options.pair_basis, trust=True)
+                                 pair_basis=options.pair_basis, trust=True,
+                                 reference=reference, trust_rows="judged")
     except Exception as error:  # any failure is recorded, and the sweep goes on
         return Outcome.failed(variant.name, error, time.perf_counter() - start)
     result, trust = prediction.result, prediction.trust
@@ -177,6 +184,7 @@ def run_batch(
     batch: tuple[tuple[Variant, CraigBampton | None], ...],
     options: SweepOptions,
     pin_blas: bool = True,
+    reference: TrustReference | None = None,
 ) -> list[Outcome]:
     """:func:`run_variant` on each ``(variant, component)`` of a batch: one dask task.
 
@@ -185,8 +193,8 @@ def run_batch(
     thread pools.
     """
     if not pin_blas:
-        return [run_variant(package, v, options, c) for v, c in batch]
+        return [run_variant(package, v, options, c, reference) for v, c in batch]
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=1):
-        return [run_variant(package, v, options, c) for v, c in batch]
+        return [run_variant(package, v, options, c, reference) for v, c in batch]
