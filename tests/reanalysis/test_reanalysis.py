@@ -10,13 +10,13 @@ import pytest
 from conftest import consistent_beam_matrices
 
 from recla.cla.coupling import MainStructure, couple, loaded_rows
-from recla.cla.package import run_cla
+from recla.cla.package import run_cla, truncated
 from recla.cms.craig_bampton import craig_bampton
 from recla.demos import beam
 from recla.dynamics.integrate import solve_coupled
 from recla.dynamics.modal import normal_modes
 from recla.errors import InputError, NumericalError
-from recla.reanalysis.methods import METHODS, conversion, conversion_scale
+from recla.reanalysis.methods import METHODS, conversion, conversion_scale, package_basis
 from recla.reanalysis.solve import nearest_damping, reanalyze
 from recla.results.compare import compare
 
@@ -67,6 +67,24 @@ def test_every_mode_kept_reproduces_the_rerun(change, method):
     worst = max(rows, key=lambda r: r.max_dev)
     assert worst.max_dev < 1e-8, worst
     np.testing.assert_allclose(result.frequency_hz, rerun.frequency_hz, rtol=1e-8, atol=1e-8)
+
+
+@pytest.mark.filterwarnings("ignore::recla.reanalysis.solve.IndefiniteMassWarning")
+@pytest.mark.parametrize("method", METHODS)
+def test_a_basis_built_once_gives_the_same_reanalysis(method):
+    """A method's basis depends on the package alone: built once (as a sweep does) and given
+    each changed component, it reproduces the reanalysis bit for bit."""
+    make_original, make_changed, main = CHANGES["consistent, damped"]
+    package = truncated(run_cla(main, make_original(), residual=True), 7, residual=True)
+    basis = package_basis(package, method)
+    for changed in (make_changed(), _consistent(0.7, 1.2, zeta=0.02)):
+        fresh = reanalyze(package, changed, method=method)
+        reused = reanalyze(package, changed, method=method, basis=basis)
+        np.testing.assert_array_equal(fresh.frequency_hz, reused.frequency_hz)
+        for case, response in fresh.responses.items():
+            np.testing.assert_array_equal(response.recovered["dtm"],
+                                          reused.responses[case].recovered["dtm"])
+            np.testing.assert_array_equal(response.outputs.a, reused.responses[case].outputs.a)
 
 
 def test_conversion_is_the_papers_eq32_for_a_stiffness_change():

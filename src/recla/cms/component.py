@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -319,6 +320,13 @@ class CraigBampton(Value):
         i = np.arange(self.n_modes)
         C[i, i] = 2 * self.zeta * self.omega * np.diag(self.M)[: self.n_modes]
         return C
+
+    @cached_property
+    def stiffness_roundoff(self) -> float:
+        """The unit roundoff of the numbers ``K`` was stored with
+        (:func:`recla.dynamics.rigid.unit_roundoff`): found once per component, as every
+        reduced solve with it asks (a sweep's three solves per variant, a study's dozens)."""
+        return rigid.unit_roundoff(self.K)
 
 
 def require_square_pair(M: Matrix, K: Matrix) -> int:

@@ -335,6 +335,22 @@ METHODS: Mapping[Method, Callable[[ClaPackage, CraigBampton], Galerkin]] = {
 }
 """Reanalysis methods by name: each builds its Galerkin basis from the package (a hook)."""
 
+def package_basis(package: ClaPackage, method: Method) -> Galerkin:
+    """``method``'s Galerkin basis for ``package``, with the original component in its
+    coordinates: all of it but :attr:`Galerkin.coords` depends on the package alone, so a
+    sweep or a study builds it once and :func:`for_changed` puts each changed component in.
+    """
+    return METHODS[method](package, package.component)
+
+
+def for_changed(basis: Galerkin, package: ClaPackage, changed: CraigBampton,
+                method: Method) -> Galerkin:
+    """A :func:`package_basis` with the ``changed`` component in the method's coordinates:
+    what ``METHODS[method](package, changed)`` builds."""
+    rule: Method = "conversion" if method == "conversion" else "projection"
+    return basis.with_(coords=COORDINATES[rule](package.component, changed))
+
+
 NEEDS_RESIDUAL: tuple[Method, ...] = (
     "residual", "residual-guyan", "residual-vectors", "enriched-residual"
 )

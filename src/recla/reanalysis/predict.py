@@ -19,7 +19,7 @@ from typing import Literal
 from recla.cla.package import ClaPackage
 from recla.cms.component import CraigBampton
 from recla.errors import ReclaError
-from recla.reanalysis.methods import Method
+from recla.reanalysis.methods import Galerkin, Method
 from recla.reanalysis.pairing import Pairing, pair_modes, paired
 from recla.reanalysis.solve import DampingRule, Reanalysis, check_changed, reanalyze
 from recla.reanalysis.trust import Rows, Trust, TrustReference, assess
@@ -80,6 +80,7 @@ def predict(
     trust: bool = True,
     reference: TrustReference | None = None,
     trust_rows: Rows = "all",
+    basis: Galerkin | None = None,
 ) -> Prediction:
     """Pair the changed modes, reanalyze, and form the trust indicator.
 
@@ -106,6 +107,8 @@ def predict(
     trust_rows : {"all", "judged"}
         The indicator's rows: every case and group, or only the groups its verdict reads
         (the same verdict and estimate, for less work).
+    basis : Galerkin, optional
+        The method's :func:`recla.reanalysis.methods.package_basis`, if already built.
 
     Returns
     -------
@@ -122,7 +125,8 @@ def predict(
         changed = paired(changed, pairing)
     else:
         _check_slots(package, changed, pair_basis)
-    result = reanalyze(package, changed, method=method, damping=damping, check=False)
+    result = reanalyze(package, changed, method=method, damping=damping, check=False,
+                       basis=basis)
     indicator = None
     if trust:
         try:

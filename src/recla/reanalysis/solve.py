@@ -34,13 +34,20 @@ from recla.checks import fault
 from recla.cla.package import ClaPackage
 from recla.cms.component import CraigBampton, check_craig_bampton
 from recla.cms.recovery import CaseResponse, case_response, rigid_part
-from recla.dynamics.integrate import Response, solve_coupled, solve_modal, static_response
+from recla.dynamics.integrate import (
+    ModalRecurrence,
+    Response,
+    march_modal,
+    modal_recurrence,
+    solve_coupled,
+    static_response,
+)
 from recla.dynamics.modal import Modes, normal_modes
 from recla.dynamics.response import Initial
-from recla.dynamics.rigid import RoundedPart, unit_roundoff
+from recla.dynamics.rigid import RoundedPart
 from recla.dynamics.superposition import superpose
 from recla.errors import InputError, NumericalError
-from recla.reanalysis.methods import METHODS, Method, chosen_method
+from recla.reanalysis.methods import METHODS, Galerkin, Method, chosen_method, for_changed
 from recla.tolerances import (
     DAMPING_ON_STATIC_RTOL,
     DEPENDENT_RTOL,
@@ -181,7 +188,7 @@ def _guyan(K: NDArray[np.float64], n: int) -> NDArray[np.float64]:
 
 def reduce_changed_system(
     package: ClaPackage, changed: CraigBampton, method: Method = "projection",
-    check: bool = True,
+    check: bool = True, basis: Galerkin | None = None,
 ) -> ReducedSystem:
     """Project the changed system on ``method``'s basis.
 
@@ -196,6 +203,9 @@ def reduce_changed_system(
     check : bool
         Check the changed component against the package (:func:`check_changed`); False when
         the caller has already (a trust indicator's companions, after the reanalysis).
+    basis : Galerkin, optional
+        ``package_basis(package, method)`` (:func:`recla.reanalysis.methods.package_basis`),
+        if already built: it depends on the package alone.
 
     Returns
     -------
@@ -205,7 +215,10 @@ def reduce_changed_system(
         raise fault("method", f"is {method!r}; choose from {', '.join(METHODS)}")
     if check:
         check_changed(package, changed)
-    g = METHODS[method](package, changed)
+    if basis is None:
+        g = METHODS[method](package, changed)
+    else:
+        g = for_changed(basis, package, changed, method)
     c = g.coords
     M_r, K_r, C_r = (
         main + g.B.T @ X @ g.B for main, X in ((g.main_M, c.M), (g.main_K, c.K), (g.main_C, c.C))
@@ -228,9 +241,9 @@ def reduce_changed_system(
         )
     to_component = c.T @ g.B @ T
     rounding = (
-        RoundedPart(K=changed.K, unit_roundoff=unit_roundoff(changed.K),
+        RoundedPart(K=changed.K, unit_roundoff=changed.stiffness_roundoff,
                     coordinates=to_component),
-        RoundedPart(K=package.component.K, unit_roundoff=unit_roundoff(package.component.K),
+        RoundedPart(K=package.component.K, unit_roundoff=package.component.stiffness_roundoff,
                     coordinates=g.B @ T),
     )
     cutoff = QUASI_STATIC_FACTOR * max(
@@ -286,6 +299,7 @@ def _solve_reduced(
     h: float,
     damping: DampingRule,
     initial: Initial = "rest",
+    plans: dict[float, ModalRecurrence] | None = None,
 ) -> tuple[Response, Response]:
     """Response of the reduced coordinates to the reduced force (n_r, n_t), and the modal
     response ``Q`` of the reduced system's modes (rigid-body modes first).
@@ -294,13 +308,17 @@ def _solve_reduced(
     static equilibrium with the first force sample, the rigid-body modes from rest. With the
     projected damping the rigid-body modes are integrated apart from the elastic ones
     (:func:`~recla.dynamics.coupled.coupled_recurrence`), exactly as with modal damping.
+    ``plans`` keeps the modal recurrences by time step for the next load case (modal damping).
     """
     modes = reduced.modes
     Phi, Psi = modes.Phi, modes.Psi
     rigid = modes.omega == 0
     if damping == "modal":
-        zeta = nearest_damping(package.frequency_hz, package.zeta, modes.frequency_hz)
-        Q = solve_modal(modes.omega, zeta, Phi.T @ force, h, initial=initial, rigid=rigid)
+        plans = {} if plans is None else plans
+        if h not in plans:
+            zeta = nearest_damping(package.frequency_hz, package.zeta, modes.frequency_hz)
+            plans[h] = modal_recurrence(modes.omega, zeta, h, rigid=rigid)
+        Q = march_modal(plans[h], Phi.T @ force, initial=initial)
     else:
         C = Phi.T @ reduced.C @ Phi
         if _negative_directions(C)[0]:
@@ -326,6 +344,7 @@ def reanalyze(
     method: Method = "projection",
     damping: DampingRule = "modal",
     check: bool = True,
+    basis: Galerkin | None = None,
 ) -> Reanalysis:
     """Predict the coupled response of the system with the ``changed`` component.
 
@@ -358,6 +377,9 @@ def reanalyze(
     check : bool
         Check the changed component against the package first (:func:`check_changed`);
         False only when the caller has already checked this pair.
+    basis : Galerkin, optional
+        The method's :func:`recla.reanalysis.methods.package_basis`, if already built (a sweep
+        builds it once for all its variants).
 
     Returns
     -------
@@ -369,11 +391,12 @@ def reanalyze(
     if not package.loads:
         raise InputError("holds no load case: there is nothing to reanalyze", model="package",
                          dataset="/loads")
-    reduced = reduce_changed_system(package, changed, method, check)
+    reduced = reduce_changed_system(package, changed, method, check, basis)
     responses: dict[str, CaseResponse] = {}
+    plans: dict[float, ModalRecurrence] = {}
     for name, load in package.loads.items():
         force = reduced.force @ np.vstack([load.modal_force, load.static_force])
-        x, Q = _solve_reduced(reduced, package, force, load.dt, damping, load.initial)
+        x, Q = _solve_reduced(reduced, package, force, load.dt, damping, load.initial, plans)
         Phi_r = reduced.modes.Phi[:, reduced.modes.omega == 0]
         rigid = rigid_part(changed, Q.rows(reduced.modes.omega == 0),
                            reduced.to_component @ Phi_r, reduced.to_outputs @ Phi_r)

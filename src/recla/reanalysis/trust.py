@@ -36,7 +36,7 @@ from recla.cms.component import CraigBampton
 from recla.dynamics.modal import splits_cluster
 from recla.errors import NumericalError, ReclaError
 from recla.reanalysis.convergence import load_above, octave_tail
-from recla.reanalysis.methods import Method, chosen_method
+from recla.reanalysis.methods import Galerkin, Method, chosen_method, package_basis
 from recla.reanalysis.solve import DampingRule, Reanalysis, reanalyze
 from recla.results.compare import compare, response_groups
 from recla.values import Value
@@ -237,6 +237,9 @@ class TrustReference(Value):
         :func:`recla.reanalysis.convergence.load_above` of the package.
     highest_hz : float
         The package's highest retained mode (Hz).
+    basis, coarse_basis : Galerkin or None
+        The companion's :func:`recla.reanalysis.methods.package_basis` on the package and on
+        the coarse package (None where that cannot be built: the companion then says why).
     """
 
     coarser_modes: int
@@ -244,6 +247,8 @@ class TrustReference(Value):
     tail: dict[tuple[str, str], float]
     load_above: float
     highest_hz: float
+    basis: Galerkin | None = None
+    coarse_basis: Galerkin | None = None
 
 
 def trust_reference(package: ClaPackage) -> TrustReference:
@@ -258,7 +263,17 @@ def trust_reference(package: ClaPackage) -> TrustReference:
         coarser_modes=n_coarse, coarse=coarse, tail=octave_tail(package),
         load_above=load_above(package),
         highest_hz=float(package.frequency_hz.max(initial=0.0)),
+        basis=_basis(package), coarse_basis=_basis(coarse) if coarse is not None else None,
     )
+
+
+def _basis(package: ClaPackage) -> Galerkin | None:
+    """The companion's basis on ``package``, or None if it cannot be built (the companion's
+    own reanalysis then fails and says why)."""
+    try:
+        return package_basis(package, COMPANION)
+    except ReclaError:
+        return None
 
 
 def companion_results(
@@ -271,26 +286,32 @@ def companion_results(
     """The companion reanalysis at the package's truncation (``best``, if already computed)
     and at the next coarser one (with the residual flexibility of that truncation, where the
     package has it); ``reference`` is the package's :func:`trust_reference`, if computed."""
-    best = best or _companion(package, changed, damping, "at the package's truncation")
+    bases: tuple[Galerkin | None, Galerkin | None] = (None, None)
     if reference is None:
         n_coarse = coarser_truncation(package)
         coarse_package = truncated(package, n_coarse, static=True,
                                    residual=package.residual is not None) if n_coarse else None
     else:
         n_coarse, coarse_package = reference.coarser_modes, reference.coarse
+        bases = reference.basis, reference.coarse_basis
+    best = best or _companion(package, changed, damping, "at the package's truncation",
+                              bases[0])
     if coarse_package is None:
         return best, None
-    return best, _companion(coarse_package, changed, damping, f"cut to {n_coarse} modes")
+    return best, _companion(coarse_package, changed, damping, f"cut to {n_coarse} modes",
+                            bases[1])
 
 
 def _companion(
-    package: ClaPackage, changed: CraigBampton, damping: DampingRule, where: str
+    package: ClaPackage, changed: CraigBampton, damping: DampingRule, where: str,
+    basis: Galerkin | None = None,
 ) -> Reanalysis:
     """The companion reanalysis of ``package``; a failure says which companion failed."""
     try:
         # The pair was checked by the reanalysis assessed (the coarse package has the same
         # component).
-        return reanalyze(package, changed, method=COMPANION, damping=damping, check=False)
+        return reanalyze(package, changed, method=COMPANION, damping=damping, check=False,
+                         basis=basis)
     except ReclaError as error:
         raise NumericalError(
             f"the {COMPANION} companion reanalysis {where} failed: {error.problem}"

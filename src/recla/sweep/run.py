@@ -37,7 +37,6 @@ from recla.errors import InputError, ReclaError
 from recla.io.hdf5 import sha256
 from recla.io.models import read_component
 from recla.io.results import read_package
-from recla.reanalysis.trust import TrustReference, trust_reference
 from recla.sweep.spec import Variant, Variants, read_variants
 from recla.sweep.store import (
     open_parts,
@@ -49,7 +48,7 @@ from recla.sweep.store import (
     sweep_file,
     write_part,
 )
-from recla.sweep.variant import Outcome, SweepOptions, run_batch
+from recla.sweep.variant import Outcome, SweepOptions, prepare, run_batch
 from recla.values import Value
 
 STOP_AFTER = "RECLA_SWEEP_STOP_AFTER"
@@ -185,15 +184,6 @@ def _local_cluster(workers: int, environ: dict[str, Any]) -> Any:
                                 silence_logs=logging.CRITICAL)
 
 
-def _reference(package: ClaPackage) -> TrustReference | None:
-    """The package's trust reference, computed once for every variant; None if it cannot be
-    formed (each variant's indicator then says why, with the verdict "unknown")."""
-    try:
-        return trust_reference(package)
-    except Exception:  # a side computation: each variant forms it again and says why not
-        return None
-
-
 def compute(
     package: ClaPackage,
     tasks: Sequence[Task],
@@ -211,18 +201,18 @@ def compute(
     the number of workers, the start-up time (cluster and package) and the compute time.
     """
     begin = time.perf_counter()
-    reference = _reference(package)
+    prepared = prepare(package, options)
     if workers == 0 and scheduler is None and client is None:
         for task in tasks:
-            for outcome in run_batch(package, (task,), options, reference=reference):
+            for outcome in run_batch(package, (task,), options, prepared=prepared):
                 record(outcome)
         return 0, 0.0, time.perf_counter() - begin
     from distributed import as_completed
 
     with _client(workers, scheduler, client) as (dask, n_workers):
-        shared, shared_reference = dask.scatter([package, reference], broadcast=True)
+        shared, shared_prepared = dask.scatter([package, prepared], broadcast=True)
         start = time.perf_counter()
-        sent = {dask.submit(run_batch, shared, tuple(b), options, reference=shared_reference,
+        sent = {dask.submit(run_batch, shared, tuple(b), options, prepared=shared_prepared,
                             pure=False): b
                 for b in batches(tasks, n_workers, batch_size)}
         futures = list(sent)

@@ -23,10 +23,10 @@ from recla.cla.package import ClaPackage
 from recla.cms.component import CraigBampton
 from recla.cms.recovery import CaseResponse
 from recla.errors import ReclaError
-from recla.reanalysis.methods import Method
+from recla.reanalysis.methods import Galerkin, Method, package_basis
 from recla.reanalysis.predict import PairRule, predict
 from recla.reanalysis.solve import DampingRule
-from recla.reanalysis.trust import TrustReference
+from recla.reanalysis.trust import TrustReference, trust_reference
 from recla.results.peaks import Peaks, case_peaks
 from recla.sweep.spec import Variant, scaled_component
 from recla.values import Value
@@ -112,6 +112,40 @@ class Outcome(Value):
         return cls(name=name, status="failed", error=text, seconds=seconds)
 
 
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Prepared(Value):
+    """What every variant of a sweep shares, built once from the package (:func:`prepare`).
+
+    Attributes
+    ----------
+    basis : Galerkin or None
+        The method's :func:`recla.reanalysis.methods.package_basis`.
+    trust : TrustReference or None
+        The trust indicator's package-only terms
+        (:func:`recla.reanalysis.trust.trust_reference`).
+
+    None where it could not be built: each variant then builds its own and records why it
+    failed, if it does.
+    """
+
+    basis: Galerkin | None = None
+    trust: TrustReference | None = None
+
+
+def prepare(package: ClaPackage, options: SweepOptions) -> Prepared:
+    """Build what every variant shares: the method's basis and the trust indicator's
+    package-only terms (about half a variant's work on the SC-LV model)."""
+    try:
+        basis: Galerkin | None = package_basis(package, options.method)
+    except Exception:  # each variant builds it again, and records the failure
+        basis = None
+    try:
+        trust: TrustReference | None = trust_reference(package)
+    except Exception:  # a side computation: each variant's indicator says why not
+        trust = None
+    return Prepared(basis=basis, trust=trust)
+
+
 def changed_component(package: ClaPackage, variant: Variant,
                       component: CraigBampton | None = None) -> CraigBampton:
     """The variant's changed component: ``component`` (read from its file), or the
@@ -128,7 +162,7 @@ def run_variant(
     variant: Variant,
     options: SweepOptions,
     component: CraigBampton | None = None,
-    reference: TrustReference | None = None,
+    prepared: Prepared | None = None,
 ) -> Outcome:
     """Reanalyse one variant and tabulate its peaks; a failure becomes a failed outcome.
 
@@ -141,12 +175,13 @@ def run_variant(
     options : SweepOptions
     component : CraigBampton, optional
         The changed component of a folder variant, read by the caller.
-    reference : TrustReference, optional
-        The package's :func:`recla.reanalysis.trust.trust_reference`, computed once per sweep
-        (else here). The trust indicator forms only the rows its verdict reads: a sweep
-        records the verdict, the estimate and the explanation, which are the same.
+    prepared : Prepared, optional
+        What the variants share (:func:`prepare`), built once per sweep (else here). The
+        trust indicator forms only the rows its verdict reads: a sweep records the verdict,
+        the estimate and the explanation, which are the same.
     """
     start = time.perf_counter()
+    prepared = prepared or Prepared()
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -154,7 +189,8 @@ def run_variant(
             prediction = predict(package, changed, method=options.method,
                                  damping=options.damping, pair=options.pair,
                                  pair_basis=options.pair_basis, trust=True,
-                                 reference=reference, trust_rows="judged")
+                                 reference=prepared.trust, trust_rows="judged",
+                                 basis=prepared.basis)
     except Exception as error:  # any failure is recorded, and the sweep goes on
         return Outcome.failed(variant.name, error, time.perf_counter() - start)
     result, trust = prediction.result, prediction.trust
@@ -184,7 +220,7 @@ def run_batch(
     batch: tuple[tuple[Variant, CraigBampton | None], ...],
     options: SweepOptions,
     pin_blas: bool = True,
-    reference: TrustReference | None = None,
+    prepared: Prepared | None = None,
 ) -> list[Outcome]:
     """:func:`run_variant` on each ``(variant, component)`` of a batch: one dask task.
 
@@ -193,8 +229,8 @@ def run_batch(
     thread pools.
     """
     if not pin_blas:
-        return [run_variant(package, v, options, c, reference) for v, c in batch]
+        return [run_variant(package, v, options, c, prepared) for v, c in batch]
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=1):
-        return [run_variant(package, v, options, c, reference) for v, c in batch]
+        return [run_variant(package, v, options, c, prepared) for v, c in batch]
