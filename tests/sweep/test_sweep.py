@@ -265,7 +265,7 @@ def test_an_interrupted_sweep_resumes_to_the_same_file(inputs, tmp_path, monkeyp
     folder = parts_folder(tmp_path / "resumed.h5")
     assert not (tmp_path / "resumed.h5").exists()
     assert sorted(p.name for p in folder.iterdir()) == [
-        "heavy-1.npz", "heavy-2.npz", "soft-2.npz", "sweep.json"]
+        "heavy-1.h5", "heavy-2.h5", "soft-2.h5", "sweep.json"]
     # A changed argument or input is refused, and the recorded variants stay.
     status, _, err = run(["sweep", *args[:3], "projection", "--workers", "0", "-o",
                           tmp_path / "resumed.h5"])
@@ -274,7 +274,7 @@ def test_an_interrupted_sweep_resumes_to_the_same_file(inputs, tmp_path, monkeyp
     status, _, err = run(["sweep", args[0], tmp_path / "other.toml", *args[2:], "-o",
                           tmp_path / "resumed.h5"])
     assert status == 2 and "variants_sha256 differ" in err
-    assert len(list(folder.glob("*.npz"))) == 3
+    assert len(list(folder.glob("*.h5"))) == 3
     monkeypatch.delenv(STOP_AFTER)
     status, out, err = run(["sweep", *args, "-o", tmp_path / "resumed.h5"])
     assert status == 0, err
@@ -283,7 +283,7 @@ def test_an_interrupted_sweep_resumes_to_the_same_file(inputs, tmp_path, monkeyp
     assert_same_file(tmp_path / "whole.h5", tmp_path / "resumed.h5")
 
 
-def test_a_tampered_part_file_is_refused_and_never_unpickled(inputs, tmp_path, monkeypatch):
+def test_a_tampered_part_file_is_refused_naming_it(inputs, tmp_path, monkeypatch):
     args = [inputs / "cla.h5", inputs / "spec.toml", "--method", "conversion", "--workers",
             "0", "-o", tmp_path / "s.h5"]
     monkeypatch.setenv(STOP_AFTER, "2")
@@ -291,22 +291,24 @@ def test_a_tampered_part_file_is_refused_and_never_unpickled(inputs, tmp_path, m
     assert status == 130, err
     monkeypatch.delenv(STOP_AFTER)
     folder = parts_folder(tmp_path / "s.h5")
-    part = sorted(folder.glob("*.npz"))[0]
-    # A part holding an object array (a pickle) is refused, not loaded.
-    with open(part, "wb") as handle:
-        np.savez(handle, meta=np.array('{"status": "ok"}'),
-                 **{"peaks/max": np.array([{"a": 1}], dtype=object)})
-    status, out, err = run(["sweep", *args])
-    assert status == 2 and out == "" and len(err.strip().splitlines()) == 1, err
-    assert str(part) in err and "not a readable part file" in err and "Traceback" not in err
-    assert not (tmp_path / "s.h5").exists()
-    for meta, arrays in (('{"status": "ok", "peaks": [["lateral", "recovery/atm", 3]]}', {}),
-                         ('{"status": "ok", "peaks": 5}', {}), ('[1]', {})):
-        with open(part, "wb") as handle:
-            np.savez(handle, meta=np.array(meta), **arrays)
-        status, _, err = run(["sweep", *args])
-        assert status == 2 and str(part) in err and "Traceback" not in err, err
-    part.write_bytes(b"not a zip file")
+    part = sorted(folder.glob("*.h5"))[0]
+    faults = [
+        ('{"status": "ok", "peaks": [["lateral", "recovery/atm", 3]]}', {}),  # rows missing
+        ('{"status": "ok", "peaks": 5}', {}),
+        ("[1]", {}),
+        ("not json", {}),
+        ('{"status": "ok"}', {"peaks/max": np.array([b"text"])}),  # not float64
+    ]
+    for meta, arrays in faults:
+        with h5py.File(part, "w") as f:
+            f.attrs["meta"] = meta
+            for path, data in arrays.items():
+                f.create_dataset(path, data=data)
+        status, out, err = run(["sweep", *args])
+        assert status == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+        assert str(part) in err and "not a readable part file" in err, err
+        assert "Traceback" not in err and not (tmp_path / "s.h5").exists()
+    part.write_bytes(b"not an HDF5 file")
     status, _, err = run(["sweep", *args])
     assert status == 2 and str(part) in err and "remove it" in err
     part.unlink()

@@ -1,12 +1,11 @@
 """A sweep's side folder of finished variants, and the sweep file assembled from it.
 
-While a sweep runs, every finished variant is written as a complete file of its own (NumPy's
-``.npz``, read back without unpickling), atomically, in the side folder ``SWEEP.h5.parts/``
-beside the output::
+While a sweep runs, every finished variant is written as a complete HDF5 file of its own,
+atomically, in the side folder ``SWEEP.h5.parts/`` beside the output::
 
     SWEEP.h5.parts/
         sweep.json        the manifest: hashes of the inputs and the arguments
-        <name>.npz        one per finished variant, ok or failed: what the sweep file's
+        <name>.h5         one per finished variant, ok or failed: what the sweep file's
                           /variants/<name> holds, its peaks concatenated (:func:`part_content`)
 
 A file there is complete or absent (:mod:`recla.io.atomic`), so an interrupted sweep keeps
@@ -32,7 +31,7 @@ import h5py
 import numpy as np
 
 from recla.errors import InputError
-from recla.io.atomic import atomic_file, atomic_folder, write_json
+from recla.io.atomic import atomic_folder, write_json
 from recla.io.hdf5 import Provenance, atomic_output, sha256, stamp, write_labels
 from recla.sweep.spec import Variant
 from recla.sweep.variant import Outcome
@@ -42,7 +41,8 @@ MANIFEST = "sweep.json"
 """The manifest's name in the side folder."""
 
 FORMAT = 2
-"""The side folder's format version, in the manifest (2: part files are ``.npz``)."""
+"""The side folder's format version, in the manifest (2: a part file's attributes in one JSON
+text, its peaks concatenated)."""
 
 
 def parts_folder(output: str | Path) -> Path:
@@ -53,7 +53,7 @@ def parts_folder(output: str | Path) -> Path:
 
 def part_file(folder: Path, name: str) -> Path:
     """The file of variant ``name`` in the side folder."""
-    return folder / f"{name}.npz"
+    return folder / f"{name}.h5"
 
 
 def open_parts(output: str | Path, manifest: Mapping[str, Any]) -> set[str]:
@@ -85,7 +85,7 @@ def open_parts(output: str | Path, manifest: Mapping[str, Any]) -> set[str]:
             f"holds a sweep started with other inputs or arguments ({', '.join(differ)} "
             "differ); re-run with the same ones to resume, or remove the folder to start "
             "again", file=str(folder))
-    return {p.stem for p in folder.glob("*.npz") if not p.name.startswith(".")}
+    return {p.stem for p in folder.glob("*.h5") if not p.name.startswith(".")}
 
 
 COMPACT_BYTES = 32_768
@@ -147,14 +147,14 @@ def part_content(variant: Variant, outcome: Outcome) -> PartContent:
     """What the part file of a finished variant holds, and its sweep file group: ``meta``
     and ``arrays`` (:func:`write_part`).
 
-    The file is NumPy's ``.npz`` (read back with ``allow_pickle=False``): ``meta``, a JSON
-    text of the variant's attributes as in the sweep file's ``/variants/<name>`` (``status``,
-    ``error``, ``trust``, ``trust_estimate``, ``trust_explanation``, ``component_file``,
-    ``component_sha256``), its ``warnings`` and the ``case``, ``group`` and row count of each
+    ``meta`` is a JSON-ready dict of the variant's attributes as in the sweep file's
+    ``/variants/<name>`` (``status``, ``error``, ``trust``, ``trust_estimate``,
+    ``trust_explanation``, ``component_file``, ``component_sha256``), its ``warnings`` and the ``case``, ``group`` and row count of each
     peak group; the arrays ``factors/stiffness``, ``factors/mass``, ``modes/frequency_hz``,
     ``peaks/{max,min,t_max,t_min}`` (every group's rows, concatenated in that order) and, when
-    asked for, ``responses/<case>/...`` as in the sweep file. Writing it costs a fraction of
-    a millisecond, against several for the ninety HDF5 objects of the same variant.
+    asked for, ``responses/<case>/...`` as in the sweep file. A part is then a dozen HDF5
+    objects, about 2 ms to write, against some ninety for the variant's group of the sweep
+    file.
     """
     meta: dict[str, Any] = {"status": outcome.status}
     arrays: dict[str, np.ndarray] = {}
@@ -186,15 +186,16 @@ def part_content(variant: Variant, outcome: Outcome) -> PartContent:
 
 
 def write_part(folder: Path, name: str, content: PartContent) -> None:
-    """Record one finished variant's :func:`part_content`, atomically, as ``<name>.npz`` in
-    the side folder."""
+    """Record one finished variant's :func:`part_content`, atomically, as ``<name>.h5`` in the
+    side folder: the ``meta`` as a JSON text in the root attribute ``meta``, each array as a
+    float64 dataset at its path."""
     meta, arrays = content
-    with atomic_file(part_file(folder, name)) as temporary, open(temporary, "wb") as handle:
-        # Written without pickles (a pickled array fails here, and is refused on reading).
-        np.savez(handle, allow_pickle=False,
-                 **{"meta": np.array(json.dumps(meta)), **arrays})
-
-
+    writer = FastWriter()
+    with atomic_output(part_file(folder, name)) as f:
+        f.attrs["meta"] = json.dumps(meta)
+        for path, data in arrays.items():
+            head, _, leaf = path.rpartition("/")
+            writer.dataset(f.require_group(head).id if head else f.id, leaf, data)
 
 
 def read_part(path: Path) -> PartContent:
@@ -205,14 +206,22 @@ def read_part(path: Path) -> PartContent:
     InputError
         If it is not a readable part file (it was changed after the sweep wrote it).
     """
+    arrays: dict[str, np.ndarray] = {}
+
+    def take(name: str, node: object) -> None:
+        if isinstance(node, h5py.Dataset):
+            if node.dtype != np.float64:
+                raise ValueError(f"{name} is not float64")
+            arrays[name] = node[()]
+
     try:
-        with np.load(path, allow_pickle=False) as npz:
-            arrays = {key: npz[key] for key in npz.files}
-        meta = json.loads(str(arrays.pop("meta")))
+        with h5py.File(path, "r") as f:
+            meta = json.loads(str(f.attrs["meta"]))
+            f.visititems(take)
         if not isinstance(meta, dict) or meta.get("status") not in ("ok", "failed"):
             raise ValueError("no status")
         peak_table(meta, arrays)
-    except (OSError, ValueError, KeyError, TypeError, EOFError) as error:
+    except (OSError, ValueError, KeyError, TypeError) as error:
         raise InputError(f"is not a readable part file ({error}); remove it and re-run to "
                          "compute that variant again", file=str(path)) from None
     return meta, arrays
