@@ -149,12 +149,12 @@ def part_content(variant: Variant, outcome: Outcome) -> PartContent:
 
     ``meta`` is a JSON-ready dict of the variant's attributes as in the sweep file's
     ``/variants/<name>`` (``status``, ``error``, ``trust``, ``trust_estimate``,
-    ``trust_explanation``, ``component_file``, ``component_sha256``), its ``warnings`` and
-    the ``case``, ``group`` and row count of each peak group; the arrays ``factors/stiffness``, ``factors/mass``, ``modes/frequency_hz``,
-    ``peaks/{max,min,t_max,t_min}`` (every group's rows, concatenated in that order) and, when
-    asked for, ``responses/<case>/...`` as in the sweep file. A part is then a dozen HDF5
-    objects, about 4 ms to write, against some ninety for the variant's group of the sweep
-    file.
+    ``trust_explanation``, ``component_file``, ``component_sha256``), its ``warnings`` and the
+    ``case``, ``group`` and row count of each peak group; the arrays ``factors/stiffness``,
+    ``factors/mass``, ``modes/frequency_hz``, ``peaks/{max,min,t_max,t_min}`` (every group's
+    rows, concatenated in that order) and, when asked for, ``responses/<case>/...`` as in the
+    sweep file. A part is then a dozen HDF5 objects, about 4 ms to write, against some ninety
+    for the variant's group of the sweep file.
     """
     meta: dict[str, Any] = {"status": outcome.status}
     arrays: dict[str, np.ndarray] = {}
