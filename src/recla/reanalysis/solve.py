@@ -301,8 +301,9 @@ def _solve_reduced(
     initial: Initial = "rest",
     plans: dict[float, ModalRecurrence] | None = None,
 ) -> tuple[Response, Response]:
-    """Response of the reduced coordinates to the reduced force (n_r, n_t), and the modal
-    response ``Q`` of the reduced system's modes (rigid-body modes first).
+    """The modal response ``Q`` of the reduced system's modes (rigid-body modes first) to the
+    reduced force (n_r, n_t), and ``Q_s`` of its static modes: the reduced coordinates are
+    ``Phi Q + Psi Q_s`` (:func:`recla.dynamics.superposition.superpose`).
 
     Both damping rules start the same way (``initial``): the elastic modes from rest or in
     static equilibrium with the first force sample, the rigid-body modes from rest. With the
@@ -334,7 +335,7 @@ def _solve_reduced(
             )
         Q = solve_coupled(np.eye(Phi.shape[1]), C, np.diag(modes.omega**2), Phi.T @ force, h,
                           initial=initial)
-    return superpose(Q, static_response(Psi.T @ force, h), Phi, Psi), Q
+    return Q, static_response(Psi.T @ force, h)
 
 
 def reanalyze(
@@ -396,13 +397,14 @@ def reanalyze(
     plans: dict[float, ModalRecurrence] = {}
     for name, load in package.loads.items():
         force = reduced.force @ np.vstack([load.modal_force, load.static_force])
-        x, Q = _solve_reduced(reduced, package, force, load.dt, damping, load.initial, plans)
+        Q, Q_s = _solve_reduced(reduced, package, force, load.dt, damping, load.initial,
+                                plans)
+        p, outputs = (superpose(Q, Q_s, T @ reduced.modes.Phi, T @ reduced.modes.Psi)
+                      for T in (reduced.to_component, reduced.to_outputs))
         Phi_r = reduced.modes.Phi[:, reduced.modes.omega == 0]
         rigid = rigid_part(changed, Q.rows(reduced.modes.omega == 0),
                            reduced.to_component @ Phi_r, reduced.to_outputs @ Phi_r)
-        responses[name] = case_response(
-            changed, load.time, x.map(reduced.to_component), x.map(reduced.to_outputs), rigid
-        )
+        responses[name] = case_response(changed, load.time, p, outputs, rigid)
     return Reanalysis(
         method=method, damping=damping, frequency_hz=reduced.frequency_hz, responses=responses,
         chosen_method=chosen_method(package) if method == "auto" else None,
