@@ -357,20 +357,24 @@ def test_histories_only_on_request(inputs, tmp_path):
         assert bool(f.attrs["histories"]) and "responses" not in g["variants/stiff-2"]
 
 
-def test_local_workers_run_with_one_blas_thread_and_glibc_s_own_trim_threshold(monkeypatch):
+def test_local_workers_run_with_one_blas_thread_and_recla_s_allocator_settings(monkeypatch):
     """The environment the sweep's own LocalCluster gives its workers: one BLAS thread, and
-    not dask's MALLOC_TRIM_THRESHOLD_ (which made a variant 2.2 times slower), even after an
-    earlier cluster's nanny copied it into this process's environment."""
+    glibc thresholds that keep a variant's temporaries on the heap instead of dask's
+    MALLOC_TRIM_THRESHOLD_ (which made a variant 2.2 times slower), even after an earlier
+    cluster's nanny copied it into this process's environment, which is given back."""
     import os
 
-    from recla.sweep.run import BLAS_ENVIRONMENT, UNSET_ENVIRONMENT, _client
+    from recla.sweep.run import BLAS_ENVIRONMENT, MALLOC_ENVIRONMENT, _client
 
     def environment() -> dict[str, str | None]:
-        return {name: os.environ.get(name) for name in (*BLAS_ENVIRONMENT, *UNSET_ENVIRONMENT)}
+        return {name: os.environ.get(name) for name in (*BLAS_ENVIRONMENT, *MALLOC_ENVIRONMENT)}
 
     monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")  # as an earlier nanny leaves it
+    monkeypatch.delenv("MALLOC_MMAP_THRESHOLD_", raising=False)
     with _client(1, None, None) as (client, n_workers):
         (seen,) = client.run(environment).values()
     assert os.environ["MALLOC_TRIM_THRESHOLD_"] == "65536"  # this process's is given back
+    assert "MALLOC_MMAP_THRESHOLD_" not in os.environ
     assert n_workers == 1
-    assert seen == {**BLAS_ENVIRONMENT, **dict.fromkeys(UNSET_ENVIRONMENT)}
+    assert seen == {**BLAS_ENVIRONMENT, **MALLOC_ENVIRONMENT}
+    assert int(seen["MALLOC_TRIM_THRESHOLD_"] or 0) > int(seen["MALLOC_MMAP_THRESHOLD_"] or 0)

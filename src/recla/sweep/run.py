@@ -59,13 +59,18 @@ BLAS_ENVIRONMENT = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
                     "OPENBLAS_NUM_THREADS": "1"}
 """Set in every local worker before it starts: one BLAS thread per worker process."""
 
-UNSET_ENVIRONMENT = ("MALLOC_TRIM_THRESHOLD_",)
-"""dask's defaults for its workers that a sweep's local workers start without. dask sets
-``MALLOC_TRIM_THRESHOLD_=65536``, which fixes glibc's trim threshold low and so hands every
-freed temporary array back to the system: a variant's many short-lived arrays of a few MB then
-page-fault afresh each time, and one SC-LV variant took 0.46 s in a worker against 0.18 s in
-the parent process (0.21 s with glibc's own, adaptive threshold)."""
-
+MALLOC_ENVIRONMENT = {"MALLOC_TRIM_THRESHOLD_": str(256 << 20),
+                      "MALLOC_MMAP_THRESHOLD_": str(32 << 20)}
+"""glibc's allocator settings of every local worker, in place of dask's. A variant allocates
+and frees many short-lived arrays of a few MB. dask sets ``MALLOC_TRIM_THRESHOLD_=65536``,
+which hands every freed temporary back to the system, so each new one page-faults afresh: one
+SC-LV variant took 0.46 s in a worker against 0.18 s in the parent process. glibc's own
+adaptive thresholds are not enough either, because a task runs in a worker thread, whose arena
+gives its free top back much sooner than the main thread's heap: the numba march, the recovery
+products and the superposition, which only write fresh arrays, ran 2.8, 3.9 and 1.6 times
+slower there than in process, and a variant about 1.8 times (cProfile on both sides). With
+arrays below 32 MiB kept on the heap and up to 256 MiB of free top kept, a worker runs a
+variant within 10-30 % of the parent process; a worker keeps at most its peak use."""
 Progress = Callable[[int], None]
 """Called with the number of variants just recorded."""
 
@@ -156,15 +161,16 @@ def _client(workers: int, scheduler: str | None, client: Any) -> Iterator[tuple[
         with Client(scheduler) as joined:
             yield joined, len(joined.scheduler_info()["workers"])
         return
-    environ = {**config.get("distributed.nanny.pre-spawn-environ", {}), **BLAS_ENVIRONMENT}
-    for name in UNSET_ENVIRONMENT:
-        environ.pop(name, None)
+    environ = {**config.get("distributed.nanny.pre-spawn-environ", {}), **BLAS_ENVIRONMENT,
+               **MALLOC_ENVIRONMENT}
     # A nanny copies its pre-spawn environment into this process's own (and spawned workers
-    # inherit it), so an earlier cluster's MALLOC_TRIM_THRESHOLD_ is taken out while ours start.
-    held = {name: os.environ.pop(name) for name in UNSET_ENVIRONMENT if name in os.environ}
+    # inherit it): this process's values are held out while the workers start, then put back.
+    held = {name: os.environ.pop(name) for name in MALLOC_ENVIRONMENT if name in os.environ}
     try:
         cluster = _local_cluster(workers, environ)
     finally:
+        for name in MALLOC_ENVIRONMENT:
+            os.environ.pop(name, None)
         os.environ.update(held)
     with cluster, Client(cluster) as local:
         yield local, workers
