@@ -104,42 +104,72 @@ def complex_modes(W: Array, C: Array) -> ComplexModes:
     w_max = np.sqrt(max(float(W.max(initial=0.0)), 0.0))
     sigma = np.sqrt(np.maximum(W, 0.0))
     sigma = np.maximum(sigma, 1e-6 * w_max if w_max > 0 else 1.0)
-    A = np.zeros((2 * ne, 2 * ne))
+    A = np.zeros((2 * ne, 2 * ne), order="F")  # LAPACK's order: overwritten, not copied
     A[:ne, ne:] = np.diag(sigma)
     A[ne:, :ne] = -np.diag(W / sigma)
     A[ne:, ne:] = -C
-    lam_all, U = la.eig(A, overwrite_a=True, check_finite=False)
-    kept = np.flatnonzero(lam_all.imag >= 0)
-    if 2 * kept.size - np.count_nonzero(lam_all.imag == 0) != 2 * ne:
+    work, info = lapack.dgeev_lwork(2 * ne, compute_vl=0, compute_vr=1)
+    lwork = max(int(work) if info == 0 else 0, 8 * ne, 1)  # optimal: blocked reductions
+    wr, wi, _, vr, info = lapack.dgeev(A, compute_vl=0, compute_vr=1, lwork=lwork,
+                                       overwrite_a=1)
+    if info != 0:
+        raise NumericalError(f"the eigen-solution of the damped modes failed (LAPACK dgeev "
+                             f"info {info})", parameter="C")
+    kept = np.flatnonzero(wi >= 0)
+    if 2 * kept.size - np.count_nonzero(wi == 0) != 2 * ne:
         raise NumericalError("the eigenvalues of the damped modes do not come in conjugate "
                              "pairs", parameter="C")
-    lam = lam_all[kept]
-    left, rcond = _left_eigenvectors(U, C, W, sigma, kept)
+    lam = wr[kept] + 1j * wi[kept]
+    right = _kept_eigenvectors(vr, wi, kept)
+    factor = np.where(lam.imag > 0, 2.0, 1.0)
+    left, rcond = _left_eigenvectors(right, factor, vr, wi, C, W, sigma)
     if rcond < DEFECTIVE_RCOND:
         warnings.warn(DefectiveModesWarning(
             f"the complex modes are nearly defective (rcond {rcond:.1e}: coupled critical "
             "damping, or a weakly damped rigid-body mode); expect a loss of accuracy"),
             stacklevel=3)
-    return ComplexModes(lam=lam, right=np.ascontiguousarray(U[:, kept]), left=left,
-                        factor=np.where(lam.imag > 0, 2.0, 1.0), sigma=sigma, rcond=rcond)
+    return ComplexModes(lam=lam, right=right, left=left, factor=factor, sigma=sigma,
+                        rcond=rcond)
 
 
-def _left_eigenvectors(U: CArray, C: Array, W: Array, sigma: Array,
-                       kept: NDArray[np.int64]) -> tuple[CArray, float]:
-    """The rows ``kept`` of ``U^-1`` and ``rcond`` (see :func:`complex_modes`)."""
+def _kept_eigenvectors(vr: Array, wi: Array, kept: NDArray[np.int64]) -> CArray:
+    """The complex eigenvectors ``U[:, kept]`` from LAPACK's real storage: a pair's columns
+    ``j, j + 1`` hold the real and imaginary parts of the one with ``Im lam > 0``."""
+    right = vr[:, kept].astype(np.complex128)
+    pair = wi[kept] > 0
+    right[:, pair] += 1j * vr[:, kept[pair] + 1]
+    return right
+
+
+def _full_eigenvectors(vr: Array, wi: Array) -> CArray:
+    """Every column of ``U`` (conjugate pairs both), as ``scipy.linalg.eig`` returns them."""
+    U = vr.astype(np.complex128)
+    first = np.flatnonzero(wi > 0)
+    U[:, first] += 1j * vr[:, first + 1]
+    U[:, first + 1] = U[:, first].conj()
+    return U
+
+
+def _left_eigenvectors(right: CArray, factor: Array, vr: Array, wi: Array, C: Array, W: Array,
+                       sigma: Array) -> tuple[CArray, float]:
+    """The rows of ``U^-1`` of the kept modes ``right`` and ``rcond`` (see
+    :func:`complex_modes`)."""
     ne = W.size
     scale = np.abs(C).max(initial=0.0)
     symmetric = np.abs(C - C.T).max(initial=0.0) <= DAMPING_SYMMETRY_RTOL * scale
     if symmetric and np.allclose(sigma * sigma, W, rtol=1e-14, atol=0):
-        JU = U.copy()
+        JU = right.copy()
         JU[ne:] *= -1.0
-        dj = np.einsum("ij,ij->j", U, JU)
+        dj = np.einsum("ij,ij->j", right, JU)
         if np.abs(dj).min() > 1e3 * np.finfo(float).eps:
             left_t = JU / dj  # column j: (J u_j) / (u_j^T J u_j)
             x = np.random.default_rng(12345).standard_normal(2 * ne)
-            residual = U @ (left_t.T @ x) - x
+            # U U^-1 x over every mode: a conjugate pair contributes twice the real part
+            residual = (right @ (factor * (left_t.T @ x))).real - x
             if np.abs(residual).max() < LEFT_EIGENVECTOR_RTOL * np.abs(x).max():
-                return np.ascontiguousarray(left_t[:, kept].T), float(np.abs(dj).min())
+                return np.ascontiguousarray(left_t.T), float(np.abs(dj).min())
+    U = _full_eigenvectors(vr, wi)
+    kept = np.flatnonzero(wi >= 0)
     lu = la.lu_factor(U, check_finite=False)
     rcond = float(lapack.zgecon(lu[0], np.abs(U).sum(axis=0).max(), norm="1")[0])
     unit = np.zeros((2 * ne, kept.size), dtype=np.complex128)

@@ -171,6 +171,19 @@ def _modal_basis(M: Array, K: Array, C: Array) -> tuple[Array, Array, Array, Arr
     return omega2, Phi, Phi.T @ M, Phi.T @ C @ Phi, threshold
 
 
+def _times(Phi: Array, X: NDArray[np.complex128], permutation: bool) -> tuple[Array, Array]:
+    """``Phi @ X`` as its real and imaginary parts: two real products (half the flops of a
+    complex one), or a scatter of scaled rows when ``Phi`` is a scaled permutation (diagonal
+    ``M`` and ``K``)."""
+    if not permutation:
+        return Phi @ X.real, Phi @ X.imag
+    rows = np.argmax(Phi != 0, axis=0)  # the one nonzero of each column
+    scaled = X * Phi[rows, np.arange(Phi.shape[1])][:, None]
+    re, im = np.zeros((Phi.shape[0], X.shape[1])), np.zeros((Phi.shape[0], X.shape[1]))
+    re[rows], im[rows] = scaled.real, scaled.imag
+    return re, im
+
+
 def coupled_recurrence(M: ArrayLike, C: ArrayLike, K: ArrayLike, h: float) -> CoupledPlan:
     """Precompute the exact recurrences of ``M x'' + C x' + K x = f``.
 
@@ -242,17 +255,16 @@ def coupled_recurrence(M: ArrayLike, C: ArrayLike, K: ArrayLike, h: float) -> Co
     modes = complex_modes(We, Cq[np.ix_(elastic, elastic)]) if elastic.size else None
     if modes is not None:
         ne = elastic.size
-        Td = Phi_e @ (modes.right[:ne] * modes.factor / modes.sigma[:, None])
-        Tv = Phi_e @ (modes.right[ne:] * modes.factor)
-        Tin = modes.left[:, ne:] @ Phi_e.T
-        E, P, Q = complex_weights(modes.lam, h)
-        left, sigma, rcond = modes.left, modes.sigma, modes.rcond
-        Ta = Tv * modes.lam
+        Td_r, Td_i = _times(Phi_e, modes.right[:ne] * (modes.factor / modes.sigma[:, None]),
+                            diagonal)
+        Tv_r, Tv_i = _times(Phi_e, modes.right[ne:] * modes.factor, diagonal)
+        Tin_r, Tin_i = _times(Phi_e, modes.left[:, ne:].T, diagonal)  # (U^-1[:, ne:] Phi_e^T)^T
+        lam, left, sigma, rcond = modes.lam, modes.left, modes.sigma, modes.rcond
     else:
-        Td = Tv = Ta = np.zeros((n, 0), dtype=np.complex128)
-        Tin = np.zeros((0, n), dtype=np.complex128)
-        E = P = Q = np.zeros(0, dtype=np.complex128)
+        Td_r = Td_i = Tv_r = Tv_i = Tin_r = Tin_i = np.zeros((n, 0))
+        lam = np.zeros(0, dtype=np.complex128)
         left, sigma, rcond = np.zeros((0, 0), dtype=np.complex128), np.zeros(0), 1.0
+    E, P, Q = complex_weights(lam, h)
     coef = np.ascontiguousarray(np.stack([np.stack([x.real, x.imag]) for x in (E, P, Q)]))
 
     C_direct, k_diag, out_a = C, None, None
@@ -264,16 +276,17 @@ def coupled_recurrence(M: ArrayLike, C: ArrayLike, K: ArrayLike, h: float) -> Co
             C_direct = C.copy()
             C_direct[dofs, :] = 0.0
             C_direct[:, dofs] = 0.0
-    else:
-        out_a = np.ascontiguousarray(np.hstack([Ta.real, -Ta.imag]))
+    else:  # Phi_e U_bot diag(lam): Re and -Im of (Tv_r + i Tv_i) lam
+        out_a = np.hstack([Tv_r * lam.real - Tv_i * lam.imag,
+                           -(Tv_r * lam.imag + Tv_i * lam.real)])
     rigid_modes = np.zeros(n, dtype=bool)
     rigid_modes[candidates] = True
     return CoupledPlan(
         h=h, omega2=omega2, rigid=rigid, rigid_modes=rigid_modes, phi_inv=phi_inv,
         phi_t=np.ascontiguousarray(Phi.T), elastic=elastic, coef=coef, left=left, sigma=sigma,
-        win_t=np.ascontiguousarray(np.vstack([Tin.real, Tin.imag, Phi_r.T]).T),
-        out_d=np.ascontiguousarray(np.hstack([Phi_r, Td.real, -Td.imag])),
-        out_v=np.ascontiguousarray(np.hstack([Tv.real, -Tv.imag, Phi_r])),
+        win_t=np.hstack([Tin_r, Tin_i, Phi_r]),
+        out_d=np.hstack([Phi_r, Td_r, -Td_i]),
+        out_v=np.hstack([Tv_r, -Tv_i, Phi_r]),
         out_a=out_a, accel="direct" if diagonal else "modal",
         minv=1.0 / np.diag(M) if _is_diagonal(M) else None,
         minv_full=None if _is_diagonal(M) else Phi @ Phi.T,
