@@ -89,10 +89,18 @@ def complex_modes(W: Array, C: Array) -> ComplexModes:
     contributions are conjugate: only the one with ``Im lam > 0`` is stepped, and twice its
     real part taken.
 
+    *The eigen-solution* is one real LAPACK ``dgeev`` (Hessenberg reduction, Francis QR,
+    right eigenvectors only, optimal workspace), the dominant cost of a coupled set-up: about
+    ``25 (2 ne)^3`` flops, 1.5-2 s at ``ne = 500`` on one core, as much as pyyeti's
+    ``pre_eig`` spends on the same size. LAPACK stores a conjugate pair as the real and
+    imaginary parts of its first vector in two real columns; only the kept vectors are formed
+    as complex (the full complex ``U`` only on the LU path below).
+
     *Left eigenvectors without a factorisation.* For symmetric ``C`` and ``sigma^2 = W``,
     ``J A`` is symmetric for ``J = diag(I, -I)``, so ``J u_j`` is a left eigenvector of
     ``lam_j`` and ``U^-1 = diag(1 / u_j^T J u_j) U^T J`` for distinct eigenvalues. A random
-    probe ``U (U^-1 x) = x`` checks it; on failure (repeated eigenvalues, whose eigenvectors
+    probe ``U (U^-1 x) = x`` checks it (over the kept modes: ``U U^-1 x`` is the sum of
+    ``factor_j Re(u_j (U^-1 x)_j)``); on failure (repeated eigenvalues, whose eigenvectors
     LAPACK returns in no particular basis) or for non-symmetric ``C``, an LU factorisation of
     ``U`` gives the rows kept. ``rcond`` is ``min_j |u_j^T J u_j|`` for unit eigenvectors
     (the reciprocal of the largest eigenvalue condition number) on the first path, LAPACK's

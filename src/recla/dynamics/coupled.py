@@ -348,8 +348,16 @@ def march_coupled(
     Per block of ``T`` samples: ``W = f^T win_t`` (one product), the modal march
     (:func:`recla.dynamics.kernels.march_complex`), then ``d = out_d Y`` and ``v = out_v Y``
     written straight into the outputs, and the acceleration (one more product). Per step
-    that is about ``7 n^2`` multiply-adds for ``n`` elastic modes; the working memory beyond
-    the outputs is two ``T x 2n`` blocks (33 MB at n = 500).
+    that is about ``7 n^2`` multiply-adds for ``n`` elastic modes (``2 n^2`` each for the
+    inputs, ``d`` and ``v``, ``n^2`` for ``C v``), all real GEMMs of ``T`` columns; the
+    working memory beyond the outputs is two ``T x 2n`` blocks (33 MB at n = 500).
+
+    The products are the floor of this march: ``d`` and ``v`` are two independent dense maps
+    of the ``2 n`` modal states, and the inputs a dense map of the ``n`` forces, so no basis of
+    the modes lowers the count (one per pair of 2 x 2 real blocks can only mix columns within
+    a pair). Stacking ``d`` and ``v`` into one product was measured no faster. At 500 modes
+    x 20,000 steps they are 7e10 flops, 1.5-1.7 s at one core's measured DGEMM rate of
+    43-47 GFLOP/s; the stepping loop itself is about 0.09 s.
     """
     check_initial(initial, d0)
     f, batched = batched_force(force, plan.n)
