@@ -283,6 +283,8 @@ def static_response(force: ArrayLike, h: float) -> Response:
     require_shape(f, (None, None), "force")
     if f.shape[1] < 1:
         raise fault("force", "has no time samples")
+    if f.shape[0] == 0:  # no static modes (the common case): nothing to differentiate
+        return Response(d=f.copy(), v=f.copy(), a=f.copy())
     require_finite(f, "force")
     if f.shape[1] < 2:
         return Response(d=f.copy(), v=np.zeros_like(f), a=np.zeros_like(f))

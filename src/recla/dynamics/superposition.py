@@ -38,7 +38,15 @@ def superpose(
     -------
     Response
         Each (n, n_t).
+
+    Notes
+    -----
+    Without static modes (``n_s = 0``, a package without residual vectors) the static terms
+    are skipped rather than formed as zeros: an empty product still writes a full (n, n_t)
+    array and the sum reads it again, which was half this function's time in a sweep.
     """
+    if Psi.shape[1] == 0:
+        return Response(d=Phi @ Q.d, v=Phi @ Q.v, a=Phi @ Q.a)
     return Response(
         d=Phi @ Q.d + Psi @ Q_s.d, v=Phi @ Q.v + Psi @ Q_s.v, a=Phi @ Q.a + Psi @ Q_s.a
     )
