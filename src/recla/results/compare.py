@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from recla.checks import fault
 from recla.cms.recovery import CaseResponse
 from recla.errors import InputError, within
+from recla.results.row_stats import row_deviation
 from recla.values import Value
 
 
@@ -31,12 +32,6 @@ def _ratio(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[np.flo
     out = np.where(num == 0, 0.0, np.inf)
     np.divide(num, den, out=out, where=den != 0)
     return out
-
-
-def _row_peaks(y: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``max |y|`` of each row of (n, n_t), as the larger of ``max y`` and ``-min y``: two
-    passes over ``y`` without the temporary ``|y|``."""
-    return np.maximum(np.max(y, axis=1), -np.min(y, axis=1))
 
 
 def row_max_dev(y: NDArray[np.float64], y_ref: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -162,8 +157,7 @@ def compare(
             if y.size == 0:
                 continue
             # The group's maxima are the largest of the rows'.
-            deviation = _row_peaks(y - y_ref)
-            peak, peak_ref = _row_peaks(y), _row_peaks(y_ref)
+            deviation, peak, peak_ref = row_deviation(y, y_ref)
             top_ref = peak_ref.max()
             rows.append(
                 Deviation(
