@@ -68,10 +68,15 @@ def require_finite(A: Any, where: str) -> None:
 
 def require_shape(A: Any, shape: tuple[int | None, ...], where: str) -> None:
     """Raise unless ``A.shape`` matches ``shape`` (``None`` matches any size)."""
-    actual = tuple(np.shape(A)) if not sp.issparse(A) else A.shape
-    ok = len(actual) == len(shape) and all(
-        s is None or s == a for s, a in zip(shape, actual, strict=True)
-    )
+    # Called on every array of every value built (some 200 times per sweep variant): plain
+    # attribute reads and a loop, no generator.
+    actual = A.shape if isinstance(A, np.ndarray) or sp.issparse(A) else tuple(np.shape(A))
+    ok = len(actual) == len(shape)
+    if ok:
+        for s, a in zip(shape, actual, strict=True):
+            if s is not None and s != a:
+                ok = False
+                break
     if not ok:
         want = "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
         raise fault(where, f"has shape {actual}, expected {want}")
