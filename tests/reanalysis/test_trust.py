@@ -194,3 +194,28 @@ def test_the_truncation_term_is_carried_on_by_the_load_above_the_modes(beams):
     rows = (TrustRow(case="c", group="recovery/atm", spread=0.0, truncation=0.1,
                      extrapolation=0.05, tail=0.01),)
     assert Trust(method="auto", coarser_modes=9, rows=rows).estimate == pytest.approx(0.16)
+
+
+def test_a_step_from_rest_rings_every_octave_of_the_tail_as_hard_as_the_top_one(beams):
+    """docs/accuracy.md (issue 13): under a step applied from rest each undamped moved-up mode
+    starts with its modal force as its acceleration, whatever its frequency, so every octave
+    up to the Nyquist frequency adds the top octave's ``max |phi F|`` at t = 0: the tail is
+    the number of octaves times it. The load's spectrum cannot stop it (a step holds the same
+    content in every octave), and each moved-up mode is already integrated under the load."""
+    from recla.cla.package import ModalLoad
+
+    complete, _, _ = beams
+    package = truncated(complete, 13)  # to 63.5 Hz; octaves from 63.5, 127 and 254 Hz
+    time = np.arange(4000) * DT
+    load = ModalLoad(time=time, modal_force=package.phi_outputs[0][:, None] * np.ones(time.size),
+                     static_force=np.zeros((0, time.size)))
+    step = package.with_(loads={"step": load})
+    f = step.frequency_hz
+    top = (f > f.max() / 2) & (f > 0)
+    assert np.all(step.zeta[top] == 0)
+    phi = step.phi_outputs
+    peak = np.abs(phi @ solve_modal(step.omega, step.zeta, load.modal_force, DT,
+                                    rigid=step.omega == 0).a).max()
+    at_start = np.abs(phi[:, top] @ load.modal_force[top][:, 0]).max()
+    np.testing.assert_allclose(octave_tail(step)[("step", "outputs/a")], 3 * at_start / peak,
+                               rtol=1e-9)
