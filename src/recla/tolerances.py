@@ -148,6 +148,11 @@ LEFT_EIGENVECTOR_RTOL = 1e-10
 fraction on a random probe (``U (U^-1 x) = x``); otherwise (repeated eigenvalues, whose
 eigenvectors LAPACK returns in no particular basis) an LU factorisation gives them."""
 
+PERTURBED_MIN_MODES = 64
+"""From this many elastic modes a coupled system's complex modes are first sought by refinement
+from the undamped modes (:mod:`recla.dynamics.perturbed_modes`), ``dgeev`` the fallback;
+below it ``dgeev`` alone (cheap there, and no iteration's overhead)."""
+
 # --------------------------------------------------------------------------- time series
 
 UNIFORM_RTOL = 1e-6

@@ -15,8 +15,14 @@ import scipy.linalg as la
 from numpy.typing import NDArray
 from scipy.linalg import lapack
 
+from recla.dynamics.perturbed_modes import perturbed_modes
 from recla.errors import NumericalError
-from recla.tolerances import DAMPING_SYMMETRY_RTOL, DEFECTIVE_RCOND, LEFT_EIGENVECTOR_RTOL
+from recla.tolerances import (
+    DAMPING_SYMMETRY_RTOL,
+    DEFECTIVE_RCOND,
+    LEFT_EIGENVECTOR_RTOL,
+    PERTURBED_MIN_MODES,
+)
 from recla.values import Value
 
 Array = NDArray[np.float64]
@@ -61,7 +67,7 @@ class ComplexModes(Value):
         return int(self.lam.size)
 
 
-def complex_modes(W: Array, C: Array) -> ComplexModes:
+def complex_modes(W: Array, C: Array, *, perturbation: bool = True) -> ComplexModes:
     """Diagonalise ``q'' + C q' + W q = g`` in first-order form.
 
     Parameters
@@ -70,6 +76,9 @@ def complex_modes(W: Array, C: Array) -> ComplexModes:
         Modal stiffnesses ``omega^2`` (rad^2/s^2), > 0 except for damped rigid-body modes.
     C : (ne, ne) array
         Modal damping (any: symmetric or not, non-proportional).
+    perturbation : bool
+        Try the refinement from the undamped modes first (see Notes); ``False`` goes
+        straight to ``dgeev``.
 
     Returns
     -------
@@ -96,6 +105,17 @@ def complex_modes(W: Array, C: Array) -> ComplexModes:
     imaginary parts of its first vector in two real columns; only the kept vectors are formed
     as complex (the full complex ``U`` only on the LU path below).
 
+    *Refinement from the undamped modes.* For symmetric ``C``, ``sigma^2 = W`` (no
+    rigid-body mode) and at least :data:`~recla.tolerances.PERTURBED_MIN_MODES` modes,
+    :func:`recla.dynamics.perturbed_modes.perturbed_modes` is tried first: the ``ne``
+    eigenpairs with ``Im lam > 0`` of ``lam^2 x + lam C x + W x = 0`` from each mode's own
+    damping, refined all at once by products, close frequencies solved together; then
+    ``u_j = [sigma x_j; lam_j x_j]`` (unit) and the left eigenvectors from the J-symmetry
+    below. It is accepted only when every residual ``||A u_j - lam_j u_j||`` is at the level
+    ``dgeev`` attains and the probe below passes; otherwise (a mode near critical damping, a
+    large cluster of strongly coupled modes, no convergence within a few steps) ``dgeev``
+    is used. About 3x cheaper than ``dgeev`` at ``ne = 500`` (docs/benchmarks.md).
+
     *Left eigenvectors without a factorisation.* For symmetric ``C`` and ``sigma^2 = W``,
     ``J A`` is symmetric for ``J = diag(I, -I)``, so ``J u_j`` is a left eigenvector of
     ``lam_j`` and ``U^-1 = diag(1 / u_j^T J u_j) U^T J`` for distinct eigenvalues. A random
@@ -112,6 +132,40 @@ def complex_modes(W: Array, C: Array) -> ComplexModes:
     w_max = np.sqrt(max(float(W.max(initial=0.0)), 0.0))
     sigma = np.sqrt(np.maximum(W, 0.0))
     sigma = np.maximum(sigma, 1e-6 * w_max if w_max > 0 else 1.0)
+    found = None
+    if perturbation and ne >= PERTURBED_MIN_MODES and _j_symmetric(C, W, sigma):
+        found = _perturbed(W, C, sigma)
+    if found is None:
+        found = _dense(W, C, sigma)
+    lam, right, factor, left, rcond = found
+    if rcond < DEFECTIVE_RCOND:
+        warnings.warn(DefectiveModesWarning(
+            f"the complex modes are nearly defective (rcond {rcond:.1e}: coupled critical "
+            "damping, or a weakly damped rigid-body mode); expect a loss of accuracy"),
+            stacklevel=3)
+    return ComplexModes(lam=lam, right=right, left=left, factor=factor, sigma=sigma,
+                        rcond=rcond)
+
+
+def _perturbed(W: Array, C: Array, sigma: Array
+               ) -> tuple[CArray, CArray, Array, CArray, float] | None:
+    """The modes by :func:`~recla.dynamics.perturbed_modes.perturbed_modes`, or ``None``."""
+    pairs = perturbed_modes(W, C)
+    if pairs is None:
+        return None
+    lam, X = pairs
+    right = np.vstack([sigma[:, None] * X, X * lam])
+    right /= np.linalg.norm(right, axis=0)
+    factor = np.full(lam.size, 2.0)
+    left = _j_left(right, factor)
+    if left is None:
+        return None
+    return lam, right, factor, left[0], left[1]
+
+
+def _dense(W: Array, C: Array, sigma: Array) -> tuple[CArray, CArray, Array, CArray, float]:
+    """The modes from one real ``dgeev`` of the state matrix (see :func:`complex_modes`)."""
+    ne = W.size
     A = np.zeros((2 * ne, 2 * ne), order="F")  # LAPACK's order: overwritten, not copied
     A[:ne, ne:] = np.diag(sigma)
     A[ne:, :ne] = -np.diag(W / sigma)
@@ -131,13 +185,7 @@ def complex_modes(W: Array, C: Array) -> ComplexModes:
     right = _kept_eigenvectors(vr, wi, kept)
     factor = np.where(lam.imag > 0, 2.0, 1.0)
     left, rcond = _left_eigenvectors(right, factor, vr, wi, C, W, sigma)
-    if rcond < DEFECTIVE_RCOND:
-        warnings.warn(DefectiveModesWarning(
-            f"the complex modes are nearly defective (rcond {rcond:.1e}: coupled critical "
-            "damping, or a weakly damped rigid-body mode); expect a loss of accuracy"),
-            stacklevel=3)
-    return ComplexModes(lam=lam, right=right, left=left, factor=factor, sigma=sigma,
-                        rcond=rcond)
+    return lam, right, factor, left, rcond
 
 
 def _kept_eigenvectors(vr: Array, wi: Array, kept: NDArray[np.int64]) -> CArray:
@@ -158,24 +206,40 @@ def _full_eigenvectors(vr: Array, wi: Array) -> CArray:
     return U
 
 
+def _j_symmetric(C: Array, W: Array, sigma: Array) -> bool:
+    """Whether ``J A`` is symmetric: ``C`` symmetric and ``sigma^2 = W``."""
+    scale = np.abs(C).max(initial=0.0)
+    symmetric = np.abs(C - C.T).max(initial=0.0) <= DAMPING_SYMMETRY_RTOL * scale
+    return bool(symmetric and np.allclose(sigma * sigma, W, rtol=1e-14, atol=0))
+
+
+def _j_left(right: CArray, factor: Array) -> tuple[CArray, float] | None:
+    """The rows of ``U^-1`` of the kept modes from the J-symmetry and ``rcond``, or ``None``
+    when they fail the probe (see :func:`complex_modes`)."""
+    ne = right.shape[0] // 2
+    JU = right.copy()
+    JU[ne:] *= -1.0
+    dj = np.einsum("ij,ij->j", right, JU)
+    if np.abs(dj).min() <= 1e3 * np.finfo(float).eps:
+        return None
+    left_t = JU / dj  # column j: (J u_j) / (u_j^T J u_j)
+    x = np.random.default_rng(12345).standard_normal(2 * ne)
+    # U U^-1 x over every mode: a conjugate pair contributes twice the real part
+    residual = (right @ (factor * (left_t.T @ x))).real - x
+    if np.abs(residual).max() >= LEFT_EIGENVECTOR_RTOL * np.abs(x).max():
+        return None
+    return np.ascontiguousarray(left_t.T), float(np.abs(dj).min())
+
+
 def _left_eigenvectors(right: CArray, factor: Array, vr: Array, wi: Array, C: Array, W: Array,
                        sigma: Array) -> tuple[CArray, float]:
     """The rows of ``U^-1`` of the kept modes ``right`` and ``rcond`` (see
     :func:`complex_modes`)."""
     ne = W.size
-    scale = np.abs(C).max(initial=0.0)
-    symmetric = np.abs(C - C.T).max(initial=0.0) <= DAMPING_SYMMETRY_RTOL * scale
-    if symmetric and np.allclose(sigma * sigma, W, rtol=1e-14, atol=0):
-        JU = right.copy()
-        JU[ne:] *= -1.0
-        dj = np.einsum("ij,ij->j", right, JU)
-        if np.abs(dj).min() > 1e3 * np.finfo(float).eps:
-            left_t = JU / dj  # column j: (J u_j) / (u_j^T J u_j)
-            x = np.random.default_rng(12345).standard_normal(2 * ne)
-            # U U^-1 x over every mode: a conjugate pair contributes twice the real part
-            residual = (right @ (factor * (left_t.T @ x))).real - x
-            if np.abs(residual).max() < LEFT_EIGENVECTOR_RTOL * np.abs(x).max():
-                return np.ascontiguousarray(left_t.T), float(np.abs(dj).min())
+    if _j_symmetric(C, W, sigma):
+        found = _j_left(right, factor)
+        if found is not None:
+            return found
     U = _full_eigenvectors(vr, wi)
     kept = np.flatnonzero(wi >= 0)
     lu = la.lu_factor(U, check_finite=False)
