@@ -4,6 +4,7 @@ Run::
 
     .venv/bin/python benchmarks/integrator_benchmarks.py            # BLAS and numba: 1 thread
     .venv/bin/python benchmarks/integrator_benchmarks.py --quick    # small sizes, a smoke run
+    .venv/bin/python benchmarks/integrator_benchmarks.py --coupled-only  # the coupled rows
 
 Each side is timed whole, set-up plus solve (``SolveUnc(...)`` and ``.tsolve`` against one
 :func:`recla.dynamics.integrate.solve_modal` or ``solve_coupled`` call), best of ``--repeats``
@@ -32,6 +33,8 @@ def _arguments() -> argparse.Namespace:
     parser.add_argument("--threads", type=int, default=1, help="BLAS and numba threads")
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--quick", action="store_true", help="small sizes (smoke run)")
+    parser.add_argument("--coupled-only", action="store_true",
+                        help="only the coupled 500-mode rows")
     args = parser.parse_args()
     want = str(args.threads)
     if any(os.environ.get(v) != want for v in _THREAD_VARIABLES):
@@ -193,8 +196,25 @@ def batch(n: int, n_t: int, n_cases: int, repeats: int) -> dict[str, Any]:
                                          / n_cases, 0.0))
 
 
+def dgeev_only(call: Callable[[], Any]) -> Callable[[], Any]:
+    """``call`` with the complex modes from ``dgeev`` alone (the set-up before the refinement
+    from the undamped modes), for a before/after in one run."""
+    from recla.dynamics import complex_modes as module
+
+    def wrapped() -> Any:
+        saved = module.PERTURBED_MIN_MODES
+        module.PERTURBED_MIN_MODES = 1 << 62
+        try:
+            return call()
+        finally:
+            module.PERTURBED_MIN_MODES = saved
+
+    return wrapped
+
+
 def coupled(n: int, n_t: int, repeats: int) -> list[dict[str, Any]]:
-    """solve_coupled against SolveUnc(pre_eig=True), whole and per case (set-up reused)."""
+    """solve_coupled against SolveUnc(pre_eig=True), whole and per case (set-up reused), and
+    the same with the complex modes from dgeev alone (before/after)."""
     from pyyeti import ode
 
     M, C, K, f, h = coupled_problem(n, n_t)
@@ -202,7 +222,15 @@ def coupled(n: int, n_t: int, repeats: int) -> list[dict[str, Any]]:
     def peer() -> Any:
         return ode.SolveUnc(M, C, K, h, order=1, pre_eig=True).tsolve(f)
 
-    wall, outs, cpu = timed([lambda: solve_coupled(M, C, K, f, h), peer], repeats)
+    old = dgeev_only(lambda: solve_coupled(M, C, K, f, h))
+    wall3, outs3, cpu3 = timed([lambda: solve_coupled(M, C, K, f, h), peer, old], repeats)
+    wall, outs, cpu = wall3[:2], outs3[:2], cpu3[:2]
+    setup, _, setup_cpu = timed([lambda: coupled_recurrence(M, C, K, h),
+                                 dgeev_only(lambda: coupled_recurrence(M, C, K, h))], repeats)
+    print(f"  coupled set-up (coupled_recurrence): {setup[0]:.3g} s ({setup_cpu[0]:.3g} s CPU) "
+          f"against {setup[1]:.3g} s ({setup_cpu[1]:.3g} s CPU) with dgeev alone; whole "
+          f"with dgeev alone {wall3[2]:.4g} s ({cpu3[2]:.4g} s CPU), "
+          f"{wall3[1] / wall3[2]:.2f}x pyyeti, agreement {agreement(outs3[2], outs3[1]):.1e}")
     memory = (peak_mb(lambda: solve_coupled(M, C, K, f, h)), peak_mb(peer))
     solver = ode.SolveUnc(M, C, K, h, order=1, pre_eig=True)
     plan = coupled_recurrence(M, C, K, h)
@@ -276,23 +304,26 @@ def table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def main(quick: bool, repeats: int) -> None:
-    """Every row, printed as a Markdown table."""
+def main(quick: bool, repeats: int, coupled_only: bool = False) -> None:
+    """Every row (or the coupled ones), printed as a Markdown table."""
     n, n_t = (100, 2000) if quick else (500, 20_000)
     repeats = 1 if quick else repeats
     start = time.perf_counter()
     compiled = warmup()
     print(f"numba kernels: {'yes' if compiled else 'no'} (warm-up "
           f"{time.perf_counter() - start:.2f} s); load average {os.getloadavg()[0]:.2f}")
-    rows = uncoupled(n, n_t, repeats)
-    rows.append(batch(n, n_t // 4, 8, repeats))
-    rows += coupled(n, n_t, repeats)
-    rows.append(sclv(2.0, repeats))
-    if not quick:
-        rows.append(sclv(20.0, repeats))
+    if coupled_only:
+        rows = coupled(n, n_t, repeats)
+    else:
+        rows = uncoupled(n, n_t, repeats)
+        rows.append(batch(n, n_t // 4, 8, repeats))
+        rows += coupled(n, n_t, repeats)
+        rows.append(sclv(2.0, repeats))
+        if not quick:
+            rows.append(sclv(20.0, repeats))
     print(f"load average at the end {os.getloadavg()[0]:.2f}\n")
     print(table(rows))
 
 
 if __name__ == "__main__":
-    main(ARGS.quick, ARGS.repeats)
+    main(ARGS.quick, ARGS.repeats, ARGS.coupled_only)
