@@ -43,6 +43,10 @@ the others (their splitting then resolved)."""
 SINGLE_UNTIL = 1e-2
 """Refinements run in single precision while the largest correction exceeds this."""
 
+MIXED_UNTIL = 1e-6
+"""Then the residual in double precision and its products in single, while the largest
+correction exceeds this; then all in double precision."""
+
 RESIDUAL_RTOL = 256 * np.finfo(float).eps
 """Accept when every ``||A u_j - lam_j u_j|| <= RESIDUAL_RTOL ||A||_1 ||u_j||``."""
 
@@ -99,9 +103,14 @@ def perturbed_modes(W: Array, C: Array) -> tuple[CArray, CArray] | None:
     step's products are block-diagonal ones. Afterwards the cluster's splitting is resolved and
     its modes are corrected like the others; a correction above 1 declines the path.
 
-    *Precision.* While the largest correction exceeds :data:`SINGLE_UNTIL` the products run in
-    single precision (half the time; the residual's rounding there, about ``1e-7 w^2``, caps
-    the corrections' accuracy near ``1e-4``), then in double precision.
+    *Precision.* While the largest correction exceeds :data:`SINGLE_UNTIL` everything runs in
+    single precision (half the time; the residual's rounding there, about ``1e-7 w^2`` from
+    the cancellation of terms of size ``w^2``, caps the corrections' accuracy near ``1e-4``).
+    Then the residual is formed in double precision and only its products (``X^T R``, ``X E``)
+    in single, which costs each correction a relative error of about ``1e-7``, not an
+    absolute floor, until it falls below :data:`MIXED_UNTIL`; then all in double precision.
+    Measured at ``ne = 500``: 0.48 s of CPU against 0.53 s with no mixed phase, 1.9 s for
+    ``dgeev``.
 
     *Acceptance.* In state form ``u_j = [sigma x_j; lam_j x_j]`` the residual ``A u_j -
     lam_j u_j`` is exactly ``[0; -r_j]``; every mode must reach ``||r_j|| <=``
@@ -122,31 +131,38 @@ def perturbed_modes(W: Array, C: Array) -> tuple[CArray, CArray] | None:
         return None
     a_norm = float(np.sqrt(W.max()) + np.abs(C).sum(axis=0).max())
     X: CArray = np.eye(ne, dtype=np.complex128)
-    single, first, ritz = True, True, RITZ_STEPS
+    phase, first, ritz = "single", True, RITZ_STEPS
     C32, W32 = C.astype(np.float32), W.astype(np.float32)
     for _ in range(MAX_ITER):
         X /= np.linalg.norm(X, axis=0)
-        Xw: AnyArray = X.astype(np.complex64) if single else X
-        Cw: AnyArray = C32 if single else C
-        Ww: AnyArray = W32 if single else W
+        # the residual's precision (cancellation of terms of size w^2), then the products'
+        Xr: AnyArray = X.astype(np.complex64) if phase == "single" else X
+        Cr: AnyArray = C32 if phase == "single" else C
+        Wr: AnyArray = W32 if phase == "single" else W
         # C X as one real product: a complex array's memory is its interleaved real form
-        CX: AnyArray = Cw.astype(Xw.dtype) if first else (Cw @ Xw.view(Cw.dtype)).view(Xw.dtype)
-        if ritz > 0 and not _ritz(Xw, CX, lam, W, runs):
+        CX: AnyArray = Cr.astype(Xr.dtype) if first else (Cr @ Xr.view(Cr.dtype)).view(Xr.dtype)
+        if ritz > 0 and not _ritz(Xr, CX, lam, W, runs):
             return None
-        lw: AnyArray = lam.astype(Xw.dtype)
-        R = Ww[:, None] * Xw
-        R += CX * lw
-        R += Xw * (lw * lw)
-        if not single:
+        lr: AnyArray = lam.astype(Xr.dtype)
+        R = Wr[:, None] * Xr
+        R += CX * lr
+        R += Xr * (lr * lr)
+        if phase != "single":
             u_norm = np.sqrt(W + np.abs(lam) ** 2)  # ||[sigma x; lam x]|| for unit x
             if np.all(np.linalg.norm(R, axis=0) <= RESIDUAL_RTOL * a_norm * u_norm):
                 back = np.empty_like(order)
                 back[order] = np.arange(ne)
                 return lam[back], X[np.ix_(back, back)]
-        P = _block_product(Xw.T, R, runs) if first else Xw.T @ R
-        g = np.einsum("ij,ij->j", Xw, Xw)
-        cc = np.einsum("ij,ij->j", Xw, CX)
-        ww = np.einsum("ij,ij->j", Xw, Ww[:, None] * Xw)
+        if phase == "mixed":
+            Xp, R, CX = (x.astype(np.complex64) for x in (Xr, R, CX))
+            Wp: AnyArray = W32
+        else:
+            Xp, Wp = Xr, Wr
+        lw: AnyArray = lam.astype(Xp.dtype)
+        P = _block_product(Xp.T, R, runs) if first else Xp.T @ R
+        g = np.einsum("ij,ij->j", Xp, Xp)
+        cc = np.einsum("ij,ij->j", Xp, CX)
+        ww = np.einsum("ij,ij->j", Xp, Wp[:, None] * Xp)
         delta = -np.diag(P) / (2 * lw * g + cc)
         D = np.multiply.outer(g, lw * lw)
         D += np.multiply.outer(cc, lw)
@@ -164,12 +180,15 @@ def perturbed_modes(W: Array, C: Array) -> tuple[CArray, CArray] | None:
         step = float(np.abs(E).max(initial=0.0))
         if not np.isfinite(step) or step > 1.0:
             return None
-        X = (Xw + (_block_product(Xw, E, runs) if first else Xw @ E)).astype(np.complex128)
+        X = Xr.astype(np.complex128) + (_block_product(Xp, E, runs) if first else Xp @ E)
         first, ritz = False, ritz - 1
         lam = lam + delta
         if np.any(lam.imag <= IMAG_MARGIN * np.abs(lam)):
             return None
-        single = single and step >= SINGLE_UNTIL
+        if phase == "single" and step < SINGLE_UNTIL:
+            phase = "mixed"
+        if phase == "mixed" and step < MIXED_UNTIL:
+            phase = "double"
     return None
 
 
