@@ -98,7 +98,7 @@ def complex_modes(W: Array, C: Array, *, perturbation: bool = True) -> ComplexMo
     contributions are conjugate: only the one with ``Im lam > 0`` is stepped, and twice its
     real part taken.
 
-    *The eigen-solution* is one real LAPACK ``dgeev`` (Hessenberg reduction, Francis QR,
+    *The dense eigen-solution* is one real LAPACK ``dgeev`` (Hessenberg reduction, Francis QR,
     right eigenvectors only, optimal workspace), the dominant cost of a coupled set-up: about
     ``25 (2 ne)^3`` flops, 1.5-2 s at ``ne = 500`` on one core, as much as pyyeti's
     ``pre_eig`` spends on the same size. LAPACK stores a conjugate pair as the real and
@@ -114,7 +114,8 @@ def complex_modes(W: Array, C: Array, *, perturbation: bool = True) -> ComplexMo
     below. It is accepted only when every residual ``||A u_j - lam_j u_j||`` is at the level
     ``dgeev`` attains and the probe below passes; otherwise (a mode near critical damping, a
     large cluster of strongly coupled modes, no convergence within a few steps) ``dgeev``
-    is used. About 3x cheaper than ``dgeev`` at ``ne = 500`` (docs/benchmarks.md).
+    is used. At ``ne = 500`` it takes 0.5 s of CPU against 1.9 s for ``dgeev`` (0.04 s
+    against 0.11 s for the 173 elastic modes of the SC-LV system; docs/benchmarks.md).
 
     *Left eigenvectors without a factorisation.* For symmetric ``C`` and ``sigma^2 = W``,
     ``J A`` is symmetric for ``J = diag(I, -I)``, so ``J u_j`` is a left eigenvector of
