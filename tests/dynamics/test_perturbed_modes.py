@@ -178,3 +178,18 @@ def test_solve_coupled_on_the_new_path_matches_pyyeti(monkeypatch: pytest.Monkey
     for q in "dva":
         x, y = getattr(ours, q), getattr(ref, q)
         assert np.abs(x - y).max() < 1e-10 * np.abs(y).max()
+
+
+def test_two_identical_subsystems_stay_exact() -> None:
+    """Every eigenvalue double (two uncoupled copies of one system): whichever path takes it
+    (a Ritz basis of each double pair, or dgeev and its LU fallback), the modes invert."""
+    rng = np.random.default_rng(21)
+    omega = np.sort(2 * np.pi * rng.uniform(0.5, 60.0, 40))
+    C1 = modal_damping(omega, 0.02, 22)
+    W = np.r_[omega, omega] ** 2
+    C = la.block_diag(C1, C1)
+    modes = complex_modes(W, C)
+    check_inverse(modes)
+    ref = la.eigvals(state_matrix(W, C))
+    ref = np.sort_complex(ref[ref.imag > 0])
+    assert np.abs(np.sort_complex(modes.lam) - ref).max() < 1e-12 * np.abs(ref).max()

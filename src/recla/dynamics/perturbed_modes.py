@@ -117,6 +117,12 @@ def perturbed_modes(W: Array, C: Array) -> tuple[CArray, CArray] | None:
     :data:`RESIDUAL_RTOL` ``||A||_1 ||u_j||``, the backward error ``dgeev`` attains, within
     :data:`MAX_ITER` steps.
     """
+    with np.errstate(all="ignore"):  # a zero or overflowing denominator declines below
+        return _refine(W, C)
+
+
+def _refine(W: Array, C: Array) -> tuple[CArray, CArray] | None:
+    """:func:`perturbed_modes` without floating-point warnings."""
     ne = W.size
     if ne == 0 or W.min() <= 0:
         return None
@@ -207,6 +213,7 @@ def _clusters(W: Array, C: Array, lam: CArray) -> list[tuple[int, int]]:
     q = lam[None, :] ** 2 + lam[None, :] * np.diag(C)[:, None] + W[:, None]
     np.fill_diagonal(q, 1.0)
     mixing = np.abs(lam[None, :] * C) / np.abs(q)
+    mixing[np.isnan(mixing)] = np.inf  # 0 / 0: one frequency and damping, kept together
     np.fill_diagonal(mixing, 0.0)
     strong = sp.csr_matrix(np.maximum(mixing, mixing.T) > CLUSTER_COUPLING)
     _, label = connected_components(strong, directed=False)
