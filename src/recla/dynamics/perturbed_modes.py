@@ -91,7 +91,11 @@ def perturbed_modes(W: Array, C: Array) -> tuple[CArray, CArray] | None:
     neglected part is ``x_i^T Q(lam_j) x_k = (lam_j - lam_i)(lam_j - lam_k) x_i^T x_k``
     (from ``x_i^T ((lam_i + lam_k) I + C) x_k = 0``), small with the non-orthogonality
     ``x_i^T x_k`` of the modes: the error falls by about the square while it exceeds that
-    mixing and by a factor of about 100 per step below it (measured at ``ne = 500``).
+    mixing and by a factor of about 100 per step below it (measured at ``ne = 500``). The
+    scheme follows the idea of iterative perturbation theory for nearly diagonal matrices
+    (Kenmoe et al. 2020, "A fast method for computing eigenvectors of nearly diagonal
+    matrices"), applied to the quadratic problem directly, with Newton's corrections in place
+    of the fixed-point map, so that close frequencies need the clusters below, not more steps.
 
     *Clusters.* Within a cluster the first-order denominators are small: for the first
     :data:`RITZ_STEPS` steps ``e_ij`` is set to zero there and the cluster's modes are
