@@ -29,6 +29,21 @@ FILE_POINTS = [p for p in HOOK_POINTS if not p.startswith(("folder-", "together-
 """The points every file write passes (``together-complete`` only a group of outputs)."""
 
 
+def _default_signals() -> None:
+    """In the child: SIGINT's default action (a shell's background job inherits it ignored,
+    and Python then never raises KeyboardInterrupt)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+@pytest.fixture(autouse=True)
+def _sigint_raises():
+    """In this process, for the commands run in it: SIGINT raises KeyboardInterrupt even when
+    the suite was started as a shell's background job (which inherits SIGINT ignored)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 @pytest.fixture(scope="module")
 def files(tmp_path_factory) -> dict[str, Path]:
     return shared(tmp_path_factory)
@@ -74,7 +89,7 @@ def test_a_signal_at_each_point_of_a_write_leaves_nothing(d, point, signum):
     before = snapshot(d)
     hook = f"{point}:{signal.Signals(signum).name}"
     done = subprocess.run(_reanalyze(d), capture_output=True, text=True, env=_env(hook),
-                          timeout=120)
+                          timeout=120, preexec_fn=_default_signals)
     _check_clean(d, before, done, signum)
 
 
@@ -84,7 +99,8 @@ def test_a_signal_from_outside_while_the_writer_waits(d, signum):
     temporary, sends the signal, and the temporary is gone."""
     before = snapshot(d)
     process = subprocess.Popen(_reanalyze(d), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True, env=_env("hdf5-written:pause"))
+                               text=True, env=_env("hdf5-written:pause"),
+                               preexec_fn=_default_signals)
     try:
         assert process.stderr is not None
         line = process.stderr.readline()
@@ -164,12 +180,6 @@ def test_a_signal_during_the_folder_swap_waits_until_it_is_whole(tmp_path):
 
 
 # --------------------------------------------------------------------------- the newer commands
-
-
-def _default_signals() -> None:
-    """In the child: SIGINT's default action (a shell's background job inherits it ignored,
-    and Python then never raises KeyboardInterrupt)."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def _interrupted(folder: Path, argv: list[object], hook: str, monkeypatch,
