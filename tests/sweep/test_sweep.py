@@ -361,7 +361,8 @@ def test_local_workers_run_with_one_blas_thread_and_recla_s_allocator_settings(m
     """The environment the sweep's own LocalCluster gives its workers: one BLAS thread, and
     glibc thresholds that keep a variant's temporaries on the heap instead of dask's
     MALLOC_TRIM_THRESHOLD_ (which made a variant 2.2 times slower), even after an earlier
-    cluster's nanny copied it into this process's environment, which is given back."""
+    cluster's nanny copied it into this process's environment, which is given back; and
+    without dask's statistical profiler (10 % of a variant's time in a worker)."""
     import os
 
     from recla.sweep.run import BLAS_ENVIRONMENT, MALLOC_ENVIRONMENT, _client
@@ -373,6 +374,9 @@ def test_local_workers_run_with_one_blas_thread_and_recla_s_allocator_settings(m
     monkeypatch.delenv("MALLOC_MMAP_THRESHOLD_", raising=False)
     with _client(1, None, None) as (client, n_workers):
         (seen,) = client.run(environment).values()
+        (profiled,) = client.run(lambda dask_worker: "profile" in dask_worker.periodic_callbacks
+                                 ).values()
+    assert not profiled  # dask's stack sampler, for a dashboard the cluster does not serve
     assert os.environ["MALLOC_TRIM_THRESHOLD_"] == "65536"  # this process's is given back
     assert "MALLOC_MMAP_THRESHOLD_" not in os.environ
     assert n_workers == 1

@@ -71,6 +71,13 @@ products and the superposition, which only write fresh arrays, ran 2.8, 3.9 and 
 slower there than in process, and a variant about 1.8 times (cProfile on both sides). With
 arrays below 32 MiB kept on the heap and up to 256 MiB of free top kept, a worker runs a
 variant within 10-30 % of the parent process; a worker keeps at most its peak use."""
+
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+"""dask settings of every local worker. dask's statistical profiler samples each worker
+thread's stack every 10 ms for the dashboard, which a sweep's cluster does not serve
+(``dashboard_address=None``): with it, one SC-LV variant took 44-48 ms in a lone worker,
+without it 40-43 ms (35 ms in process)."""
+
 Progress = Callable[[int], None]
 """Called with the number of variants just recorded."""
 
@@ -184,7 +191,7 @@ def _local_cluster(workers: int, environ: dict[str, Any]) -> Any:
     with warnings.catch_warnings():
         # The scheduler's HTTP routes move to another port when 8787 is taken: no matter.
         warnings.filterwarnings("ignore", message="Port .* is already in use")
-        with config.set({"distributed.nanny.pre-spawn-environ": environ}):
+        with config.set({"distributed.nanny.pre-spawn-environ": environ, **WORKER_CONFIG}):
             return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                 host="127.0.0.1", dashboard_address=None,
                                 silence_logs=logging.CRITICAL)
