@@ -6,21 +6,26 @@ sweeps Monte Carlo variants of its spacecraft (every mode's stiffness uniform in
 modes 1-3's mass lognormal with sigma 0.05) by the conversion method, with the trust verdict:
 
 1. 200 variants on one worker, then on two (``LocalCluster``, one thread each): the ratio of
-   the computing phases (cluster start-up reported apart), beside the control: what two
+   the computing phases (cluster start-up reported apart), beside two controls: what two
    pure-Python processes get against one on the machine at that moment (2.0 on two free
-   cores);
+   cores), and what two processes each running the same variants in a plain loop (no dask, no
+   recording) get against one;
 2. ``--variants`` variants on two workers, end to end (reading, cluster, computing, recording,
    assembly), with the time per variant and dask's overhead: the workers' wall time not spent
    in the variants themselves, per variant.
 
-It prints the machine's load (``os.getloadavg``) before each row: the machine is shared, and
-the figures move with it. Both sweeps' files are checked to agree on the variants they share.
+Each sweep row also gives the command's own CPU per variant (``getrusage`` of this process:
+reading, preparing, recording, and dask's scheduler, client and nannies), the serial part
+that two workers share their cores with. It prints the machine's load (``os.getloadavg``)
+before each row: the machine is shared, and the figures move with it. Both sweeps' files
+are checked to agree on the variants they share.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -66,6 +71,53 @@ def parallelism() -> float:
     return 2 * alone / both
 
 
+VARIANT_LOOP = """
+import sys, time
+import numpy as np
+from recla.io.results import read_package
+from recla.sweep.spec import Variant
+from recla.sweep.variant import SweepOptions, prepare, run_variant
+package = read_package(sys.argv[1])
+n, count = package.component.n_modes, int(sys.argv[2])
+rng = np.random.default_rng(2024)
+variants = [Variant(name=f"v{i}", stiffness=rng.uniform(0.8, 1.2, n), mass=np.ones(n))
+            for i in range(count)]
+options = SweepOptions(method="conversion")
+prepared = prepare(package, options)
+run_variant(package, variants[0], options, prepared=prepared)
+print("ready", flush=True)
+sys.stdin.readline()
+start = time.perf_counter()
+for variant in variants:
+    run_variant(package, variant, options, prepared=prepared)
+print((time.perf_counter() - start) / count, flush=True)
+"""
+
+
+def variant_parallelism(package: Path, count: int = 150) -> tuple[float, float]:
+    """What two processes each running ``count`` variants in a plain loop (no dask, no
+    recording; the workers' BLAS and allocator settings) get against one, and one's time per
+    variant (s). Each process builds its variants first and starts on a common signal."""
+    from recla.sweep.run import BLAS_ENVIRONMENT, MALLOC_ENVIRONMENT
+
+    env = {**os.environ, **BLAS_ENVIRONMENT, **MALLOC_ENVIRONMENT}
+
+    def run(copies: int) -> list[float]:
+        loops = [subprocess.Popen([sys.executable, "-c", VARIANT_LOOP, str(package), str(count)],
+                                  stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                                  env=env) for _ in range(copies)]
+        for loop in loops:
+            assert loop.stdout is not None and loop.stdout.readline() == "ready\n"
+        for loop in loops:
+            assert loop.stdin is not None
+            loop.stdin.write("go\n")
+            loop.stdin.flush()
+        return [float(loop.communicate()[0]) for loop in loops]
+
+    (alone,) = run(1)
+    return 2 * alone / max(run(2)), alone
+
+
 def package_file(folder: Path) -> Path:
     s = sclv.scenario()
     n_j = sclv_model.N_RIGID + sclv_model.N_ELASTIC
@@ -74,14 +126,24 @@ def package_file(folder: Path) -> Path:
     return path
 
 
-def sweep(package: Path, folder: Path, count: int, workers: int, tag: str) -> SweepSummary:
+def cpu_seconds() -> float:
+    """This process's CPU time so far, every thread (s)."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def sweep(package: Path, folder: Path, count: int, workers: int,
+          tag: str) -> tuple[SweepSummary, float]:
+    """The sweep of ``count`` Monte Carlo variants, and this process's CPU time during it."""
     spec = folder / f"mc{count}.toml"
     spec.write_text(SPEC.format(count=count), encoding="utf-8")
-    return run_sweep(package, spec, folder / f"{tag}.h5", SweepOptions(method="conversion"),
-                     workers=workers)
+    before = cpu_seconds()
+    summary = run_sweep(package, spec, folder / f"{tag}.h5", SweepOptions(method="conversion"),
+                        workers=workers)
+    return summary, cpu_seconds() - before
 
 
-def report(summary: SweepSummary, total: float) -> str:
+def report(summary: SweepSummary, total: float, command_cpu: float) -> str:
     n = summary.n_variants
     per = summary.compute_seconds / n
     overhead = (max(summary.workers, 1) * summary.seconds - summary.compute_seconds) / n
@@ -89,8 +151,8 @@ def report(summary: SweepSummary, total: float) -> str:
             f"start-up {summary.startup_seconds:.1f} s, computing {summary.seconds:.1f} s; "
             f"{1e3 * per:.1f} ms per variant in the workers, dask and recording "
             f"{1e3 * overhead:.1f} ms per variant ({1e3 * summary.record_seconds / n:.1f} ms "
-            f"of it writing part files); verdicts {summary.verdicts}, "
-            f"{len(summary.failed)} failed")
+            f"of it writing part files); the command's process {1e3 * command_cpu / n:.1f} ms "
+            f"of CPU per variant; verdicts {summary.verdicts}, {len(summary.failed)} failed")
 
 
 def scaling(package: Path, folder: Path, count: int) -> None:
@@ -99,18 +161,20 @@ def scaling(package: Path, folder: Path, count: int) -> None:
     for workers in (1, 2):
         print(f"# {load()}", flush=True)
         start = time.perf_counter()
-        summary = sweep(package, folder, count, workers, f"w{workers}")
+        summary, command_cpu = sweep(package, folder, count, workers, f"w{workers}")
         times[workers] = summary.seconds
-        print(report(summary, time.perf_counter() - start), flush=True)
+        print(report(summary, time.perf_counter() - start, command_cpu), flush=True)
     with h5py.File(folder / "w1.h5") as a, h5py.File(folder / "w2.h5") as b:
         for name in a["variants"]:
             for case in a[f"variants/{name}/peaks"]:
                 x = a[f"variants/{name}/peaks/{case}/recovery/atm/max"][()]
                 y = b[f"variants/{name}/peaks/{case}/recovery/atm/max"][()]
                 assert np.array_equal(x, y), name
+    loops, alone = variant_parallelism(package)
     print(f"2 workers against 1 on {count} variants: {times[1] / times[2]:.2f}x (computing "
           f"phases; files identical); two processes against one on this machine now: "
-          f"{parallelism():.2f}x", flush=True)
+          f"{parallelism():.2f}x pure Python, {loops:.2f}x for the variant loop without dask "
+          f"({1e3 * alone:.1f} ms per variant alone)", flush=True)
 
 
 def main() -> None:
@@ -129,8 +193,8 @@ def main() -> None:
         if args.variants:
             print(f"# {load()}", flush=True)
             start = time.perf_counter()
-            summary = sweep(package, folder, args.variants, 2, "big")
-            print(report(summary, time.perf_counter() - start), flush=True)
+            summary, command_cpu = sweep(package, folder, args.variants, 2, "big")
+            print(report(summary, time.perf_counter() - start, command_cpu), flush=True)
             print(f"# {load()}", flush=True)
 
 
