@@ -172,16 +172,22 @@ def _accel_direct(f: Array, d: Array, a: Array, k: Array, minv: Array, j0: int,
             ar[j] = mi * (fr[j] - ki * dr[j] - ar[j])
 
 
-_config: Any = numba.config
-_previous = _config.CACHE_DIR
-if not _previous:
-    _config.CACHE_DIR = str(cache_folder())
-try:  # the cache folder is fixed when each kernel is declared; numba's setting is restored
-    _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
-    group4 = _jit(_group4)
-    single = _jit(_single)
-    march_modal = _jit(_march_modal)
-    march_complex = _jit(_march_complex)
-    accel_direct = _jit(_accel_direct)
-finally:
-    _config.CACHE_DIR = _previous
+def cached_jit(function: Any) -> Any:
+    """``function`` compiled by numba (no Python fallback, no GIL, numpy's error model),
+    cached on disk in :func:`cache_folder` unless ``NUMBA_CACHE_DIR`` says otherwise. The
+    cache folder is fixed when a kernel is declared; numba's own setting is restored."""
+    config: Any = numba.config
+    previous = config.CACHE_DIR
+    if not previous:
+        config.CACHE_DIR = str(cache_folder())
+    try:
+        return numba.njit(cache=True, nogil=True, error_model="numpy")(function)
+    finally:
+        config.CACHE_DIR = previous
+
+
+group4 = cached_jit(_group4)
+single = cached_jit(_single)
+march_modal = cached_jit(_march_modal)
+march_complex = cached_jit(_march_complex)
+accel_direct = cached_jit(_accel_direct)

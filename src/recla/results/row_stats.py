@@ -62,21 +62,13 @@ def _row_deviation(y: Array, y_ref: Array, out: Array) -> None:  # pragma: no co
 @cache
 def _compiled() -> Any:
     """The compiled :func:`_row_deviation`, or None when numba does not import. Cached on
-    disk beside the integrators' kernels (:func:`recla.dynamics.numba_kernels.cache_folder`)."""
+    disk beside the integrators' kernels
+    (:func:`recla.dynamics.numba_kernels.cached_jit`)."""
     try:
-        import numba
-
-        from recla.dynamics.numba_kernels import cache_folder
+        from recla.dynamics.numba_kernels import cached_jit
     except ImportError:
         return None
-    config: Any = numba.config
-    previous = config.CACHE_DIR
-    if not previous:
-        config.CACHE_DIR = str(cache_folder())
-    try:
-        return numba.njit(cache=True, nogil=True, error_model="numpy")(_row_deviation)
-    finally:
-        config.CACHE_DIR = previous
+    return cached_jit(_row_deviation)
 
 
 def row_deviation(y: Array, y_ref: Array) -> tuple[Array, Array, Array]:
