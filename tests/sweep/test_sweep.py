@@ -24,9 +24,9 @@ from recla.demos import beam
 from recla.io.models import write_component
 from recla.io.results import read_responses, write_package
 from recla.results.peaks import extremes
+from recla.sweep.parts import parts_folder
 from recla.sweep.run import STOP_AFTER, run_sweep
 from recla.sweep.spec import draw_generator, read_spec, scaled_component
-from recla.sweep.store import parts_folder
 from recla.sweep.variant import SweepOptions
 
 DT = 1e-2
@@ -292,18 +292,27 @@ def test_a_tampered_part_file_is_refused_naming_it(inputs, tmp_path, monkeypatch
     monkeypatch.delenv(STOP_AFTER)
     folder = parts_folder(tmp_path / "s.h5")
     part = sorted(folder.glob("*.h5"))[0]
+    listed = '{"status": "ok", "peaks": [["lateral", "recovery/atm", 3]]}'
+    rows = {f"variant/peaks/lateral/recovery/atm/{k}": np.zeros(3)
+            for k in ("max", "min", "t_max", "t_min")}
     faults = [
-        ('{"status": "ok", "peaks": [["lateral", "recovery/atm", 3]]}', {}),  # rows missing
-        ('{"status": "ok", "peaks": 5}', {}),
-        ("[1]", {}),
-        ("not json", {}),
-        ('{"status": "ok"}', {"peaks/max": np.array([b"text"])}),  # not float64
+        (listed, {}, "ok"),  # the variant's group missing
+        (listed, {"variant/factors/mass": np.ones(3)}, "ok"),  # its peaks missing
+        (listed, {**rows, "variant/peaks/lateral/recovery/atm/min": np.zeros(2)}, "ok"),
+        (listed, {**rows, "variant/peaks/lateral/recovery/atm/max": np.array([b"t"] * 3)},
+         "ok"),  # not float64
+        (listed, rows, "failed"),  # the group is another variant's
+        ('{"status": "ok", "peaks": 5}', rows, "ok"),
+        ("[1]", rows, "ok"),
+        ("not json", rows, "ok"),
     ]
-    for meta, arrays in faults:
+    for meta, arrays, group_status in faults:
         with h5py.File(part, "w") as f:
             f.attrs["meta"] = meta
             for path, data in arrays.items():
                 f.create_dataset(path, data=data)
+            if "variant" in f:
+                f["variant"].attrs["status"] = group_status
         status, out, err = run(["sweep", *args])
         assert status == 2 and out == "" and len(err.strip().splitlines()) == 1, err
         assert str(part) in err and "not a readable part file" in err, err
@@ -362,7 +371,8 @@ def test_local_workers_run_with_one_blas_thread_and_recla_s_allocator_settings(m
     glibc thresholds that keep a variant's temporaries on the heap instead of dask's
     MALLOC_TRIM_THRESHOLD_ (which made a variant 2.2 times slower), even after an earlier
     cluster's nanny copied it into this process's environment, which is given back; and
-    without dask's statistical profiler (10 % of a variant's time in a worker)."""
+    without dask's statistical profiler (10 % of a variant's time in a worker), its periodic
+    monitors made rare (run.CLUSTER_CONFIG)."""
     import os
 
     from recla.sweep.run import BLAS_ENVIRONMENT, MALLOC_ENVIRONMENT, _client
@@ -374,9 +384,14 @@ def test_local_workers_run_with_one_blas_thread_and_recla_s_allocator_settings(m
     monkeypatch.delenv("MALLOC_MMAP_THRESHOLD_", raising=False)
     with _client(1, None, None) as (client, n_workers):
         (seen,) = client.run(environment).values()
-        (profiled,) = client.run(lambda dask_worker: "profile" in dask_worker.periodic_callbacks
-                                 ).values()
-    assert not profiled  # dask's stack sampler, for a dashboard the cluster does not serve
+        (worker,) = client.run(lambda dask_worker: {
+            name: c.callback_time for name, c in dask_worker.periodic_callbacks.items()}).values()
+        scheduler = client.run_on_scheduler(lambda dask_scheduler: {
+            name: c.callback_time for name, c in dask_scheduler.periodic_callbacks.items()})
+    assert "profile" not in worker  # dask's stack sampler, for a dashboard not served
+    assert worker["tick"] == scheduler["tick"] == 1000  # ms; dask's default is 20
+    assert worker["monitor"] == scheduler["monitor"] == 10_000  # 500
+    assert worker["memory_monitor"] == 1000  # 100
     assert os.environ["MALLOC_TRIM_THRESHOLD_"] == "65536"  # this process's is given back
     assert "MALLOC_MMAP_THRESHOLD_" not in os.environ
     assert n_workers == 1

@@ -22,8 +22,8 @@ def _bar(total: int, done: int) -> Callable[[int], None]:
 
 def _sweep(args: argparse.Namespace) -> None:
     from recla.errors import InputError
+    from recla.sweep.parts import parts_folder
     from recla.sweep.run import run_sweep
-    from recla.sweep.store import parts_folder
     from recla.sweep.variant import SweepOptions
 
     not_an_input(args.output, args.package, args.variants)

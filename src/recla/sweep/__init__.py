@@ -2,7 +2,8 @@
 
 :mod:`~recla.sweep.spec` reads the variants (a folder of component files, or a TOML spec of
 parametric and Monte Carlo changes), :mod:`~recla.sweep.variant` computes one variant's
-peaks and trust verdict, :mod:`~recla.sweep.store` records each finished variant in the side
-folder and assembles the sweep file, and :mod:`~recla.sweep.run` orchestrates them on a dask
-cluster. The file layout is in docs/formats.md, the use in docs/sweep.md.
+peaks and trust verdict, :mod:`~recla.sweep.layout` writes a variant's group of the sweep
+file, :mod:`~recla.sweep.parts` keeps each finished variant in the side folder,
+:mod:`~recla.sweep.store` assembles the sweep file from them, and :mod:`~recla.sweep.run`
+orchestrates them on a dask cluster. The file layout is in docs/formats.md, the use in docs/sweep.md.
 """

@@ -1,10 +1,12 @@
 """``recla sweep``: every variant reanalysed from one CLA package, on dask.distributed.
 
 :func:`run_sweep` reads the package and the variants, opens the side folder
-(:mod:`recla.sweep.store`; a resumed sweep skips what is recorded there), sends the variants
-in batches to a dask cluster, and records each finished variant as soon as its batch returns,
-in its part file and in the sweep file being written; the sweep file is complete (and renamed
-into place) when all are recorded.
+(:mod:`recla.sweep.parts`; a resumed sweep skips what is recorded there), and sends the
+variants in batches to a dask cluster. A worker computes each variant of its batch and builds
+its part file in memory (:func:`batch_parts`); as each batch returns, this process writes
+every part to the side folder and copies it into the sweep file being written
+(:mod:`recla.sweep.store`); the sweep file is complete (and renamed into place) when all are
+recorded.
 
 The cluster is, by default, a ``LocalCluster`` of ``workers`` processes with one thread
 each and BLAS pinned to one thread (``OMP_NUM_THREADS=1`` and the like, and threadpoolctl in
@@ -20,7 +22,6 @@ read here, so the workers need no access to the files.
 
 from __future__ import annotations
 
-import json
 import logging
 import os
 import time
@@ -37,18 +38,19 @@ from recla.errors import InputError, ReclaError
 from recla.io.hdf5 import sha256
 from recla.io.models import read_component
 from recla.io.results import read_package
-from recla.sweep.spec import Variant, Variants, read_variants
-from recla.sweep.store import (
+from recla.sweep.layout import FastWriter, outcome_peaks
+from recla.sweep.parts import (
     open_parts,
-    part_content,
     part_file,
+    part_image,
+    part_meta,
     parts_folder,
     read_part,
-    remove_parts,
-    sweep_file,
     write_part,
 )
-from recla.sweep.variant import Outcome, SweepOptions, prepare, run_batch
+from recla.sweep.spec import Variant, Variants, read_variants
+from recla.sweep.store import remove_parts, sweep_file
+from recla.sweep.variant import Outcome, Prepared, SweepOptions, prepare, run_batch
 from recla.values import Value
 
 STOP_AFTER = "RECLA_SWEEP_STOP_AFTER"
@@ -72,16 +74,34 @@ slower there than in process, and a variant about 1.8 times (cProfile on both si
 arrays below 32 MiB kept on the heap and up to 256 MiB of free top kept, a worker runs a
 variant within 10-30 % of the parent process; a worker keeps at most its peak use."""
 
-WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
-"""dask settings of every local worker. dask's statistical profiler samples each worker
-thread's stack every 10 ms for the dashboard, which a sweep's cluster does not serve
-(``dashboard_address=None``): with it, one SC-LV variant took 44-48 ms in a lone worker,
-without it 40-43 ms (35 ms in process)."""
+CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "10s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+"""dask settings of a local cluster's scheduler (in this process), nannies and workers: the
+periodic work a sweep's cluster has no use for, made rare. dask's defaults keep a cluster of
+two workers busy when it has nothing to do: idle, this process spent 77 ms of CPU a second and
+the nannies and workers 52 ms, against 12 ms and 10 ms with these settings (a sweep's workers
+have both cores busy, so that share comes off the variants). They are:
+
+- the statistical profiler, which samples each worker thread's stack every 10 ms for the
+  dashboard, which a sweep's cluster does not serve (``dashboard_address=None``): with it, one
+  SC-LV variant took 44-48 ms in a lone worker, without it 40-43 ms (35 ms in process);
+- the event loop's tick, every 20 ms in each server, which only measures how late the loop
+  runs (it warns past ``distributed.admin.tick.limit``, 3 s);
+- the system monitor, every 500 ms (CPU, memory and network counters for the dashboard);
+- the memory monitor of each nanny and worker, every 100 ms: at 1 s it still pauses, spills
+  or restarts a worker that outgrows its memory limit."""
 
 Progress = Callable[[int], None]
 """Called with the number of variants just recorded."""
 
 Task = tuple[Variant, CraigBampton | None]
+
+Finished = tuple[Outcome, bytes]
+"""A computed variant: its outcome (without its histories) and its part file's bytes."""
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -147,6 +167,27 @@ def _tasks(variants: Sequence[Variant]) -> list[Task]:
     return out
 
 
+def finished(variant: Variant, outcome: Outcome, writer: FastWriter | None = None) -> Finished:
+    """The outcome and its part file's bytes (:func:`recla.sweep.parts.part_image`); a part
+    that cannot be built becomes a failed variant's."""
+    try:
+        image = part_image(variant, outcome, writer)
+    except Exception as error:  # recorded as the variant's failure, and the sweep goes on
+        outcome = Outcome.failed(variant.name, error, outcome.seconds)
+        image = part_image(variant, outcome, writer)
+    return outcome.with_(responses=None), image
+
+
+def batch_parts(package: ClaPackage, batch: tuple[Task, ...], options: SweepOptions,
+                prepared: Prepared | None = None) -> list[Finished]:
+    """One dask task: :func:`recla.sweep.variant.run_batch`, and each variant's part file
+    built in memory where it was computed (so that the recording process only writes the
+    bytes and copies them into the sweep file)."""
+    writer = FastWriter()
+    outcomes = run_batch(package, batch, options, prepared=prepared)
+    return [finished(v, o, writer) for (v, _), o in zip(batch, outcomes, strict=True)]
+
+
 def batches(tasks: Sequence[Task], workers: int, size: int | None = None) -> list[list[Task]]:
     """Split the tasks into batches: about eight per worker, at most 16 variants each, so
     that dask's per-task cost is spread and every worker stays busy to the end."""
@@ -191,7 +232,7 @@ def _local_cluster(workers: int, environ: dict[str, Any]) -> Any:
     with warnings.catch_warnings():
         # The scheduler's HTTP routes move to another port when 8787 is taken: no matter.
         warnings.filterwarnings("ignore", message="Port .* is already in use")
-        with config.set({"distributed.nanny.pre-spawn-environ": environ, **WORKER_CONFIG}):
+        with config.set({"distributed.nanny.pre-spawn-environ": environ, **CLUSTER_CONFIG}):
             return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                 host="127.0.0.1", dashboard_address=None,
                                 silence_logs=logging.CRITICAL)
@@ -201,14 +242,14 @@ def compute(
     package: ClaPackage,
     tasks: Sequence[Task],
     options: SweepOptions,
-    record: Callable[[Outcome], None],
+    record: Callable[[Finished], None],
     *,
     workers: int,
     scheduler: str | None = None,
     client: Any = None,
     batch_size: int | None = None,
 ) -> tuple[int, float, float]:
-    """Run every task and ``record`` each outcome as its batch returns.
+    """Run every task and ``record`` each finished variant as its batch returns.
 
     ``workers=0`` (and no scheduler or client) computes in this process, in order. Returns
     the number of workers, the start-up time (cluster and package) and the compute time.
@@ -217,26 +258,27 @@ def compute(
     prepared = prepare(package, options)
     if workers == 0 and scheduler is None and client is None:
         for task in tasks:
-            for outcome in run_batch(package, (task,), options, prepared=prepared):
-                record(outcome)
+            for done in batch_parts(package, (task,), options, prepared=prepared):
+                record(done)
         return 0, 0.0, time.perf_counter() - begin
     from distributed import as_completed
 
     with _client(workers, scheduler, client) as (dask, n_workers):
         shared, shared_prepared = dask.scatter([package, prepared], broadcast=True)
         start = time.perf_counter()
-        sent = {dask.submit(run_batch, shared, tuple(b), options, prepared=shared_prepared,
+        sent = {dask.submit(batch_parts, shared, tuple(b), options, prepared=shared_prepared,
                             pure=False): b
                 for b in batches(tasks, n_workers, batch_size)}
         futures = list(sent)
         try:
             for future in as_completed(futures):
                 try:
-                    outcomes = future.result()
-                except Exception as error:  # a worker died (run_batch itself never raises)
-                    outcomes = [Outcome.failed(v.name, error) for v, _ in sent[future]]
-                for outcome in outcomes:
-                    record(outcome)
+                    results = future.result()
+                except Exception as error:  # a worker died (batch_parts itself never raises)
+                    results = [finished(v, Outcome.failed(v.name, error))
+                               for v, _ in sent[future]]
+                for done in results:
+                    record(done)
         finally:
             dask.cancel(futures)
         end = time.perf_counter()
@@ -264,7 +306,7 @@ def run_sweep(
     variants_path : path
         A folder of changed component files, or a TOML spec (:mod:`recla.sweep.spec`).
     output : path
-        The sweep file; its side folder is ``<output>.parts`` (:mod:`recla.sweep.store`).
+        The sweep file; its side folder is ``<output>.parts`` (:mod:`recla.sweep.parts`).
     options : SweepOptions
         The reanalysis options of every variant.
     workers : int, optional
@@ -303,7 +345,6 @@ def run_sweep(
     folder = parts_folder(output)
     done = open_parts(output, manifest) & set(variants.names)
     todo = [v for v in variants.items if v.name not in done]
-    by_name = {v.name: v for v in variants.items}
     stop_after = _stop_after()
     tell = progress(len(variants.items), len(done)) if progress else (lambda n: None)
     outcomes: list[Outcome] = []
@@ -319,11 +360,12 @@ def run_sweep(
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
     with sweep_file(output) as sweep:
 
-        def record(outcome: Outcome) -> None:
+        def record(done: Finished) -> None:
             began = time.perf_counter()
-            meta, arrays = part_content(by_name[outcome.name], outcome)
-            write_part(folder, outcome.name, (meta, arrays))
-            sweep.add(outcome.name, json.loads(json.dumps(meta)), arrays)
+            outcome, image = done
+            peaks = outcome_peaks(outcome)
+            sweep.add(outcome.name, write_part(folder, outcome.name, image),
+                      part_meta(outcome, peaks), peaks)
             writing[0] += time.perf_counter() - began
             outcomes.append(outcome)
             tell(1)
@@ -331,13 +373,14 @@ def run_sweep(
                 raise KeyboardInterrupt(f"{STOP_AFTER}={stop_after}")
 
         for name in sorted(done):
-            sweep.add(name, *read_part(part_file(folder, name)))
+            path = part_file(folder, name)
+            sweep.add(name, path, *read_part(path))
         tasks: list[Task] = []
         for v in todo:
             try:
                 tasks += _tasks([v])
             except ReclaError as error:
-                record(Outcome.failed(v.name, error))
+                record(finished(v, Outcome.failed(v.name, error)))
         used, startup, seconds = compute(
             package, tasks, options, record, workers=n_workers, scheduler=scheduler,
             client=client, batch_size=batch_size) if tasks else (0, 0.0, 0.0)

@@ -81,12 +81,15 @@ class Variant(Value):
         The variant's name in the sweep file (``/variants/<name>``).
     file : Path or None
         The changed component file (a folder variant).
+    sha256 : str
+        That file's SHA-256 as it was read for the sweep's digest ("" for a spec variant).
     stiffness, mass : ndarray, shape (n_i,), or None
         The factors on each fixed-interface mode (a spec variant).
     """
 
     name: str
     file: Path | None = None
+    sha256: str = ""
     stiffness: NDArray[np.float64] | None = None
     mass: NDArray[np.float64] | None = None
 
@@ -138,13 +141,13 @@ def read_folder(folder: str | Path) -> Variants:
     files = sorted(folder.glob("*.h5"))
     if not files:
         raise InputError("holds no component files (*.h5)", file=str(folder))
-    lines = []
+    items = []
     for path in files:
         check_name(path.stem, path.name)
-        lines.append(f"{path.stem} {sha256(path)}\n")
-    digest = hashlib.sha256("".join(lines).encode()).hexdigest()
-    items = tuple(Variant(name=p.stem, file=p) for p in files)
-    return Variants(source="folder", path=folder, items=items, digest=digest)
+        items.append(Variant(name=path.stem, file=path, sha256=sha256(path)))
+    lines = "".join(f"{v.name} {v.sha256}\n" for v in items)
+    digest = hashlib.sha256(lines.encode()).hexdigest()
+    return Variants(source="folder", path=folder, items=tuple(items), digest=digest)
 
 
 def draw_generator(seed: int, index: int) -> np.random.Generator:
