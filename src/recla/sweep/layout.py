@@ -72,7 +72,9 @@ class FastWriter:
             space = self.spaces[data.size] = h5py.h5s.create_simple(data.shape)
         dataset = h5py.h5d.create(parent, name.encode(), h5py.h5t.IEEE_F64LE, space,
                                   dcpl=self.compact)
-        dataset.write(h5py.h5s.ALL, h5py.h5s.ALL, data)
+        # The memory type given (the array is native float64): h5py would otherwise derive it
+        # from the array's dtype at each call, 20 of a dataset's 70 µs.
+        dataset.write(h5py.h5s.ALL, h5py.h5s.ALL, data, mtype=h5py.h5t.NATIVE_DOUBLE)
 
 
 def variant_attributes(variant: Variant, outcome: Outcome) -> dict[str, Any]:
