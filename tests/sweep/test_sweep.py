@@ -24,10 +24,10 @@ from recla.demos import beam
 from recla.io.models import write_component
 from recla.io.results import read_responses, write_package
 from recla.results.peaks import extremes
-from recla.sweep.parts import parts_folder
-from recla.sweep.run import STOP_AFTER, run_sweep
-from recla.sweep.spec import draw_generator, read_spec, scaled_component
-from recla.sweep.variant import SweepOptions
+from recla.sweep.parts import part_file, parts_folder, read_part, write_part
+from recla.sweep.run import STOP_AFTER, finished, run_sweep
+from recla.sweep.spec import Variant, draw_generator, read_spec, scaled_component
+from recla.sweep.variant import Outcome, SweepOptions
 
 DT = 1e-2
 N_MODES = 13
@@ -323,6 +323,32 @@ def test_a_tampered_part_file_is_refused_naming_it(inputs, tmp_path, monkeypatch
     part.unlink()
     status, out, err = run(["sweep", *args])
     assert status == 0 and "(1 resumed)" in out, err
+
+
+def test_a_part_that_cannot_be_built_records_the_variant_as_failed(tmp_path, monkeypatch):
+    """What a worker returns when HDF5 refuses a variant's part: the variant, failed with
+    the error, in a part that reads back; the other variants are unaffected."""
+    import recla.sweep.parts as parts
+    import recla.sweep.run as run
+
+    variant = Variant(name="v", stiffness=np.ones(2), mass=np.ones(2))
+    built = parts.part_image
+
+    def refuse_ok(variant: Variant, outcome: Outcome, writer: object = None) -> bytes:
+        if outcome.status == "ok":
+            raise OSError("no space left on device")
+        return built(variant, outcome)
+
+    monkeypatch.setattr(run, "part_image", refuse_ok)
+    ok = Outcome(name="v", status="ok", trust="good", trust_estimate=0.01)
+    done = finished(variant, ok)
+    assert done.outcome.status == "failed" and done.peaks == {}
+    assert done.outcome.error == "OSError: no space left on device"
+    meta, peaks = read_part(write_part(tmp_path, "v", done.part))
+    assert meta["status"] == "failed" and meta["error"] == done.outcome.error and peaks == {}
+    with h5py.File(part_file(tmp_path, "v")) as f:
+        assert dict(f["variant"].attrs) == {"status": "failed", "error": done.outcome.error}
+        np.testing.assert_array_equal(f["variant/factors/stiffness"], np.ones(2))
 
 
 @pytest.fixture(scope="module")

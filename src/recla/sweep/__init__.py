@@ -5,5 +5,6 @@ parametric and Monte Carlo changes), :mod:`~recla.sweep.variant` computes one va
 peaks and trust verdict, :mod:`~recla.sweep.layout` writes a variant's group of the sweep
 file, :mod:`~recla.sweep.parts` keeps each finished variant in the side folder,
 :mod:`~recla.sweep.store` assembles the sweep file from them, and :mod:`~recla.sweep.run`
-orchestrates them on a dask cluster. The file layout is in docs/formats.md, the use in docs/sweep.md.
+orchestrates them on a dask cluster. The file layout is in docs/formats.md, the use in
+docs/sweep.md.
 """

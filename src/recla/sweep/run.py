@@ -38,7 +38,7 @@ from recla.errors import InputError, ReclaError
 from recla.io.hdf5 import sha256
 from recla.io.models import read_component
 from recla.io.results import read_package
-from recla.sweep.layout import FastWriter, outcome_peaks
+from recla.sweep.layout import FastWriter, PeakTable, outcome_peaks
 from recla.sweep.parts import (
     open_parts,
     part_file,
@@ -100,8 +100,25 @@ Progress = Callable[[int], None]
 
 Task = tuple[Variant, CraigBampton | None]
 
-Finished = tuple[Outcome, bytes]
-"""A computed variant: its outcome (without its histories) and its part file's bytes."""
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Finished(Value):
+    """A computed variant as a worker returns it: what this process records of it.
+
+    Attributes
+    ----------
+    outcome : Outcome
+        Its outcome, without the peaks and histories (they are in the part).
+    peaks : PeakTable
+        Each case's and group's ``max`` and ``min`` vectors, for the envelopes.
+    part : bytes
+        Its part file (:func:`recla.sweep.parts.part_image`).
+    """
+
+    outcome: Outcome
+    peaks: PeakTable
+    part: bytes
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -131,7 +148,8 @@ class SweepSummary(Value):
     workers : int
         The number of workers that computed (0: in this process).
     outcomes : tuple of Outcome
-        This run's outcomes (not those resumed).
+        This run's outcomes (not those resumed), without their peaks and histories (which
+        are in the file).
     """
 
     output: Path
@@ -168,14 +186,17 @@ def _tasks(variants: Sequence[Variant]) -> list[Task]:
 
 
 def finished(variant: Variant, outcome: Outcome, writer: FastWriter | None = None) -> Finished:
-    """The outcome and its part file's bytes (:func:`recla.sweep.parts.part_image`); a part
-    that cannot be built becomes a failed variant's."""
+    """What a worker returns of a computed variant: its outcome, peak extremes and part file
+    (:func:`recla.sweep.parts.part_image`); a part that cannot be built becomes a failed
+    variant's."""
     try:
         image = part_image(variant, outcome, writer)
     except Exception as error:  # recorded as the variant's failure, and the sweep goes on
         outcome = Outcome.failed(variant.name, error, outcome.seconds)
         image = part_image(variant, outcome, writer)
-    return outcome.with_(responses=None), image
+    peaks = {key: {"max": values["max"], "min": values["min"]}
+             for key, values in outcome_peaks(outcome).items()}
+    return Finished(outcome=outcome.with_(peaks=(), responses=None), peaks=peaks, part=image)
 
 
 def batch_parts(package: ClaPackage, batch: tuple[Task, ...], options: SweepOptions,
@@ -362,10 +383,9 @@ def run_sweep(
 
         def record(done: Finished) -> None:
             began = time.perf_counter()
-            outcome, image = done
-            peaks = outcome_peaks(outcome)
-            sweep.add(outcome.name, write_part(folder, outcome.name, image),
-                      part_meta(outcome, peaks), peaks)
+            outcome = done.outcome
+            sweep.add(outcome.name, write_part(folder, outcome.name, done.part),
+                      part_meta(outcome, done.peaks), done.peaks)
             writing[0] += time.perf_counter() - began
             outcomes.append(outcome)
             tell(1)
