@@ -101,7 +101,6 @@ Progress = Callable[[int], None]
 Task = tuple[Variant, CraigBampton | None]
 
 
-
 @dataclass(frozen=True, eq=False, kw_only=True)
 class Finished(Value):
     """A computed variant as a worker returns it: what this process records of it.

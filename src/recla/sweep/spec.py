@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import hashlib
 import tomllib
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -316,8 +317,8 @@ def read_spec(path: str | Path, n_modes: int) -> Variants:
                     items += _monte_carlo(entry, n_modes, where)
         if not items:
             raise fault("spec", "defines no variants ([[variant]], [[series]], [[monte_carlo]])")
-        names = [v.name for v in items]
-        repeated = sorted({n for n in names if names.count(n) > 1})
+        counts = Counter(v.name for v in items)  # (list.count was quadratic: 2.7 s at 10,000)
+        repeated = sorted(n for n, k in counts.items() if k > 1)
         if repeated:
             raise fault("spec", f"names the variant {repeated[0]!r} more than once")
     except InputError as error:
