@@ -104,7 +104,10 @@ class SweepFile:
             rows = sorted(rows, key=lambda row: row[0])
             if len({r[1].size for r in rows}) != 1 or len(rows) != n_ok:
                 continue
-            top, bottom = np.vstack([r[1] for r in rows]), np.vstack([r[2] for r in rows])
+            # One concatenation of the 1-D vectors (vstack makes each 2-D first: 2 s of the
+            # 10,000-variant sweep's end).
+            top = np.concatenate([r[1] for r in rows]).reshape(len(rows), -1)
+            bottom = np.concatenate([r[2] for r in rows]).reshape(len(rows), -1)
             i_max, i_min = np.argmax(top, axis=0), np.argmin(bottom, axis=0)
             k = np.arange(top.shape[1])
             env = out.create_group(f"envelope/{case}/{name}")
