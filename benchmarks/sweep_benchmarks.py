@@ -195,7 +195,8 @@ def main() -> None:
             start = time.perf_counter()
             summary, command_cpu = sweep(package, folder, args.variants, 2, "big")
             print(report(summary, time.perf_counter() - start, command_cpu), flush=True)
-            print(f"# {load()}", flush=True)
+            print(f"# {load()}; two processes against one on this machine right after: "
+                  f"{parallelism():.2f}x pure Python", flush=True)
 
 
 if __name__ == "__main__":
