@@ -130,21 +130,27 @@ def _sharpen_low_end(
     n_low = int(np.count_nonzero(lam < np.sqrt(sigma * lam[-1])))
     if n_low == 0:
         return lam, U
+    # Small dense steps on a matrix the caller's eigh checked finite: numpy's eigh and qr,
+    # and scipy's Cholesky without its finiteness checks, whose per-call overhead was most
+    # of this function's time (it runs three times per variant of a sweep).
     try:
-        factor = la.cho_factor(A + sigma * np.eye(A.shape[0]))
+        factor = la.cho_factor(A + sigma * np.eye(A.shape[0]), check_finite=False)
     except la.LinAlgError:
         return lam, U
+
+    def inverse(X: NDArray[np.float64]) -> NDArray[np.float64]:
+        return la.cho_solve(factor, X, check_finite=False)
+
     X = U[:, :n_low]
     for _ in range(2):
-        X, _ = la.qr(la.cho_solve(factor, X), mode="economic")
-    G = X.T @ la.cho_solve(factor, X)
-    mu, V = la.eigh((G + G.T) / 2)
+        X = np.linalg.qr(inverse(X)).Q
+    G = X.T @ inverse(X)
+    mu, V = np.linalg.eigh((G + G.T) / 2)
     X = X @ V[:, ::-1]
     lam_low = 1 / mu[::-1] - sigma
-    Y = U[:, n_low:] - X @ (X.T @ U[:, n_low:])
-    Y, _ = la.qr(Y, mode="economic")
+    Y = np.linalg.qr(U[:, n_low:] - X @ (X.T @ U[:, n_low:])).Q
     H = Y.T @ A @ Y
-    lam_high, W = la.eigh((H + H.T) / 2)
+    lam_high, W = np.linalg.eigh((H + H.T) / 2)
     return np.concatenate([lam_low, lam_high]), np.hstack([X, Y @ W])
 
 
