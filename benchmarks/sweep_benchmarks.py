@@ -5,8 +5,10 @@ the SC-LV demo's package (5 rigid + 8 elastic system modes, the paper's truncati
 sweeps Monte Carlo variants of its spacecraft (every mode's stiffness uniform in [0.8, 1.2],
 modes 1-3's mass lognormal with sigma 0.05) by the conversion method, with the trust verdict:
 
-1. 200 variants on one worker, then on two (``LocalCluster``, one thread each): the ratio of
-   the computing phases (cluster start-up reported apart), beside two controls: what two
+1. 200 variants on one worker, then on two (``LocalCluster``, one thread each), in three
+   alternating pairs (``--pairs``): the ratio of the computing phases (cluster start-up
+   reported apart), each pair's and their median, with the ratio that the command's own CPU
+   allows (:func:`scaling`), beside two controls: what two
    pure-Python processes get against one on the machine at that moment (2.0 on two free
    cores), and what two processes each running the same variants in a plain loop (no dask, no
    recording) get against one;
@@ -15,8 +17,9 @@ modes 1-3's mass lognormal with sigma 0.05) by the conversion method, with the t
    in the variants themselves, per variant.
 
 Each sweep row also gives the command's own CPU per variant (``getrusage`` of this process:
-reading, preparing, recording, and dask's scheduler, client and nannies), the serial part
-that two workers share their cores with. It prints the machine's load (``os.getloadavg``)
+reading, preparing, recording, and dask's scheduler, client and nannies), in all and between
+the first and the last variant recorded: the latter is ``P``, the serial part that two
+workers share their cores with. It prints the machine's load (``os.getloadavg``)
 before each row: the machine is shared, and the figures move with it. Both sweeps' files
 are checked to agree on the variants they share.
 """
@@ -30,6 +33,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import h5py
@@ -133,17 +137,25 @@ def cpu_seconds() -> float:
 
 
 def sweep(package: Path, folder: Path, count: int, workers: int,
-          tag: str) -> tuple[SweepSummary, float]:
-    """The sweep of ``count`` Monte Carlo variants, and this process's CPU time during it."""
+          tag: str) -> tuple[SweepSummary, float, float]:
+    """The sweep of ``count`` Monte Carlo variants; this process's CPU time during it, and
+    its CPU time per variant between the first and the last variant recorded (the recording
+    and dask's share, without the reading, start-up and assembly)."""
     spec = folder / f"mc{count}.toml"
     spec.write_text(SPEC.format(count=count), encoding="utf-8")
+    marks: list[float] = []
+
+    def progress(total: int, done: int) -> Callable[[int], None]:
+        return lambda n: marks.append(cpu_seconds())
+
     before = cpu_seconds()
     summary = run_sweep(package, spec, folder / f"{tag}.h5", SweepOptions(method="conversion"),
-                        workers=workers)
-    return summary, cpu_seconds() - before
+                        workers=workers, progress=progress)
+    recording = (marks[-1] - marks[0]) / (len(marks) - 1) if len(marks) > 1 else 0.0
+    return summary, cpu_seconds() - before, recording
 
 
-def report(summary: SweepSummary, total: float, command_cpu: float) -> str:
+def report(summary: SweepSummary, total: float, command_cpu: float, recording: float) -> str:
     n = summary.n_variants
     per = summary.compute_seconds / n
     overhead = (max(summary.workers, 1) * summary.seconds - summary.compute_seconds) / n
@@ -152,35 +164,63 @@ def report(summary: SweepSummary, total: float, command_cpu: float) -> str:
             f"{1e3 * per:.1f} ms per variant in the workers, dask and recording "
             f"{1e3 * overhead:.1f} ms per variant ({1e3 * summary.record_seconds / n:.1f} ms "
             f"of it writing part files); the command's process {1e3 * command_cpu / n:.1f} ms "
-            f"of CPU per variant; verdicts {summary.verdicts}, {len(summary.failed)} failed")
+            f"of CPU per variant in all, {1e3 * recording:.1f} ms while recording; verdicts "
+            f"{summary.verdicts}, {len(summary.failed)} failed")
 
 
-def scaling(package: Path, folder: Path, count: int) -> None:
-    """One worker against two on ``count`` variants; the two files must agree."""
-    times = {}
-    for workers in (1, 2):
-        print(f"# {load()}", flush=True)
-        start = time.perf_counter()
-        summary, command_cpu = sweep(package, folder, count, workers, f"w{workers}")
-        times[workers] = summary.seconds
-        print(report(summary, time.perf_counter() - start, command_cpu), flush=True)
-    with h5py.File(folder / "w1.h5") as a, h5py.File(folder / "w2.h5") as b:
+def scaling(package: Path, folder: Path, count: int, pairs: int = 3) -> None:
+    """One worker against two on ``count`` variants, ``pairs`` times alternately (the machine
+    drifts between runs); every file must agree with the first.
+
+    Each pair also gives the ratio that the command's own CPU allows: with one worker the
+    command has the other core to itself, with two it takes ``P`` of the two cores' time per
+    variant (its CPU per variant while recording), so two workers can at best reach
+    ``2 t_1 / (t_1 + P)``, where ``t_1`` is the one-worker computing time per variant, if a
+    variant costs a worker as much as with one.
+    """
+    ratios, bounds = [], []
+    for pair in range(pairs):
+        times, cpu = {}, {}
+        for workers in (1, 2):
+            print(f"# {load()}", flush=True)
+            start = time.perf_counter()
+            summary, command_cpu, cpu[workers] = sweep(package, folder, count, workers,
+                                                       f"w{workers}_{pair}")
+            times[workers] = summary.seconds
+            print(report(summary, time.perf_counter() - start, command_cpu, cpu[workers]),
+                  flush=True)
+            agree(folder / "w1_0.h5", folder / f"w{workers}_{pair}.h5")
+        t_1, command = times[1] / count, cpu[2]
+        ratios.append(times[1] / times[2])
+        bounds.append(2 * t_1 / (t_1 + command))
+        print(f"pair {pair + 1}: 2 workers against 1: {ratios[-1]:.2f}x; the command's "
+              f"{1e3 * command:.1f} ms of CPU per variant allows at most {bounds[-1]:.2f}x",
+              flush=True)
+    loops, alone = variant_parallelism(package)
+    print(f"2 workers against 1 on {count} variants, {pairs} alternating pairs: "
+          f"{', '.join(f'{r:.2f}x' for r in ratios)} (median {np.median(ratios):.2f}x; computing "
+          f"phases; files identical; the command's CPU allows {np.median(bounds):.2f}x); two "
+          f"processes against one on this machine now: {parallelism():.2f}x pure Python, "
+          f"{loops:.2f}x for the variant loop without dask ({1e3 * alone:.1f} ms per variant "
+          "alone)", flush=True)
+
+
+def agree(first: Path, other: Path) -> None:
+    """Assert that two sweep files give the same peaks for every variant."""
+    with h5py.File(first) as a, h5py.File(other) as b:
         for name in a["variants"]:
             for case in a[f"variants/{name}/peaks"]:
                 x = a[f"variants/{name}/peaks/{case}/recovery/atm/max"][()]
                 y = b[f"variants/{name}/peaks/{case}/recovery/atm/max"][()]
                 assert np.array_equal(x, y), name
-    loops, alone = variant_parallelism(package)
-    print(f"2 workers against 1 on {count} variants: {times[1] / times[2]:.2f}x (computing "
-          f"phases; files identical); two processes against one on this machine now: "
-          f"{parallelism():.2f}x pure Python, {loops:.2f}x for the variant loop without dask "
-          f"({1e3 * alone:.1f} ms per variant alone)", flush=True)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--variants", type=int, default=10_000,
                         help="variants of the large sweep (0: skip it)")
+    parser.add_argument("--pairs", type=int, default=3,
+                        help="alternating one- and two-worker runs of the scaling row")
     parser.add_argument("--scaling", type=int, default=200,
                         help="variants of the 1-against-2-workers row (0: skip it)")
     args = parser.parse_args()
@@ -189,12 +229,13 @@ def main() -> None:
         print(f"# {load()}: building the SC-LV package", flush=True)
         package = package_file(folder)
         if args.scaling:
-            scaling(package, folder, args.scaling)
+            scaling(package, folder, args.scaling, args.pairs)
         if args.variants:
             print(f"# {load()}", flush=True)
             start = time.perf_counter()
-            summary, command_cpu = sweep(package, folder, args.variants, 2, "big")
-            print(report(summary, time.perf_counter() - start, command_cpu), flush=True)
+            summary, command_cpu, recording = sweep(package, folder, args.variants, 2, "big")
+            print(report(summary, time.perf_counter() - start, command_cpu, recording),
+                  flush=True)
             print(f"# {load()}; two processes against one on this machine right after: "
                   f"{parallelism():.2f}x pure Python", flush=True)
 
