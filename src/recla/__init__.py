@@ -86,7 +86,8 @@ from recla.reanalysis.methods import METHODS, Method
 from recla.reanalysis.pairing import Pairing, pair_modes, paired
 from recla.reanalysis.predict import Prediction, predict
 from recla.reanalysis.solve import DampingRule, Reanalysis, reanalyze
-from recla.reanalysis.trust import Trust, Verdict, assess
+from recla.reanalysis.trust import assess
+from recla.reanalysis.verdict import Trust, Verdict
 from recla.results.compare import Deviation, compare
 from recla.results.labels import ResponseLabels, response_labels
 from recla.results.peaks import Envelope, Peaks, case_peaks, envelope

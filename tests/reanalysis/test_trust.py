@@ -11,19 +11,18 @@ from recla.cla.package import run_cla, truncated
 from recla.cms.craig_bampton import craig_bampton
 from recla.demos import beam
 from recla.dynamics.integrate import solve_modal
-from recla.reanalysis.convergence import load_above, octave_tail
+from recla.reanalysis.convergence import band_contribution, load_above, octave_tail
 from recla.reanalysis.solve import reanalyze
 from recla.reanalysis.trust import (
-    FAIR,
-    GOOD,
-    Trust,
-    TrustRow,
     assess,
     coarser_truncation,
+    companion_results,
     extrapolation,
-    judged_groups,
+    residual_band,
+    tail_scale,
     trust_reference,
 )
+from recla.reanalysis.verdict import FAIR, GOOD, Trust, TrustRow, judged_groups
 from recla.results.compare import compare
 
 DT = 1e-3
@@ -76,6 +75,7 @@ def test_a_precomputed_reference_and_judged_rows_give_the_same_verdict(beams):
     assert reference.tail == octave_tail(package)
     assert reference.load_above == load_above(package)
     assert reference.extrapolation == extrapolation(package)
+    assert reference.band == residual_band(package, reference.coarser_modes) != {}
     whole = assess(package, changed, result)
     quick = assess(package, changed, result, reference=reference, rows="judged")
     judged = judged_groups(row.group for row in whole.rows)
@@ -172,7 +172,7 @@ def test_the_truncation_term_is_carried_on_by_the_load_above_the_modes(beams):
     the next band's load. Tones on exact FFT bins: 40 Hz in the band (20.7, 63.5] Hz, 100 Hz
     above it and in the next band (63.5, 195] Hz."""
     from recla.cla.package import ModalLoad
-    from recla.reanalysis.trust import LOAD_ABOVE_POOR, extrapolation
+    from recla.reanalysis.verdict import LOAD_ABOVE_POOR
 
     complete, _, _ = beams
     package = truncated(complete, 13)
@@ -219,3 +219,64 @@ def test_a_step_from_rest_rings_every_octave_of_the_tail_as_hard_as_the_top_one(
     at_start = np.abs(phi[:, top] @ load.modal_force[top][:, 0]).max()
     np.testing.assert_allclose(octave_tail(step)[("step", "outputs/a")], 3 * at_start / peak,
                                rtol=1e-9)
+
+
+def test_the_band_contribution_is_what_the_coarser_cut_leaves_out(beams):
+    """The modal equations are uncoupled: what the modes above ``n`` add by themselves is the
+    package's own response less that of the package truncated to ``n`` modes."""
+    complete, _, _ = beams
+    package = truncated(complete, 13)
+    n = coarser_truncation(package)
+    band = band_contribution(package, n)
+    coarse = truncated(package, n)
+    for case, load in package.loads.items():
+        rigid = package.omega == 0
+        whole = solve_modal(package.omega, package.zeta, load.modal_force, load.dt,
+                            initial=load.initial, rigid=rigid)
+        cut = solve_modal(coarse.omega, coarse.zeta, coarse.loads[case].modal_force, load.dt,
+                          initial=load.initial, rigid=rigid[:n])
+        atm = package.component.recovery["atm"].terms["a"]
+        left = (atm @ package.phi_component @ whole.a - atm @ coarse.phi_component @ cut.a)
+        np.testing.assert_allclose(band[(case, "recovery/atm")], np.abs(left).max(), rtol=1e-9)
+        left = package.phi_outputs @ whole.d - coarse.phi_outputs @ cut.d
+        np.testing.assert_allclose(band[(case, "outputs/d")], np.abs(left).max(), rtol=1e-9)
+    assert band_contribution(package, package.omega.size) == {}
+
+
+def test_the_tail_scale_is_the_largest_share_of_a_verdict_group():
+    """min(1, moved / band) per case, the largest over the verdict's groups that have both."""
+    moved = {("c", "recovery/atm"): 0.2, ("c", "recovery/dtm"): 0.5, ("c", "outputs/a"): 5.0,
+             ("d", "recovery/atm"): 3.0, ("e", "recovery/atm"): np.nan,
+             ("f", "recovery/atm"): 1.0}
+    band = {("c", "recovery/atm"): 1.0, ("c", "recovery/dtm"): 1.0, ("c", "outputs/a"): 1.0,
+            ("d", "recovery/atm"): 1.0, ("e", "recovery/atm"): 1.0, ("f", "recovery/atm"): 0.0}
+    assert tail_scale(moved, band) == {"c": 0.5, "d": 1.0}
+
+
+def test_the_tail_is_scaled_by_what_the_residual_left_of_the_band(beams):
+    """docs/accuracy.md (issue 13): with residual flexibility the octave tail is scaled by
+    how far the companion moved over the band, against what the band's modes add alone;
+    without it the tail is the octave tail itself."""
+    complete, changed, _ = beams
+    bare = truncated(complete, 13)
+    result = reanalyze(bare, changed, method="conversion")
+    tail = octave_tail(bare)
+    assert all(row.tail == tail[(row.case, row.group)]
+               for row in assess(bare, changed, result).rows)
+
+    package = truncated(complete, 13, residual=True)
+    result = reanalyze(package, changed, method="conversion")
+    best, coarse = companion_results(package, changed)
+    assert coarse is not None
+    judged = judged_groups(r.group for r in compare(coarse.responses, best.responses))
+    band = band_contribution(package, coarser_truncation(package))
+    share = {}
+    for r in compare(coarse.responses, best.responses, groups=judged):
+        y = best.responses[r.case].recovered[r.group.removeprefix("recovery/")]
+        share[r.case] = max(share.get(r.case, 0.0),
+                            r.max_dev * np.abs(y).max() / band[(r.case, r.group)])
+    assert 0 < max(share.values()) < 1  # the residual absorbed part of the band
+    trust = assess(package, changed, result)
+    for row in trust.rows:
+        np.testing.assert_allclose(row.tail, octave_tail(package)[(row.case, row.group)]
+                                   * min(1.0, share[row.case]), rtol=1e-12)

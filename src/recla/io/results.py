@@ -63,7 +63,7 @@ from recla.io.models import read_cb_group, read_initial, write_cb_group
 from recla.io.rigid import read_rigid, write_rigid
 from recla.reanalysis.pairing import Pairing
 from recla.reanalysis.solve import Reanalysis
-from recla.reanalysis.trust import Trust
+from recla.reanalysis.verdict import Trust
 from recla.results.labels import ResponseLabels, component_coordinate_labels, response_labels
 from recla.values import Value
 

@@ -104,6 +104,40 @@ def octave_tail(package: ClaPackage) -> dict[Key, float]:
     return out
 
 
+def band_contribution(package: ClaPackage, n_coarse: int) -> dict[Key, float]:
+    """What the modes above a coarser truncation add to each response group in the package's
+    own response: the largest over time, in the group's own units.
+
+    Parameters
+    ----------
+    package : ClaPackage
+    n_coarse : int
+        The coarser truncation: modes ``n_coarse:`` (the band ``(f_c, f_max]``) are summed.
+
+    Returns
+    -------
+    dict of (case, group) to float
+        Empty when ``n_coarse`` keeps every mode (or is 0).
+
+    Notes
+    -----
+    The modal equations are uncoupled, so the band's modes solved alone give their share of
+    the package's own response exactly. The trust indicator sets this beside how far its
+    companion moved over the same band (:func:`recla.reanalysis.trust.tail_scale`).
+    """
+    band_modes = np.arange(package.omega.size) >= n_coarse
+    if not n_coarse or not band_modes.any():
+        return {}
+    rows = _group_rows(package)
+    out: dict[Key, float] = {}
+    for case, load in package.loads.items():
+        Q = solve_modal(package.omega[band_modes], package.zeta[band_modes],
+                        load.modal_force[band_modes], load.dt, initial=load.initial)
+        out.update({(case, group): float(np.abs(_apply(terms, Q, band_modes)).max(initial=0.0))
+                    for group, terms in rows.items()})
+    return out
+
+
 def load_spectrum(package: ClaPackage) -> dict[str, tuple[NDArray[np.float64],
                                                             NDArray[np.float64]]]:
     """Per load case ``(hz, amplitude)``: the amplitude spectrum of the load resultants (the

@@ -22,7 +22,8 @@ from recla.errors import ReclaError
 from recla.reanalysis.methods import Galerkin, Method
 from recla.reanalysis.pairing import Pairing, pair_modes, paired
 from recla.reanalysis.solve import DampingRule, Reanalysis, check_changed, reanalyze
-from recla.reanalysis.trust import Rows, Trust, TrustReference, assess
+from recla.reanalysis.trust import Rows, TrustReference, assess
+from recla.reanalysis.verdict import Trust
 from recla.values import Value
 
 PairRule = Literal["slot", "mac"]

@@ -16,11 +16,13 @@ companion: the ``auto`` reanalysis, the most complete basis the package allows
   (Notes). Zero for most groups.
 * **tail** (:func:`recla.reanalysis.convergence.octave_tail`): what modes like the top
   retained octave, moved up octave by octave and driven by the actual loads, would add: the
-  convergence not yet seen.
+  convergence not yet seen. Where the package carries residual flexibility, it is scaled by
+  the share of the band's own contribution that the companion's residual did not absorb
+  (:func:`tail_scale`, Notes).
 
 ``estimate = max(spread + truncation + extrapolation + tail, RESOLUTION)``. The verdict
-reads it on the spacecraft's recovered outputs (:func:`judged_groups`) against :data:`GOOD`
-and :data:`FAIR`.
+reads it on the spacecraft's recovered outputs (:mod:`recla.reanalysis.verdict`: its
+``judged_groups`` against ``GOOD`` and ``FAIR``).
 The share of the load resultants' spectrum above the highest retained mode
 (:func:`recla.reanalysis.convergence.load_above`) is reported beside it. How well it tracks
 the true error on the accuracy case set is in docs/accuracy.md.
@@ -54,12 +56,27 @@ the extrapolation ``rho T`` of :func:`extrapolation`, per load case, with
 The extrapolation assumes a flat transmission to the outputs above ``f_max``, pessimistic
 for a spacecraft that isolates itself from high frequencies: on the SC-LV model at 5 + 20
 modes the estimates are 3.4-11 times the true error.
+
+The octave tail assumes that the dropped modes add to the companion's answer what modes like
+the top octave would add to a truncated CLA. With residual flexibility the companion already
+holds their static share, and the truncation term shows how much of a band that leaves: cut
+to ``n_j'`` with that truncation's residual, the companion moved by ``T P`` (``P`` its peak),
+where the band's modes add ``B`` by themselves to the package's own response
+(:func:`recla.reanalysis.convergence.band_contribution`). The tail is scaled by
+``s = min(1, T P / B)``, the share of the band's contribution the residual did not absorb,
+per load case the largest over the verdict's groups (:func:`tail_scale`): the dropped modes
+are assumed to be no better absorbed by the residual at ``n_j`` than the band's were by the
+residual at ``n_j'``. On the paper's beam at 5 + 8 modes the companion moved by 0.6-0.75 of
+what the band adds, at 5 + 4 by 0.19-0.25. Taking each group's own share instead of the
+case's largest made 39 estimates of the real model optimistic (the boundary and element
+forces of ``enriched-residual`` at 6 + 51 modes, down to 0.70 of the true error); without a
+residual (``B`` not formed) the tail is as before.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
@@ -67,176 +84,30 @@ import numpy as np
 from recla.checks import fault
 from recla.cla.package import ClaPackage, truncated
 from recla.cms.component import CraigBampton
+from recla.cms.recovery import CaseResponse
 from recla.dynamics.modal import splits_cluster
 from recla.errors import NumericalError, ReclaError
-from recla.reanalysis.convergence import band, load_above, load_spectrum, octave_tail
+from recla.reanalysis.convergence import (
+    band,
+    band_contribution,
+    load_above,
+    load_spectrum,
+    octave_tail,
+)
 from recla.reanalysis.methods import Galerkin, Method, chosen_method, package_basis
 from recla.reanalysis.solve import DampingRule, Reanalysis, reanalyze
+from recla.reanalysis.verdict import LOAD_ABOVE_POOR, MIN_ELASTIC, Trust, TrustRow, judged_groups
 from recla.results.compare import compare, response_groups
 from recla.values import Value
-
-Verdict = Literal["good", "fair", "poor", "unknown"]
-"""How far a reanalysis can be trusted (see :attr:`Trust.verdict`)."""
 
 Rows = Literal["all", "judged"]
 """Which rows :func:`assess` forms: every case and group, or the verdict's groups only."""
 
-GOOD = 0.05
-"""An estimate up to this fraction of the peak response reads "good"."""
-
-FAIR = 0.20
-"""An estimate up to this fraction of the peak response reads "fair"; above it, "poor"."""
-
 COMPANION: Method = "auto"
 """The method every other method is measured against."""
 
-RESOLUTION = 1e-3
-"""The estimate never reads below this fraction of the peak: the indicator does not resolve
-smaller errors (on the SC-LV model at 5+8 modes the displacement errors of 1.3e-4 of the
-peak, drift-dominated, were underestimated by up to 5 times)."""
-
-LOAD_ABOVE_POOR = 0.25
-"""When more than this share of the load resultants' amplitude spectrum lies above the highest
-retained mode, the verdict is "poor" whatever the estimate: the response up there is invisible
-to every spacecraft-side quantity. On the SC-LV model at 5 + 8 and 5 + 20 modes (26-37 % above)
-the estimate fell to a quarter of the true error for the engine-cutoff shock; the real model at
-6 + 15 modes has 19 % above and errs by under 2 %."""
-
 COARSER_FRACTION = 0.5
 """The coarser truncation keeps this fraction of the package's elastic modes."""
-
-MIN_ELASTIC = 4
-"""Fewer elastic modes than this are too few to judge convergence: the verdict is "unknown".
-With 3 elastic modes on the SC-LV model, the enriched answer moved by 0.06 when cut to 1,
-while its true error was 1.04."""
-
-
-@dataclass(frozen=True, kw_only=True)
-class TrustRow(Value):
-    """The indicator for one case and response group (fractions of the peak response)."""
-
-    case: str
-    group: str
-    spread: float
-    truncation: float
-    tail: float = 0.0
-    extrapolation: float = 0.0
-
-    @property
-    def estimate(self) -> float:
-        """``max(spread + truncation + extrapolation + tail, RESOLUTION)``."""
-        return max(self.spread + self.truncation + self.extrapolation + self.tail,
-                   RESOLUTION)
-
-
-@dataclass(frozen=True, kw_only=True)
-class Trust(Value):
-    """The trust indicator of a reanalysis.
-
-    Attributes
-    ----------
-    method : Method
-        The method assessed.
-    coarser_modes : int
-        The coarser truncation ``n_j'`` of the truncation estimate (0: none exists).
-    rows : tuple of TrustRow
-    failure : str or None
-        Why the indicator could not be formed (a companion reanalysis failed); the verdict is
-        then "unknown".
-    load_above : float
-        The largest share of the load resultants' amplitude spectrum above ``highest_hz``
-        (:func:`recla.reanalysis.convergence.load_above`).
-    highest_hz : float
-        The package's highest retained mode (Hz).
-    """
-
-    method: Method
-    coarser_modes: int
-    rows: tuple[TrustRow, ...]
-    failure: str | None = None
-    load_above: float = 0.0
-    highest_hz: float = 0.0
-
-    @classmethod
-    def unavailable(cls, method: Method, reason: str) -> Trust:
-        """The indicator of a reanalysis whose companion solves failed, with the reason."""
-        return cls(method=method, coarser_modes=0, rows=(), failure=reason)
-
-    @property
-    def verdict_rows(self) -> tuple[TrustRow, ...]:
-        """The rows the verdict reads, those of :func:`judged_groups`."""
-        judged = judged_groups(row.group for row in self.rows)
-        return tuple(row for row in self.rows if row.group in judged)
-
-    @property
-    def worst(self) -> TrustRow | None:
-        """The verdict row with the largest finite estimate."""
-        finite = [row for row in self.verdict_rows if np.isfinite(row.estimate)]
-        return max(finite, key=lambda row: row.estimate) if finite else None
-
-    @property
-    def estimate(self) -> float:
-        """The largest estimate of the verdict rows (NaN if none can be formed)."""
-        worst = self.worst
-        return worst.estimate if worst is not None and self.coarser_modes else float("nan")
-
-    @property
-    def verdict(self) -> Verdict:
-        """``"good"``, ``"fair"``, ``"poor"`` or ``"unknown"``."""
-        e = self.estimate
-        if not np.isfinite(e):
-            return "unknown"
-        if self.load_above > LOAD_ABOVE_POOR:
-            return "poor"
-        return "good" if e <= GOOD else "fair" if e <= FAIR else "poor"
-
-    def explain(self) -> str:
-        """The verdict in plain words, one line."""
-        worst = self.worst
-        if self.failure is not None:
-            return f"unknown: the trust indicator could not be formed ({self.failure})"
-        if self.verdict == "unknown" or worst is None:
-            return (
-                f"unknown: the package keeps fewer than {MIN_ELASTIC} elastic modes, too few "
-                "to judge convergence; ask the vendor for more modes"
-            )
-        where = f"{worst.group} of case {worst.case!r}"
-        pct = f"{100 * self.estimate:.3g} %"
-        note = ""
-        if self.load_above > LOAD_ABOVE_POOR:
-            note = (f"; poor whatever the estimate: {100 * self.load_above:.0f} % of the load "
-                    f"spectrum lies above the highest retained mode ({self.highest_hz:.4g} Hz),"
-                    " where no spacecraft-side quantity can see the response")
-        if self.verdict == "good":
-            return (
-                f"good: estimated error up to {pct} of the peak ({where}); the reanalysis can "
-                f"stand in for a re-run CLA at this level{note}"
-            )
-        if self.verdict == "fair":
-            return (
-                f"fair: estimated error up to {pct} of the peak ({where}); use it for trends "
-                f"and design choices, and confirm the final loads with a re-run CLA{note}"
-            )
-        return (
-            f"poor: estimated error up to {pct} of the peak ({where}); do not use these "
-            f"loads; ask the vendor for more modes, residual flexibility or a re-run CLA{note}"
-        )
-
-
-def judged_groups(groups: Iterable[str]) -> set[str]:
-    """The response groups a verdict reads: the spacecraft's recovered outputs (``recovery/``)
-    if there are any, else the main-structure outputs, else every group.
-
-    The spacecraft's loads are what its owner must trust. CB coordinates mix units, and a
-    launch-vehicle output at the loaded point converges slowest of all, in any CLA.
-    """
-    groups = set(groups)
-    for prefix in ("recovery/", "outputs/"):
-        chosen = {g for g in groups if g.startswith(prefix)}
-        if chosen:
-            return chosen
-    return groups
-
 
 def coarser_truncation(package: ClaPackage) -> int:
     """The coarser truncation of the estimate: every rigid mode and about half the elastic
@@ -308,6 +179,10 @@ class TrustReference(Value):
         The package's highest retained mode (Hz).
     extrapolation : dict of (case, group) to float
         :func:`extrapolation` of the package.
+    band : dict of (case, group) to float
+        :func:`recla.reanalysis.convergence.band_contribution` of the modes above
+        ``coarser_modes``, where the package has residual flexibility (else empty: the tail is
+        not scaled, :func:`tail_scale`).
     basis, coarse_basis : Galerkin or None
         The companion's :func:`recla.reanalysis.methods.package_basis` on the package and on
         the coarse package (None where that cannot be built: the companion then says why).
@@ -319,14 +194,15 @@ class TrustReference(Value):
     load_above: float
     highest_hz: float
     extrapolation: dict[tuple[str, str], float]
+    band: dict[tuple[str, str], float] = field(default_factory=dict)
     basis: Galerkin | None = None
     coarse_basis: Galerkin | None = None
 
 
 def trust_reference(package: ClaPackage) -> TrustReference:
     """The package-only parts of the indicator: the coarser package, the octave tail, the
-    extrapolation factors, the load spectrum's share above the highest retained mode and the
-    companion's bases."""
+    extrapolation factors, the band's contribution that scales the tail, the load spectrum's
+    share above the highest retained mode and the companion's bases."""
     n_coarse = coarser_truncation(package)
     coarse = None
     if n_coarse:
@@ -335,9 +211,61 @@ def trust_reference(package: ClaPackage) -> TrustReference:
     return TrustReference(
         coarser_modes=n_coarse, coarse=coarse, tail=octave_tail(package),
         load_above=load_above(package), extrapolation=extrapolation(package),
+        band=residual_band(package, n_coarse),
         highest_hz=float(package.frequency_hz.max(initial=0.0)),
         basis=_basis(package), coarse_basis=_basis(coarse) if coarse is not None else None,
     )
+
+
+def residual_band(package: ClaPackage, n_coarse: int) -> dict[tuple[str, str], float]:
+    """The band's contribution that scales the tail (:func:`tail_scale`): that of the modes
+    above ``n_coarse`` where the package has residual flexibility, else none (empty)."""
+    if package.residual is None or not n_coarse:
+        return {}
+    return band_contribution(package, n_coarse)
+
+
+def tail_scale(moved: Mapping[tuple[str, str], float],
+               band: Mapping[tuple[str, str], float]) -> dict[str, float]:
+    """Per load case, the factor on the octave tail: ``min(1, moved / band)``, the largest
+    over the verdict's groups (:func:`judged_groups`) that have both (module Notes).
+
+    Parameters
+    ----------
+    moved : mapping of (case, group) to float
+        How far the companion moved when cut to the coarser truncation, in the group's units
+        (its ``max_dev`` times its peak).
+    band : mapping of (case, group) to float
+        What the band's modes add by themselves, in the same units
+        (:func:`recla.reanalysis.convergence.band_contribution`).
+
+    Returns
+    -------
+    dict of case to float
+        A case without a group that has both is left out (its tail is not scaled).
+    """
+    judged = judged_groups(group for _, group in moved)
+    out: dict[str, float] = {}
+    for (case, group), value in moved.items():
+        b = band.get((case, group), 0.0)
+        if group in judged and b > 0.0 and np.isfinite(value):
+            out[case] = max(out.get(case, 0.0), min(1.0, value / b))
+    return out
+
+
+def _peaks(responses: Mapping[str, CaseResponse], window: tuple[float, float] | None,
+           groups: set[str]) -> dict[tuple[str, str], float]:
+    """The largest magnitude of each of ``groups`` per case, in ``window`` (as
+    :func:`recla.results.compare.compare` takes it)."""
+    out: dict[tuple[str, str], float] = {}
+    for case, response in responses.items():
+        keep: slice | np.ndarray = slice(None)
+        if window is not None:
+            keep = (response.time >= window[0]) & (response.time <= window[1])
+        for group, y in response_groups(response).items():
+            if group in groups:
+                out[(case, group)] = float(np.abs(y[:, keep]).max(initial=0.0))
+    return out
 
 
 def _basis(package: ClaPackage) -> Galerkin | None:
@@ -420,7 +348,7 @@ def assess(
         :func:`coarser_truncation` finds none.
     tail : dict of (case, group) to float, optional
         :func:`recla.reanalysis.convergence.octave_tail` of the package, if already computed
-        (it does not depend on the method).
+        (it does not depend on the method); it is scaled here (:func:`tail_scale`).
     extrapolated : dict of (case, group) to float, optional
         :func:`extrapolation` of the package, if already computed (neither does it).
     reference : TrustReference, optional
@@ -461,6 +389,14 @@ def assess(
         tail = reference.tail
     if extrapolated is None:
         extrapolated = reference.extrapolation if reference else extrapolation(package)
+    scale: dict[str, float] = {}
+    if coarse is not None:
+        bands = reference.band if reference else residual_band(package,
+                                                               coarser_truncation(package))
+        if bands:
+            peaks = _peaks(best.responses, window, judged_groups(g for _, g in moved))
+            scale = tail_scale({key: value * peaks[key] for key, value in moved.items()
+                                if key in peaks}, bands)
     trust_rows = []
     for (case, group), value in spread.items():
         truncation = moved.get((case, group), np.nan)
@@ -470,7 +406,7 @@ def assess(
             group=group,
             spread=0.0 if best is result else value,
             truncation=truncation,
-            tail=tail.get((case, group), 0.0),
+            tail=tail.get((case, group), 0.0) * scale.get(case, 1.0),
             extrapolation=factor * truncation if factor else 0.0,
         ))
     f = package.frequency_hz

@@ -33,14 +33,8 @@ from recla.cms.recovery import CaseResponse
 from recla.reanalysis.convergence import octave_tail
 from recla.reanalysis.methods import NEEDS_RESIDUAL, Method
 from recla.reanalysis.solve import reanalyze
-from recla.reanalysis.trust import (
-    FAIR,
-    GOOD,
-    assess,
-    companion_results,
-    extrapolation,
-    judged_groups,
-)
+from recla.reanalysis.trust import assess, companion_results, extrapolation
+from recla.reanalysis.verdict import FAIR, GOOD, judged_groups
 from recla.results.compare import compare
 from recla.studies.study import STUDY_METHODS
 from recla.values import Value

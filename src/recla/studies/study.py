@@ -35,13 +35,8 @@ from recla.progress import Progress, track
 from recla.reanalysis.convergence import octave_tail
 from recla.reanalysis.methods import METHODS, Method
 from recla.reanalysis.solve import Reanalysis, reanalyze
-from recla.reanalysis.trust import (
-    Verdict,
-    assess,
-    companion_results,
-    extrapolation,
-    judged_groups,
-)
+from recla.reanalysis.trust import assess, companion_results, extrapolation
+from recla.reanalysis.verdict import Verdict, judged_groups
 from recla.results.compare import compare, frequency_error_pct, max_dev, peak_err
 from recla.values import Value
 

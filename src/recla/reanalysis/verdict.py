@@ -1,0 +1,172 @@
+"""What the trust indicator says: its rows, its verdict in words, and the thresholds.
+
+:mod:`recla.reanalysis.trust` computes the indicator; this module holds the values it
+returns. A :class:`TrustRow` holds one case and group's terms (fractions of the peak
+response) and its estimate; a :class:`Trust` reads the estimate on the spacecraft's
+recovered outputs (:func:`judged_groups`) against :data:`GOOD` and :data:`FAIR`, with the
+load-spectrum check (:data:`LOAD_ABOVE_POOR`), and explains it in one line.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from recla.reanalysis.methods import Method
+from recla.values import Value
+
+Verdict = Literal["good", "fair", "poor", "unknown"]
+"""How far a reanalysis can be trusted (see :attr:`Trust.verdict`)."""
+
+GOOD = 0.05
+"""An estimate up to this fraction of the peak response reads "good"."""
+
+FAIR = 0.20
+"""An estimate up to this fraction of the peak response reads "fair"; above it, "poor"."""
+
+RESOLUTION = 1e-3
+"""The estimate never reads below this fraction of the peak: the indicator does not resolve
+smaller errors (on the SC-LV model at 5+8 modes the displacement errors of 1.3e-4 of the
+peak, drift-dominated, were underestimated by up to 5 times)."""
+
+LOAD_ABOVE_POOR = 0.25
+"""When more than this share of the load resultants' amplitude spectrum lies above the highest
+retained mode, the verdict is "poor" whatever the estimate: the response up there is invisible
+to every spacecraft-side quantity. On the SC-LV model at 5 + 8 and 5 + 20 modes (26-37 % above)
+the estimate fell to a quarter of the true error for the engine-cutoff shock; the real model at
+6 + 15 modes has 19 % above and errs by under 2 %."""
+
+MIN_ELASTIC = 4
+"""Fewer elastic modes than this are too few to judge convergence: the verdict is "unknown".
+With 3 elastic modes on the SC-LV model, the enriched answer moved by 0.06 when cut to 1,
+while its true error was 1.04."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrustRow(Value):
+    """The indicator for one case and response group (fractions of the peak response)."""
+
+    case: str
+    group: str
+    spread: float
+    truncation: float
+    tail: float = 0.0
+    extrapolation: float = 0.0
+
+    @property
+    def estimate(self) -> float:
+        """``max(spread + truncation + extrapolation + tail, RESOLUTION)``."""
+        return max(self.spread + self.truncation + self.extrapolation + self.tail,
+                   RESOLUTION)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Trust(Value):
+    """The trust indicator of a reanalysis.
+
+    Attributes
+    ----------
+    method : Method
+        The method assessed.
+    coarser_modes : int
+        The coarser truncation ``n_j'`` of the truncation estimate (0: none exists).
+    rows : tuple of TrustRow
+    failure : str or None
+        Why the indicator could not be formed (a companion reanalysis failed); the verdict is
+        then "unknown".
+    load_above : float
+        The largest share of the load resultants' amplitude spectrum above ``highest_hz``
+        (:func:`recla.reanalysis.convergence.load_above`).
+    highest_hz : float
+        The package's highest retained mode (Hz).
+    """
+
+    method: Method
+    coarser_modes: int
+    rows: tuple[TrustRow, ...]
+    failure: str | None = None
+    load_above: float = 0.0
+    highest_hz: float = 0.0
+
+    @classmethod
+    def unavailable(cls, method: Method, reason: str) -> Trust:
+        """The indicator of a reanalysis whose companion solves failed, with the reason."""
+        return cls(method=method, coarser_modes=0, rows=(), failure=reason)
+
+    @property
+    def verdict_rows(self) -> tuple[TrustRow, ...]:
+        """The rows the verdict reads, those of :func:`judged_groups`."""
+        judged = judged_groups(row.group for row in self.rows)
+        return tuple(row for row in self.rows if row.group in judged)
+
+    @property
+    def worst(self) -> TrustRow | None:
+        """The verdict row with the largest finite estimate."""
+        finite = [row for row in self.verdict_rows if np.isfinite(row.estimate)]
+        return max(finite, key=lambda row: row.estimate) if finite else None
+
+    @property
+    def estimate(self) -> float:
+        """The largest estimate of the verdict rows (NaN if none can be formed)."""
+        worst = self.worst
+        return worst.estimate if worst is not None and self.coarser_modes else float("nan")
+
+    @property
+    def verdict(self) -> Verdict:
+        """``"good"``, ``"fair"``, ``"poor"`` or ``"unknown"``."""
+        e = self.estimate
+        if not np.isfinite(e):
+            return "unknown"
+        if self.load_above > LOAD_ABOVE_POOR:
+            return "poor"
+        return "good" if e <= GOOD else "fair" if e <= FAIR else "poor"
+
+    def explain(self) -> str:
+        """The verdict in plain words, one line."""
+        worst = self.worst
+        if self.failure is not None:
+            return f"unknown: the trust indicator could not be formed ({self.failure})"
+        if self.verdict == "unknown" or worst is None:
+            return (
+                f"unknown: the package keeps fewer than {MIN_ELASTIC} elastic modes, too few "
+                "to judge convergence; ask the vendor for more modes"
+            )
+        where = f"{worst.group} of case {worst.case!r}"
+        pct = f"{100 * self.estimate:.3g} %"
+        note = ""
+        if self.load_above > LOAD_ABOVE_POOR:
+            note = (f"; poor whatever the estimate: {100 * self.load_above:.0f} % of the load "
+                    f"spectrum lies above the highest retained mode ({self.highest_hz:.4g} Hz),"
+                    " where no spacecraft-side quantity can see the response")
+        if self.verdict == "good":
+            return (
+                f"good: estimated error up to {pct} of the peak ({where}); the reanalysis can "
+                f"stand in for a re-run CLA at this level{note}"
+            )
+        if self.verdict == "fair":
+            return (
+                f"fair: estimated error up to {pct} of the peak ({where}); use it for trends "
+                f"and design choices, and confirm the final loads with a re-run CLA{note}"
+            )
+        return (
+            f"poor: estimated error up to {pct} of the peak ({where}); do not use these "
+            f"loads; ask the vendor for more modes, residual flexibility or a re-run CLA{note}"
+        )
+
+
+def judged_groups(groups: Iterable[str]) -> set[str]:
+    """The response groups a verdict reads: the spacecraft's recovered outputs (``recovery/``)
+    if there are any, else the main-structure outputs, else every group.
+
+    The spacecraft's loads are what its owner must trust. CB coordinates mix units, and a
+    launch-vehicle output at the loaded point converges slowest of all, in any CLA.
+    """
+    groups = set(groups)
+    for prefix in ("recovery/", "outputs/"):
+        chosen = {g for g in groups if g.startswith(prefix)}
+        if chosen:
+            return chosen
+    return groups
