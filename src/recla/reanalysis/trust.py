@@ -327,6 +327,7 @@ def assess(
     companions: tuple[Reanalysis, Reanalysis | None] | None = None,
     tail: dict[tuple[str, str], float] | None = None,
     extrapolated: dict[tuple[str, str], float] | None = None,
+    band: dict[tuple[str, str], float] | None = None,
     reference: TrustReference | None = None,
     rows: Rows = "all",
 ) -> Trust:
@@ -351,10 +352,14 @@ def assess(
         (it does not depend on the method); it is scaled here (:func:`tail_scale`).
     extrapolated : dict of (case, group) to float, optional
         :func:`extrapolation` of the package, if already computed (neither does it).
+    band : dict of (case, group) to float, optional
+        :func:`residual_band` of the package at :func:`coarser_truncation`, if already
+        computed (nor does it).
     reference : TrustReference, optional
         The package's :func:`trust_reference`, if already computed (a sweep computes it once
         for all its variants); it supplies the tail and the
-        extrapolation factors, unless ``tail`` and ``extrapolated`` are given.
+        extrapolation factors and the band, unless ``tail``, ``extrapolated`` and ``band``
+        are given.
     rows : {"all", "judged"}
         Form a row for every case and group, or only for the groups the verdict reads
         (:func:`judged_groups`): the verdict, the estimate and :meth:`Trust.explain` are the
@@ -391,8 +396,8 @@ def assess(
         extrapolated = reference.extrapolation if reference else extrapolation(package)
     scale: dict[str, float] = {}
     if coarse is not None:
-        bands = reference.band if reference else residual_band(package,
-                                                               coarser_truncation(package))
+        bands = band if band is not None else reference.band if reference else residual_band(
+            package, coarser_truncation(package))
         if bands:
             peaks = _peaks(best.responses, window, judged_groups(g for _, g in moved))
             scale = tail_scale({key: value * peaks[key] for key, value in moved.items()

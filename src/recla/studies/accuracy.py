@@ -33,7 +33,13 @@ from recla.cms.recovery import CaseResponse
 from recla.reanalysis.convergence import octave_tail
 from recla.reanalysis.methods import NEEDS_RESIDUAL, Method
 from recla.reanalysis.solve import reanalyze
-from recla.reanalysis.trust import assess, companion_results, extrapolation
+from recla.reanalysis.trust import (
+    assess,
+    coarser_truncation,
+    companion_results,
+    extrapolation,
+    residual_band,
+)
 from recla.reanalysis.verdict import FAIR, GOOD, judged_groups
 from recla.results.compare import compare
 from recla.studies.study import STUDY_METHODS
@@ -137,6 +143,7 @@ def _case(
     companions = companion_results(package, changed)
     tail = octave_tail(package)
     extrapolated = extrapolation(package)
+    band = residual_band(package, coarser_truncation(package))
     errors: dict[str, dict[Key, float]] = {}
     estimates: dict[str, dict[Key, float]] = {}
     verdicts: dict[str, str] = {}
@@ -146,7 +153,7 @@ def _case(
         result = reanalyze(package, changed, method=method)
         errors[method] = _judged(result.responses, rerun.responses)
         trust = assess(package, changed, result, companions=companions, tail=tail,
-                       extrapolated=extrapolated)
+                       extrapolated=extrapolated, band=band)
         estimates[method] = {(r.case, r.group): r.estimate for r in trust.verdict_rows}
         verdicts[method] = trust.verdict
     return [

@@ -35,7 +35,13 @@ from recla.progress import Progress, track
 from recla.reanalysis.convergence import octave_tail
 from recla.reanalysis.methods import METHODS, Method
 from recla.reanalysis.solve import Reanalysis, reanalyze
-from recla.reanalysis.trust import assess, companion_results, extrapolation
+from recla.reanalysis.trust import (
+    assess,
+    coarser_truncation,
+    companion_results,
+    extrapolation,
+    residual_band,
+)
 from recla.reanalysis.verdict import Verdict, judged_groups
 from recla.results.compare import compare, frequency_error_pct, max_dev, peak_err
 from recla.values import Value
@@ -275,10 +281,11 @@ def _assess_all(
     companions = companion_results(package, scenario.changed)
     tail = octave_tail(package)
     extrapolated = extrapolation(package)
+    band = residual_band(package, coarser_truncation(package))
     out = {}
     for method, result in results.items():
         trust = assess(package, scenario.changed, result, companions=companions, tail=tail,
-                       extrapolated=extrapolated)
+                       extrapolated=extrapolated, band=band)
         out[method] = MethodTrust(estimate=trust.estimate, verdict=trust.verdict)
     return out
 
