@@ -70,11 +70,11 @@ def test_the_same_estimate_but_another_true_error(model, family):
     times), removing it lowers it by more than 10 % in some case (0.69 times at engine
     cutoff, 1.25 at ignition)."""
     _, original, changed = model
-    true, estimate = {}, {}
+    true, estimate, reruns = {}, {}, {}
     for scale, members_main in family.items():
         package = run_cla(members_main, original, n_modes=N_MODES)
         result = reanalyze(package, changed, method="conversion")
-        rerun = run_cla(members_main, changed)
+        rerun = reruns[scale] = run_cla(members_main, changed)
         true[scale] = {(r.case, r.group): r.max_dev
                        for r in compare(result.responses, rerun.responses)}
         estimate[scale] = {(r.case, r.group): r.estimate
@@ -82,6 +82,11 @@ def test_the_same_estimate_but_another_true_error(model, family):
     for key, value in estimate[1.0].items():
         assert estimate[0.0][key] == pytest.approx(value, rel=1e-7)
         assert estimate[2.0][key] == pytest.approx(value, rel=1e-7)
+    for case, response in reruns[2.0].responses.items():  # linear in the unseen part
+        y = response.recovered["atm"]
+        mixed = 2 * reruns[1.0].responses[case].recovered["atm"] - \
+            reruns[0.0].responses[case].recovered["atm"]
+        assert np.abs(y - mixed).max() < 1e-9 * np.abs(y).max()
     atm = [key for key in estimate[1.0] if key[1] == "recovery/atm"]
     assert max(true[2.0][k] / true[1.0][k] for k in atm) > 1.33
     assert min(true[0.0][k] / true[1.0][k] for k in atm) < 0.9

@@ -1,0 +1,158 @@
+"""What the package cannot see: the SC-LV accuracy cases under loads that differ only in
+their unseen part (:mod:`recla.studies.unseen`), against the trust estimate, which cannot
+change.
+
+Run with ``OMP_NUM_THREADS=1 nice -n 10 .venv/bin/python benchmarks/unseen_loads.py
+[--models sclv beam real] [--scales 0 0.5 1 2 4] [--json rows.json]``; it prints the Markdown
+tables of docs/accuracy.md, "What the package cannot see". Deterministic. The CLA is linear
+in its load, so each change is re-run twice per truncation (the case itself, and its seen
+part alone) and every scale is their combination (checked against a direct re-run once per
+truncation).
+
+For every truncation the package is made once from the case's own loads; each scale's
+package is checked to equal it (its modal forces, to 1e-9 of their peak, against a CLA of the
+case's own loads truncated by the same eigen-solver), so the
+reanalyses and their estimates are those of the case set. Only the re-run changes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from recla.cla.package import run_cla, truncated
+from recla.cms.recovery import CaseResponse
+from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
+from recla.dynamics.integrate import Response
+from recla.reanalysis.methods import NEEDS_RESIDUAL
+from recla.reanalysis.solve import IndefiniteMassWarning, reanalyze
+from recla.reanalysis.trust import assess, companion_results
+from recla.reanalysis.verdict import judged_groups
+from recla.results.compare import compare
+from recla.studies.accuracy import ModelCases
+from recla.studies.unseen import unseen_loads, unseen_share
+
+MODELS = {"sclv": sclv_cases, "beam": beam_cases, "real": real_cases}
+Key = tuple[str, str]
+
+
+def _judged(result: Mapping, reference: Mapping) -> dict[Key, float]:
+    rows = compare(result, reference)
+    judged = judged_groups(r.group for r in rows)
+    return {(r.case, r.group): r.max_dev for r in rows if r.group in judged}
+
+
+def mix(y0: CaseResponse, y1: CaseResponse, s: float) -> CaseResponse:
+    """``(1 - s) y0 + s y1``: the response to ``F_seen + s F_unseen`` from those to
+    ``F_seen`` (``y0``) and to the case itself (``y1``), the CLA being linear in its load
+    (the static start of an engine cutoff too)."""
+    def part(a: Response, b: Response) -> Response:
+        return Response(d=(1 - s) * a.d + s * b.d, v=(1 - s) * a.v + s * b.v,
+                        a=(1 - s) * a.a + s * b.a)
+    return CaseResponse(time=y1.time, component=part(y0.component, y1.component),
+                        outputs=part(y0.outputs, y1.outputs),
+                        recovered={k: (1 - s) * y0.recovered[k] + s * y1.recovered[k]
+                                   for k in y1.recovered})
+
+
+def run(model: ModelCases, scales: Sequence[float], log: Callable[[str], None]) -> list[dict]:
+    """One row per change, truncation, method, case and judged group: the estimate and the
+    true error at each scale."""
+    full = run_cla(model.main, model.original, residual=True)
+    own = {change: run_cla(model.main, changed) for change, changed in model.changes.items()}
+    rows: list[dict] = []
+    for n in model.n_modes:
+        package = truncated(full, n, residual=True)
+        seen_main = unseen_loads(model.main, model.original, n, 0.0)
+        share = unseen_share(model.main, model.original, n)
+        log(f"{model.name}: {n} modes: unseen share {share}")
+        reference = run_cla(model.main, model.original, n_modes=n)  # same solver, same signs
+        for s in (0.0, max(scales)):
+            check = run_cla(unseen_loads(model.main, model.original, n, s), model.original,
+                            n_modes=n)
+            for case, load in reference.loads.items():
+                drift = np.abs(check.loads[case].modal_force - load.modal_force).max()
+                assert drift <= 1e-9 * np.abs(load.modal_force).max(), (n, s, case, drift)
+        for index, (change, changed) in enumerate(model.changes.items()):
+            log(f"{model.name}: {n} modes: {change}")
+            seen = run_cla(seen_main, changed)
+            reruns = {s: {c: mix(seen.responses[c], y, s) for c, y in own[change].responses.items()}
+                      for s in scales}
+            if index == 0:  # linearity, checked once per truncation against a direct re-run
+                direct = run_cla(unseen_loads(model.main, model.original, n, max(scales)),
+                                 changed)
+                worst = max(r.max_dev for r in compare(reruns[max(scales)], direct.responses))
+                assert worst < 1e-8, (n, worst)
+                log(f"{model.name}: {n} modes: linear to {worst:.1e}")
+            companions = companion_results(package, changed)
+            for method in model.methods:
+                if method in NEEDS_RESIDUAL and package.residual is None:
+                    continue
+                result = reanalyze(package, changed, method=method)
+                estimate = {(r.case, r.group): r.estimate for r in
+                            assess(package, changed, result, companions=companions).verdict_rows}
+                true = {s: _judged(result.responses, rerun) for s, rerun in reruns.items()}
+                for key, value in estimate.items():
+                    rows.append({"model": model.name, "n_modes": n, "change": change,
+                                 "method": method, "case": key[0], "group": key[1],
+                                 "estimate": value, "share": share[key[0]],
+                                 "true": {str(s): true[s][key] for s in scales}})
+    return rows
+
+
+def tables(rows: Sequence[dict], scales: Sequence[float]) -> str:
+    """Per truncation: estimates below the true error and beyond 3 times one above 1 %, at
+    each scale; and the rows whose true errors over the scales span more than 3 times."""
+    out = []
+    head = " | ".join(f"scale {s:g}" for s in scales)
+    out.append(f"| modes | rows | {head} | rows whose true errors span > 3 x |")
+    out.append("|---" * (len(scales) + 3) + "|")
+    for n in sorted({r["n_modes"] for r in rows}):
+        here = [r for r in rows if r["n_modes"] == n]
+        cells = []
+        for s in scales:
+            t = [(r["estimate"], r["true"][str(s)]) for r in here]
+            below = sum(e < v for e, v in t)
+            beyond = sum(v > 0.01 and e > 3 * v for e, v in t)
+            cells.append(f"{below} / {beyond}")
+        span = sum(1 for r in here
+                   if min(r["true"].values()) > 0 and max(r["true"].values()) > 0.01
+                   and max(r["true"].values()) > 3 * min(r["true"].values()))
+        out.append(f"| {n} | {len(here)} | {' | '.join(cells)} | {span} |")
+    return "\n".join(out)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--models", nargs="+", choices=list(MODELS), default=["sclv"])
+    parser.add_argument("--scales", nargs="+", type=float, default=[0.0, 0.5, 1.0, 2.0, 4.0])
+    parser.add_argument("--json", type=Path, help="also write every row here")
+    args = parser.parse_args()
+    start = time.perf_counter()
+
+    def log(message: str) -> None:
+        print(f"[{time.perf_counter() - start:5.0f} s] {message}", file=sys.stderr, flush=True)
+
+    everything = []
+    for name in args.models:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", IndefiniteMassWarning)  # Eq. 8, expected
+            rows = run(MODELS[name](), args.scales, log)
+        everything.extend(rows)
+        print(f"## {name}\n\nestimates below the true error / beyond 3 x a true error "
+              f"above 1 %, at each scale of the unseen part\n\n{tables(rows, args.scales)}\n",
+              flush=True)
+    if args.json:
+        args.json.write_text(json.dumps(everything, indent=1), encoding="utf-8")
+    log("done")
+
+
+if __name__ == "__main__":
+    main()
