@@ -35,9 +35,12 @@ from recla.reanalysis.methods import NEEDS_RESIDUAL
 from recla.reanalysis.solve import IndefiniteMassWarning, reanalyze
 from recla.reanalysis.trust import assess, companion_results
 from recla.reanalysis.verdict import judged_groups
-from recla.results.compare import compare
-from recla.studies.accuracy import ModelCases
+from recla.results.compare import compare, response_groups
+from recla.studies.accuracy import ModelCases, own_responses
 from recla.studies.unseen import unseen_loads, unseen_share
+
+AUTO = "enriched-residual"
+"""What ``auto`` runs on these packages (they carry residual flexibility)."""
 
 MODELS = {"sclv": sclv_cases, "beam": beam_cases, "real": real_cases}
 Key = tuple[str, str]
@@ -62,6 +65,18 @@ def mix(y0: CaseResponse, y1: CaseResponse, s: float) -> CaseResponse:
                                    for k in y1.recovered})
 
 
+def _moved(y0: Mapping[str, CaseResponse], y1: Mapping[str, CaseResponse]
+           ) -> dict[Key, float]:
+    """``max |y1 - y0|`` of each case and group: how far the re-run moves per unit of scale."""
+    return {(c, g): float(np.abs(a - response_groups(y0[c])[g]).max())
+            for c, response in y1.items() for g, a in response_groups(response).items()}
+
+
+def _group_peaks(y: Mapping[str, CaseResponse]) -> dict[Key, float]:
+    return {(c, g): float(np.abs(a).max())
+            for c, response in y.items() for g, a in response_groups(response).items()}
+
+
 def run(model: ModelCases, scales: Sequence[float], log: Callable[[str], None]) -> list[dict]:
     """One row per change, truncation, method, case and judged group: the estimate and the
     true error at each scale."""
@@ -80,11 +95,18 @@ def run(model: ModelCases, scales: Sequence[float], log: Callable[[str], None]) 
             for case, load in reference.loads.items():
                 drift = np.abs(check.loads[case].modal_force - load.modal_force).max()
                 assert drift <= 1e-9 * np.abs(load.modal_force).max(), (n, s, case, drift)
+        truncated_cla = own_responses(package)
+        original_seen = run_cla(seen_main, model.original)
+        floor = {s: _judged(truncated_cla, {c: mix(original_seen.responses[c], y, s)
+                                            for c, y in full.responses.items()})
+                 for s in scales}
         for index, (change, changed) in enumerate(model.changes.items()):
             log(f"{model.name}: {n} modes: {change}")
             seen = run_cla(seen_main, changed)
             reruns = {s: {c: mix(seen.responses[c], y, s) for c, y in own[change].responses.items()}
                       for s in scales}
+            moved = _moved(seen.responses, own[change].responses)
+            peaks = {s: _group_peaks(rerun) for s, rerun in reruns.items()}
             if index == 0:  # linearity, checked once per truncation against a direct re-run
                 direct = run_cla(unseen_loads(model.main, model.original, n, max(scales)),
                                  changed)
@@ -103,7 +125,10 @@ def run(model: ModelCases, scales: Sequence[float], log: Callable[[str], None]) 
                     rows.append({"model": model.name, "n_modes": n, "change": change,
                                  "method": method, "case": key[0], "group": key[1],
                                  "estimate": value, "share": share[key[0]],
-                                 "true": {str(s): true[s][key] for s in scales}})
+                                 "true": {str(s): true[s][key] for s in scales},
+                                 "floor": {str(s): floor[s][key] for s in scales},
+                                 "moved": moved[key],
+                                 "peak": {str(s): peaks[s][key] for s in scales}})
     return rows
 
 
@@ -129,6 +154,35 @@ def tables(rows: Sequence[dict], scales: Sequence[float]) -> str:
     return "\n".join(out)
 
 
+def no_answer(row: dict, a: float, b: float, fraction: float = 1.0) -> bool:
+    """Whether no answer at all can be within ``fraction`` of the floor at both scales ``a``
+    and ``b``: the two re-runs lie further apart than the two allowances together
+    (``|a - b| max|y1 - y0| > fraction (floor_a P_a + floor_b P_b)``, the triangle
+    inequality in the group's maximum norm)."""
+    allowance = sum(row["floor"][str(s)] * row["peak"][str(s)] for s in (a, b))
+    return abs(a - b) * row["moved"] > fraction * allowance
+
+
+def floor_table(rows: Sequence[dict], scales: Sequence[float], method: str) -> str:
+    """Per truncation: ``method`` within the floor (and half of it) at each scale, and the rows
+    where no answer can be within it at both of two scales."""
+    rows = [r for r in rows if r["method"] == method]
+    head = " | ".join(f"scale {s:g}" for s in scales)
+    out = [f"| modes | rows | {method} within the floor / half of it: {head} | no answer "
+           "within the floor at both 0 and 2 / at both 1 and 2 | no answer within half of it "
+           "at both 0 and 2 / at both 1 and 2 |", "|---" * (len(scales) + 4) + "|"]
+    for n in sorted({r["n_modes"] for r in rows}):
+        here = [r for r in rows if r["n_modes"] == n]
+        cells = [f"{sum(r['true'][str(s)] <= r['floor'][str(s)] for r in here)} / "
+                 f"{sum(r['true'][str(s)] <= r['floor'][str(s)] / 2 for r in here)}"
+                 for s in scales]
+        whole = [sum(no_answer(r, a, 2.0) for r in here) for a in (0.0, 1.0)]
+        half = [sum(no_answer(r, a, 2.0, 0.5) for r in here) for a in (0.0, 1.0)]
+        out.append(f"| {n} | {len(here)} | {' | '.join(cells)} | {whole[0]} / {whole[1]} | "
+                   f"{half[0]} / {half[1]} |")
+    return "\n".join(out)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--models", nargs="+", choices=list(MODELS), default=["sclv"])
@@ -149,6 +203,8 @@ def main() -> None:
         print(f"## {name}\n\nestimates below the true error / beyond 3 x a true error "
               f"above 1 %, at each scale of the unseen part\n\n{tables(rows, args.scales)}\n",
               flush=True)
+        if {0.0, 1.0, 2.0} <= set(args.scales):
+            print(f"{floor_table(rows, args.scales, AUTO)}\n", flush=True)
     if args.json:
         args.json.write_text(json.dumps(everything, indent=1), encoding="utf-8")
     log("done")

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from recla.cla.package import run_cla
-from recla.demos.accuracy_cases import sclv_cases
+from recla.demos.accuracy_cases import beam_cases, sclv_cases
 from recla.errors import InputError
 from recla.reanalysis.solve import reanalyze
 from recla.reanalysis.trust import assess
@@ -107,3 +107,22 @@ def test_bad_options(model):
         seen_basis(main, original, 3)  # inside the rigid-body modes
     with pytest.raises(InputError, match="n_modes"):
         seen_basis(main, original, 0)
+
+
+def test_a_package_with_static_modes_sees_their_forces_too():
+    """The beam's main structure has massless rotations (10 static modes): a package that
+    keeps them holds their forces (none under the beam's lateral load), so its unseen part
+    must leave those alone too; one made for a package without them loads the rotations."""
+    model = beam_cases(dt=1e-3)
+    main, original = model.main, model.original
+    assert seen_basis(main, original, 9)[1].shape[1] == 9
+    assert seen_basis(main, original, 9, static=True)[1].shape[1] > 9
+    reference = run_cla(main, original, n_modes=9, static=True).loads["lateral"]
+    for static, same in ((True, True), (False, False)):
+        package = run_cla(unseen_loads(main, original, 9, 2.0, static=static), original,
+                          n_modes=9, static=True)
+        load = package.loads["lateral"]
+        peak = np.abs(reference.modal_force).max()
+        assert np.abs(load.modal_force - reference.modal_force).max() < 1e-10 * peak
+        drift = np.abs(load.static_force - reference.static_force).max()
+        assert drift < 1e-10 * peak if same else drift > 1e-3 * peak

@@ -1,8 +1,9 @@
 """Loads that a truncated package cannot see: what its data leave undetermined.
 
 A package of ``n_j`` retained system modes holds, of a load case's force ``F`` (n_m, n_t) on
-the main structure, only its modal forces ``Phi_j^T F`` on the retained modes (and nothing of
-the static modes, which a truncated package drops). Any part of the load orthogonal to those
+the main structure, only its modal forces ``Phi_j^T F`` on the retained modes (and, if it
+keeps the static modes of the massless directions, their forces ``Psi^T F``; a truncated
+package drops them by default). Any part of the load orthogonal to those
 shapes on the main structure's DOFs is invisible in the package, however hard it drives the
 dropped modes. So two launch vehicles with the same modes but loads that differ by such a
 part hand the spacecraft side the same package, while their coupled responses, and so the
@@ -21,8 +22,8 @@ Notes
 -----
 With ``S`` the main structure's DOFs other than the interface (the loads a launch vehicle
 applies), ``Phi_S`` (n_S, n_j) the retained system modes there and ``Q`` an orthonormal basis
-of their span (the static modes of massless directions, ``Psi_S``, are added to it: a package
-that keeps them sees their forces too), a load ``F_S`` splits into::
+of their span (with the static modes of the massless directions, ``Psi_S``, added to it for a
+package that keeps them: it sees their forces too), a load ``F_S`` splits into::
 
     F_S = Q Q^T F_S + (I - Q Q^T) F_S = F_seen + F_unseen,    Phi_S^T F_unseen = 0.
 
@@ -46,10 +47,12 @@ from recla.dynamics.modal import normal_modes, splits_cluster
 EPS = float(np.finfo(float).eps)
 
 
-def seen_basis(main: MainStructure, component: CraigBampton, n_modes: int
-               ) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+def seen_basis(main: MainStructure, component: CraigBampton, n_modes: int,
+               static: bool = False) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
     """The launch vehicle's DOFs ``S`` and an orthonormal basis of what a package of the
-    lowest ``n_modes`` system modes sees of a load on them (module Notes).
+    lowest ``n_modes`` system modes sees of a load on them (module Notes); with ``static``,
+    of a package that keeps the static modes too (:func:`recla.cla.package.run_cla`'s
+    ``static``).
 
     Returns
     -------
@@ -72,7 +75,7 @@ def seen_basis(main: MainStructure, component: CraigBampton, n_modes: int
         raise fault("n_modes", f"is {n_modes}, which cuts a cluster of equal frequencies")
     support = np.setdiff1d(np.arange(main.n_dofs), main.boundary)
     rows = system.main_to_system[support]
-    shapes = np.hstack([modes.Phi[rows, :n_modes], modes.Psi[rows]])
+    shapes = np.hstack([modes.Phi[rows, :n_modes], *([modes.Psi[rows]] if static else [])])
     U, s, _ = np.linalg.svd(shapes, full_matrices=False)
     rank = int(np.count_nonzero(s > s.max(initial=0.0) * max(shapes.shape) * EPS))
     return support, U[:, :rank]
@@ -98,8 +101,8 @@ def unseen_part(force: NDArray[np.float64], Q: NDArray[np.float64]) -> NDArray[n
     return force - Q @ (Q.T @ force)
 
 
-def unseen_loads(main: MainStructure, component: CraigBampton, n_modes: int, scale: float
-                 ) -> MainStructure:
+def unseen_loads(main: MainStructure, component: CraigBampton, n_modes: int, scale: float,
+                 static: bool = False) -> MainStructure:
     """The main structure with each load case's unseen part scaled by ``scale``.
 
     Parameters
@@ -113,6 +116,8 @@ def unseen_loads(main: MainStructure, component: CraigBampton, n_modes: int, sca
         The package's truncation, rigid-body modes included.
     scale : float
         The factor on the unseen part (1: the case as given).
+    static : bool
+        The package keeps the static modes too (their forces are then seen).
 
     Returns
     -------
@@ -128,7 +133,7 @@ def unseen_loads(main: MainStructure, component: CraigBampton, n_modes: int, sca
     """
     if not np.isfinite(scale):
         raise fault("scale", f"is {scale}; give a finite number")
-    support, Q = seen_basis(main, component, n_modes)
+    support, Q = seen_basis(main, component, n_modes, static)
     interface = np.asarray(main.boundary, dtype=np.int64)
     loads = {}
     for name, case in main.loads.items():
@@ -142,11 +147,12 @@ def unseen_loads(main: MainStructure, component: CraigBampton, n_modes: int, sca
     return main.with_(loads=loads)
 
 
-def unseen_share(main: MainStructure, component: CraigBampton, n_modes: int
-                 ) -> dict[str, float]:
+def unseen_share(main: MainStructure, component: CraigBampton, n_modes: int,
+                 static: bool = False) -> dict[str, float]:
     """Per load case, ``||F_unseen|| / ||F_S||`` (Frobenius norms over DOFs and time): how
-    much of the launch vehicle's load a package of ``n_modes`` modes does not see."""
-    support, Q = seen_basis(main, component, n_modes)
+    much of the launch vehicle's load a package of ``n_modes`` modes (and the static modes,
+    with ``static``) does not see."""
+    support, Q = seen_basis(main, component, n_modes, static)
     out = {}
     for name, case in main.loads.items():
         force = _on_main(case, main.n_dofs)[support]
