@@ -4,7 +4,10 @@ change.
 
 Run with ``OMP_NUM_THREADS=1 nice -n 10 .venv/bin/python benchmarks/unseen_loads.py
 [--models sclv beam real] [--scales 0 0.5 1 2 4] [--json rows.json]``; it prints the Markdown
-tables of docs/accuracy.md, "What the package cannot see". Deterministic. The CLA is linear
+tables of docs/accuracy.md, "What the package cannot see": the trust estimates against the
+true errors at each scale, and ``auto`` against the floor with the rows where no answer from
+the package can be within (half) the floor for two scales (:func:`no_answer`).
+Deterministic. The CLA is linear
 in its load, so each change is re-run twice per truncation (the case itself, and its seen
 part alone) and every scale is their combination (checked against a direct re-run once per
 truncation).
