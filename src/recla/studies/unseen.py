@@ -66,6 +66,13 @@ def seen_basis(main: MainStructure, component: CraigBampton, n_modes: int,
     InputError
         If ``n_modes`` is not between 1 and the system's order, or cuts a cluster of modes
         (the retained span would then be arbitrary, parameter ``n_modes``).
+
+    Notes
+    -----
+    Every mode of the coupled system is solved (the dense path of
+    :func:`recla.dynamics.modal.normal_modes`), as the all-mode re-run that the study
+    compares against does anyway: this is for models of a few thousand DOFs (the
+    demonstrations, the real model), not for the 100,000-DOF launch vehicle.
     """
     system = couple(component, main)
     modes = normal_modes(system.M, system.K, rounding=system.rounding)
