@@ -37,9 +37,8 @@ from recla.dynamics.integrate import Response
 from recla.reanalysis.methods import NEEDS_RESIDUAL
 from recla.reanalysis.solve import IndefiniteMassWarning, reanalyze
 from recla.reanalysis.trust import assess, companion_results
-from recla.reanalysis.verdict import judged_groups
 from recla.results.compare import compare, response_groups
-from recla.studies.accuracy import ModelCases, own_responses
+from recla.studies.accuracy import ModelCases, judged_deviations, own_responses
 from recla.studies.unseen import unseen_loads, unseen_share
 
 AUTO = "enriched-residual"
@@ -47,12 +46,6 @@ AUTO = "enriched-residual"
 
 MODELS = {"sclv": sclv_cases, "beam": beam_cases, "real": real_cases}
 Key = tuple[str, str]
-
-
-def _judged(result: Mapping, reference: Mapping) -> dict[Key, float]:
-    rows = compare(result, reference)
-    judged = judged_groups(r.group for r in rows)
-    return {(r.case, r.group): r.max_dev for r in rows if r.group in judged}
 
 
 def mix(y0: CaseResponse, y1: CaseResponse, s: float) -> CaseResponse:
@@ -100,7 +93,7 @@ def run(model: ModelCases, scales: Sequence[float], log: Callable[[str], None]) 
                 assert drift <= 1e-9 * np.abs(load.modal_force).max(), (n, s, case, drift)
         truncated_cla = own_responses(package)
         original_seen = run_cla(seen_main, model.original)
-        floor = {s: _judged(truncated_cla, {c: mix(original_seen.responses[c], y, s)
+        floor = {s: judged_deviations(truncated_cla, {c: mix(original_seen.responses[c], y, s)
                                             for c, y in full.responses.items()})
                  for s in scales}
         for index, (change, changed) in enumerate(model.changes.items()):
@@ -123,7 +116,8 @@ def run(model: ModelCases, scales: Sequence[float], log: Callable[[str], None]) 
                 result = reanalyze(package, changed, method=method)
                 estimate = {(r.case, r.group): r.estimate for r in
                             assess(package, changed, result, companions=companions).verdict_rows}
-                true = {s: _judged(result.responses, rerun) for s, rerun in reruns.items()}
+                true = {s: judged_deviations(result.responses, rerun)
+                        for s, rerun in reruns.items()}
                 for key, value in estimate.items():
                     rows.append({"model": model.name, "n_modes": n, "change": change,
                                  "method": method, "case": key[0], "group": key[1],

@@ -105,9 +105,11 @@ def own_responses(package: ClaPackage) -> Mapping[str, CaseResponse]:
     return reanalyze(package, package.component, method="projection").responses
 
 
-def _judged(
+def judged_deviations(
     result: Mapping[str, CaseResponse], reference: Mapping[str, CaseResponse]
 ) -> dict[Key, float]:
+    """``max_dev`` of ``result`` against ``reference`` for each case and judged group (the
+    groups the trust verdict reads, :func:`recla.reanalysis.verdict.judged_groups`)."""
     rows = compare(result, reference)
     judged = judged_groups(r.group for r in rows)
     return {(r.case, r.group): r.max_dev for r in rows if r.group in judged}
@@ -137,9 +139,9 @@ def _case(
     n: int,
 ) -> list[CaseRow]:
     package = truncated(full, n, residual=True)
-    floor = _judged(own_responses(package), full.responses)
+    floor = judged_deviations(own_responses(package), full.responses)
     same_package = truncated(rerun, n)
-    same = _judged(own_responses(same_package), rerun.responses)
+    same = judged_deviations(own_responses(same_package), rerun.responses)
     companions = companion_results(package, changed)
     tail = octave_tail(package)
     extrapolated = extrapolation(package)
@@ -151,7 +153,7 @@ def _case(
         if method in NEEDS_RESIDUAL and package.residual is None:
             continue
         result = reanalyze(package, changed, method=method)
-        errors[method] = _judged(result.responses, rerun.responses)
+        errors[method] = judged_deviations(result.responses, rerun.responses)
         trust = assess(package, changed, result, companions=companions, tail=tail,
                        extrapolated=extrapolated, band=band)
         estimates[method] = {(r.case, r.group): r.estimate for r in trust.verdict_rows}

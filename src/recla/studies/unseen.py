@@ -141,7 +141,7 @@ def unseen_loads(main: MainStructure, component: CraigBampton, n_modes: int, sca
     if not np.isfinite(scale):
         raise fault("scale", f"is {scale}; give a finite number")
     support, Q = seen_basis(main, component, n_modes, static)
-    interface = np.asarray(main.boundary, dtype=np.int64)
+    interface = np.unique(main.boundary)
     loads = {}
     for name, case in main.loads.items():
         force = _on_main(case, main.n_dofs)
