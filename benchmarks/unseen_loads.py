@@ -3,10 +3,11 @@ their unseen part (:mod:`recla.studies.unseen`), against the trust estimate, whi
 change.
 
 Run with ``OMP_NUM_THREADS=1 nice -n 10 .venv/bin/python benchmarks/unseen_loads.py
-[--models sclv beam real] [--scales 0 0.5 1 2 4] [--json rows.json]``; it prints the Markdown
-tables of docs/accuracy.md, "What the package cannot see": the trust estimates against the
-true errors at each scale, and ``auto`` against the floor with the rows where no answer from
-the package can be within (half) the floor for two scales (:func:`no_answer`).
+[--models sclv beam real] [--scales 0 0.5 1 2 4] [--json rows.json] [--plot PNG]``. It
+prints the Markdown tables of docs/accuracy.md, "What the package cannot see": the trust
+estimates against the true errors at each scale, and ``auto`` against the floor with the
+rows where no answer from the package can be within (half) the floor for two scales
+(:func:`no_answer`); ``--plot`` draws the first model's rows (:func:`figure`).
 Deterministic. The CLA is linear
 in its load, so each change is re-run twice per truncation (the case itself, and its seen
 part alone) and every scale is their combination (checked against a direct re-run once per
@@ -27,6 +28,7 @@ import time
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -37,6 +39,7 @@ from recla.dynamics.integrate import Response
 from recla.reanalysis.methods import NEEDS_RESIDUAL
 from recla.reanalysis.solve import IndefiniteMassWarning, reanalyze
 from recla.reanalysis.trust import assess, companion_results
+from recla.report.figures import save_figure
 from recla.results.compare import compare, response_groups
 from recla.studies.accuracy import ModelCases, judged_deviations, own_responses
 from recla.studies.unseen import unseen_loads, unseen_share
@@ -180,11 +183,42 @@ def floor_table(rows: Sequence[dict], scales: Sequence[float], method: str) -> s
     return "\n".join(out)
 
 
+def figure(rows: Sequence[dict], scales: Sequence[float], method: str = AUTO) -> Any:
+    """One panel per truncation: each row's true error over its (fixed) estimate against the
+    scale of the unseen part, for ``method``'s rows with a true error above 1 % at ``s = 1``.
+    Above 1 the estimate is below the true error; below 1/3 it is beyond 3 times it."""
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
+    modes = sorted({r["n_modes"] for r in rows})
+    cases = sorted({r["case"] for r in rows})
+    colour = {case: f"C{k}" for k, case in enumerate(cases)}
+    fig = Figure(figsize=(3.6 * len(modes) + 1.4, 3.4), layout="constrained")
+    axes = fig.subplots(1, len(modes), sharey=True, squeeze=False)[0]
+    for ax, n in zip(axes, modes, strict=True):
+        for r in rows:
+            if r["n_modes"] == n and r["method"] == method and r["true"]["1.0"] > 0.01:
+                ax.plot(scales, [r["true"][str(s)] / r["estimate"] for s in scales],
+                        color=colour[r["case"]], alpha=0.6, lw=1)
+        ax.axhline(1.0, color="k", lw=1)
+        ax.axhline(1 / 3, color="k", ls="--", lw=1)
+        ax.set(title=f"{n} modes", xlabel="scale of the unseen part (1: the case)",
+               yscale="log")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel(f"true error / estimate ({method})")
+    handles = [Line2D([], [], color=colour[c]) for c in cases] + [
+        Line2D([], [], color="k"), Line2D([], [], color="k", ls="--")]
+    fig.legend(handles, [*cases, "estimate = true error", "estimate = 3 x true error"],
+               loc="outside right upper")
+    return fig
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--models", nargs="+", choices=list(MODELS), default=["sclv"])
     parser.add_argument("--scales", nargs="+", type=float, default=[0.0, 0.5, 1.0, 2.0, 4.0])
     parser.add_argument("--json", type=Path, help="also write every row here")
+    parser.add_argument("--plot", type=Path, help="also draw the first model's rows here (PNG)")
     args = parser.parse_args()
     start = time.perf_counter()
 
@@ -204,6 +238,9 @@ def main() -> None:
             print(f"{floor_table(rows, args.scales, AUTO)}\n", flush=True)
     if args.json:
         args.json.write_text(json.dumps(everything, indent=1), encoding="utf-8")
+    if args.plot:
+        first = [r for r in everything if r["model"] == everything[0]["model"]]
+        save_figure(figure(first, args.scales), args.plot)
     log("done")
 
 
