@@ -7,8 +7,9 @@ modes 1-3's mass lognormal with sigma 0.05) by the conversion method, with the t
 
 1. 200 variants on one worker, then on two (``LocalCluster``, one thread each), in three
    alternating pairs (``--pairs``): the ratio of the computing phases (cluster start-up
-   reported apart), each pair's and their median, with the ratio that the command's own CPU
-   allows (:func:`scaling`), beside two controls: what two
+   and warm-up reported apart; the whole runs' ratio beside it), each pair's and their
+   median, with the ratio that the command's own CPU would leave (:func:`scaling`), beside
+   two controls: what two
    pure-Python processes get against one on the machine at that moment (2.0 on two free
    cores), and what two processes each running the same variants in a plain loop (no dask, no
    recording) get against one;
@@ -172,34 +173,38 @@ def scaling(package: Path, folder: Path, count: int, pairs: int = 3) -> None:
     """One worker against two on ``count`` variants, ``pairs`` times alternately (the machine
     drifts between runs); every file must agree with the first.
 
-    Each pair also gives the ratio that the command's own CPU allows: with one worker the
-    command has the other core to itself, with two it takes ``P`` of the two cores' time per
-    variant (its CPU per variant while recording), so two workers can at best reach
-    ``2 t_1 / (t_1 + P)``, where ``t_1`` is the one-worker computing time per variant, if a
-    variant costs a worker as much as with one.
+    Each pair also gives the ratio that the command's own CPU would leave if it competed with
+    the workers all the time: with one worker the command has the other core to itself, with
+    two it takes ``P`` of the two cores' time per variant (its CPU per variant while
+    recording), which leaves ``2 t_1 / (t_1 + P)``, where ``t_1`` is the one-worker computing
+    time per variant. It is an estimate, not a bound: part of ``P`` runs while a worker waits
+    on dask. The ratio of the whole runs (start-up, reading and assembly included) is given
+    beside it: at 200 variants their fixed costs weigh on it.
     """
-    ratios, bounds = [], []
+    ratios, bounds, whole = [], [], []
     for pair in range(pairs):
-        times, cpu = {}, {}
+        times, cpu, ends = {}, {}, {}
         for workers in (1, 2):
             print(f"# {load()}", flush=True)
             start = time.perf_counter()
             summary, command_cpu, cpu[workers] = sweep(package, folder, count, workers,
                                                        f"w{workers}_{pair}")
             times[workers] = summary.seconds
-            print(report(summary, time.perf_counter() - start, command_cpu, cpu[workers]),
-                  flush=True)
+            ends[workers] = time.perf_counter() - start
+            print(report(summary, ends[workers], command_cpu, cpu[workers]), flush=True)
             agree(folder / "w1_0.h5", folder / f"w{workers}_{pair}.h5")
         t_1, command = times[1] / count, cpu[2]
         ratios.append(times[1] / times[2])
         bounds.append(2 * t_1 / (t_1 + command))
-        print(f"pair {pair + 1}: 2 workers against 1: {ratios[-1]:.2f}x; the command's "
-              f"{1e3 * command:.1f} ms of CPU per variant allows at most {bounds[-1]:.2f}x",
-              flush=True)
+        whole.append(ends[1] / ends[2])
+        print(f"pair {pair + 1}: 2 workers against 1: {ratios[-1]:.2f}x (whole runs "
+              f"{whole[-1]:.2f}x); the command's {1e3 * command:.1f} ms of CPU per variant "
+              f"would leave {bounds[-1]:.2f}x", flush=True)
     loops, alone = variant_parallelism(package)
     print(f"2 workers against 1 on {count} variants, {pairs} alternating pairs: "
           f"{', '.join(f'{r:.2f}x' for r in ratios)} (median {np.median(ratios):.2f}x; computing "
-          f"phases; files identical; the command's CPU allows {np.median(bounds):.2f}x); two "
+          f"phases; whole runs {np.median(whole):.2f}x; files identical; the command's CPU "
+          f"would leave {np.median(bounds):.2f}x); two "
           f"processes against one on this machine now: {parallelism():.2f}x pure Python, "
           f"{loops:.2f}x for the variant loop without dask ({1e3 * alone:.1f} ms per variant "
           "alone)", flush=True)

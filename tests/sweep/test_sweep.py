@@ -22,11 +22,17 @@ from recla.cli.main import main
 from recla.cms.craig_bampton import craig_bampton
 from recla.demos import beam
 from recla.io.models import write_component
-from recla.io.results import read_responses, write_package
+from recla.io.results import read_package, read_responses, write_package
 from recla.results.peaks import extremes
 from recla.sweep.parts import part_file, parts_folder, read_part, write_part
-from recla.sweep.run import STOP_AFTER, finished, run_sweep
-from recla.sweep.spec import Variant, draw_generator, read_spec, scaled_component
+from recla.sweep.run import STOP_AFTER, compute, finished, run_sweep
+from recla.sweep.spec import (
+    Variant,
+    draw_generator,
+    read_spec,
+    read_variants,
+    scaled_component,
+)
 from recla.sweep.variant import Outcome, SweepOptions
 
 DT = 1e-2
@@ -375,6 +381,28 @@ def test_a_cluster_gives_the_in_process_file_whatever_the_batches(inputs, tmp_pa
                             options, client=cluster_client, batch_size=size)
         assert summary.workers == 2 and summary.n_variants == 8
         assert_same_file(tmp_path / "here.h5", tmp_path / f"{size}.h5")
+
+
+def test_every_worker_warms_up_before_the_clock_starts(inputs, cluster_client):
+    """Each worker computes one variant and drops it before the first batch: its imports and
+    numba's kernels are start-up, not a variant's time; and only the tasks are recorded."""
+    distributed = pytest.importorskip("distributed")
+    package = read_package(inputs / "cla.h5")
+    variants = read_variants(inputs / "spec.toml", package.component.n_modes)
+    tasks = [(v, None) for v in variants.items]
+    recorded: list[str] = []
+    with distributed.get_task_stream(client=cluster_client) as stream:
+        used, _, _ = compute(package, tasks, SweepOptions(method="conversion"),
+                             lambda done: recorded.append(done.outcome.name),
+                             client=cluster_client, workers=0, batch_size=2)
+    assert used == 2 and sorted(recorded) == sorted(variants.names)
+    events = [(e["key"] if isinstance(e["key"], str) else e["key"][0], e["worker"],
+               min(s["start"] for s in e["startstops"])) for e in stream.data]
+    warm = {worker: start for key, worker, start in events if key.startswith("warm_up")}
+    assert len(warm) == 2
+    batches = [(worker, start) for key, worker, start in events
+               if key.startswith("batch_parts")]
+    assert batches and all(start > warm[worker] for worker, start in batches)
 
 
 def test_histories_only_on_request(inputs, tmp_path):

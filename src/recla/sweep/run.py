@@ -138,7 +138,8 @@ class SweepSummary(Value):
         Wall time of the computing phase, from the first task sent to the last variant
         recorded (this run's variants).
     startup_seconds : float
-        Wall time to start or join the cluster and send it the package.
+        Wall time to start or join the cluster, send it the package and warm its workers up
+        (:func:`warm_up`).
     compute_seconds : float
         Sum of the variants' own compute times in the workers.
     record_seconds : float
@@ -208,6 +209,19 @@ def batch_parts(package: ClaPackage, batch: tuple[Task, ...], options: SweepOpti
     return [finished(v, o, writer) for (v, _), o in zip(batch, outcomes, strict=True)]
 
 
+def warm_up(package: ClaPackage, task: Task, options: SweepOptions,
+            prepared: Prepared | None = None) -> None:
+    """Compute one variant in a worker and drop it: the start of a worker's life.
+
+    A worker's first variant pays for the worker's imports and for loading the compiled
+    kernels from numba's cache: about 1 s on the SC-LV sweep, against 50 ms for each variant
+    after it. Paid inside the computing phase, by every worker at once, it cannot be shared
+    and it inflated the first variant's own time 20 times; so :func:`compute` runs this once
+    on every worker before it starts the clock, as part of the start-up.
+    """
+    batch_parts(package, (task,), options, prepared=prepared)
+
+
 def batches(tasks: Sequence[Task], workers: int, size: int | None = None) -> list[list[Task]]:
     """Split the tasks into batches: about eight per worker, at most 16 variants each, so
     that dask's per-task cost is spread and every worker stays busy to the end."""
@@ -272,7 +286,8 @@ def compute(
     """Run every task and ``record`` each finished variant as its batch returns.
 
     ``workers=0`` (and no scheduler or client) computes in this process, in order. Returns
-    the number of workers, the start-up time (cluster and package) and the compute time.
+    the number of workers, the start-up time (cluster, package and :func:`warm_up`) and the
+    compute time.
     """
     begin = time.perf_counter()
     prepared = prepare(package, options)
@@ -281,10 +296,14 @@ def compute(
             for done in batch_parts(package, (task,), options, prepared=prepared):
                 record(done)
         return 0, 0.0, time.perf_counter() - begin
-    from distributed import as_completed
+    from distributed import as_completed, wait
 
     with _client(workers, scheduler, client) as (dask, n_workers):
         shared, shared_prepared = dask.scatter([package, prepared], broadcast=True)
+        if tasks:
+            wait([dask.submit(warm_up, shared, tasks[0], options, prepared=shared_prepared,
+                              workers=[address], allow_other_workers=False, pure=False)
+                  for address in dask.scheduler_info()["workers"]])
         start = time.perf_counter()
         sent = {dask.submit(batch_parts, shared, tuple(b), options, prepared=shared_prepared,
                             pure=False): b
