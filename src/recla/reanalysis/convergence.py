@@ -52,8 +52,11 @@ def _group_rows(package: ClaPackage) -> dict[str, Terms]:
 def _apply(terms: Terms, response: Response, columns: NDArray[np.bool_] | None = None
            ) -> NDArray[np.float64]:
     """The group's response history: the sum of its terms on ``response``."""
-    return sum((R if columns is None else R[:, columns]) @ getattr(response, q)
-               for R, q in terms)
+    first, *rest = [(R if columns is None else R[:, columns]) @ getattr(response, q)
+                    for R, q in terms]
+    for term in rest:
+        first = first + term
+    return first
 
 
 def octave_tail(package: ClaPackage) -> dict[Key, float]:
