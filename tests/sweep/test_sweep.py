@@ -25,7 +25,15 @@ from recla.io.models import write_component
 from recla.io.results import read_package, read_responses, write_package
 from recla.results.peaks import extremes
 from recla.sweep.parts import part_file, parts_folder, read_part, write_part
-from recla.sweep.run import STOP_AFTER, compute, finished, run_sweep
+from recla.sweep.run import (
+    BATCH_MOST,
+    BATCH_SHARE,
+    STOP_AFTER,
+    batches,
+    compute,
+    finished,
+    run_sweep,
+)
 from recla.sweep.spec import (
     Variant,
     draw_generator,
@@ -376,11 +384,35 @@ def test_a_cluster_gives_the_in_process_file_whatever_the_batches(inputs, tmp_pa
     reference = run_sweep(inputs / "cla.h5", inputs / "spec.toml", tmp_path / "here.h5",
                           options, workers=0)
     assert reference.workers == 0 and not reference.failed
-    for size in (1, 3):
+    for size in (1, 3, None):
         summary = run_sweep(inputs / "cla.h5", inputs / "spec.toml", tmp_path / f"{size}.h5",
                             options, client=cluster_client, batch_size=size)
         assert summary.workers == 2 and summary.n_variants == 8
         assert_same_file(tmp_path / "here.h5", tmp_path / f"{size}.h5")
+
+
+@pytest.mark.parametrize("count", [0, 1, 7, 200, 10_000])
+@pytest.mark.parametrize("workers", [1, 2, 8])
+def test_guided_batches_cover_the_tasks_in_order_and_shrink_to_single_variants(count, workers):
+    tasks = list(range(count))
+    parts = batches(tasks, workers)  # type: ignore[arg-type]
+    assert [t for part in parts for t in part] == tasks
+    sizes = [len(part) for part in parts]
+    assert all(1 <= s <= BATCH_MOST for s in sizes)
+    assert sizes == sorted(sizes, reverse=True)
+    # Each batch is at most its share of what was left when it went out: the last
+    # BATCH_SHARE * workers variants or so go one by one, so the workers end together.
+    left = count
+    for s in sizes:
+        assert s <= max(1, -(-left // (BATCH_SHARE * workers)))
+        left -= s
+    singles = BATCH_SHARE * workers - 1
+    if count >= singles:
+        assert sizes[len(sizes) - singles:] == [1] * singles
+    if count >= 2 * BATCH_MOST * BATCH_SHARE * workers:
+        assert sizes[0] == BATCH_MOST
+    assert [len(p) for p in batches(tasks, workers, size=3)] == \
+        [3] * (count // 3) + ([count % 3] if count % 3 else [])  # type: ignore[arg-type]
 
 
 def test_every_worker_warms_up_before_the_clock_starts(inputs, cluster_client):

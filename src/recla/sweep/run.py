@@ -222,12 +222,47 @@ def warm_up(package: ClaPackage, task: Task, options: SweepOptions,
     batch_parts(package, (task,), options, prepared=prepared)
 
 
+BATCH_MOST = 16
+"""The largest batch of variants in one dask task."""
+
+BATCH_SHARE = 4
+"""A batch takes at most ``1 / (BATCH_SHARE * workers)`` of the variants still unsent."""
+
+
 def batches(tasks: Sequence[Task], workers: int, size: int | None = None) -> list[list[Task]]:
-    """Split the tasks into batches: about eight per worker, at most 16 variants each, so
-    that dask's per-task cost is spread and every worker stays busy to the end."""
-    if size is None:
-        size = max(1, min(16, len(tasks) // (8 * max(workers, 1))))
-    return [list(tasks[k:k + size]) for k in range(0, len(tasks), size)]
+    """Split the tasks into batches, one dask task each, in order.
+
+    Parameters
+    ----------
+    tasks : sequence of Task
+    workers : int
+        The workers that will share them.
+    size : int, optional
+        Variants per batch, all alike (the last one shorter); by default, guided sizes.
+
+    Notes
+    -----
+    A batch spreads dask's fixed cost of a task (the scheduler's bookkeeping, a round trip,
+    the result's framing: about a millisecond) over its variants, so batches should be large;
+    but the sweep ends when the last worker finishes, and a worker that takes a batch just
+    before the others run dry keeps them idle for up to a whole batch: 16 SC-LV variants are
+    0.2-0.8 s, a tenth of a 200-variant sweep's computing phase on two workers. So the sizes
+    are guided (guided self-scheduling, Polychronopoulos and Kuck, 1987): batch ``k`` takes
+    ``ceil(r_k / (BATCH_SHARE * workers))`` of the ``r_k`` variants left, at most
+    :data:`BATCH_MOST` and at least one. The first batches are full, the sizes then fall
+    with what is left, and the last ``BATCH_SHARE * workers`` or so are single variants: the
+    workers finish within about a variant of each other. Tasks go out in order and dask hands
+    them to whichever worker is free, so the large batches run first.
+    """
+    if size is not None:
+        return [list(tasks[k:k + size]) for k in range(0, len(tasks), size)]
+    out, start = [], 0
+    while start < len(tasks):
+        left = len(tasks) - start
+        take = max(1, min(BATCH_MOST, -(-left // (BATCH_SHARE * max(workers, 1)))))
+        out.append(list(tasks[start:start + take]))
+        start += take
+    return out
 
 
 @contextmanager
