@@ -15,7 +15,11 @@ modes 1-3's mass lognormal with sigma 0.05) by the conversion method, with the t
    recording) get against one;
 2. ``--variants`` variants on two workers, end to end (reading, cluster, computing, recording,
    assembly), with the time per variant and dask's overhead: the workers' wall time not spent
-   in the variants themselves, per variant.
+   in the variants themselves, per variant;
+3. with ``--costs N``, where the two cores go (:func:`costs`): the recording's pieces timed
+   alone, the command's CPU by thread during a two-worker sweep of N variants (Linux's
+   ``/proc``), and how evenly the workers end, from dask's task stream, with the guided
+   batches and with uniform ones.
 
 Each sweep row also gives the command's own CPU per variant (``getrusage`` of this process:
 reading, preparing, recording, and dask's scheduler, client and nannies), in all and between
@@ -33,6 +37,7 @@ import resource
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -42,8 +47,10 @@ import numpy as np
 
 from recla.cla.package import run_cla
 from recla.demos import sclv, sclv_model
-from recla.io.results import write_package
-from recla.sweep.run import SweepSummary, run_sweep
+from recla.io.results import read_package, write_package
+from recla.sweep.parts import PART_GROUP, open_parts, parts_folder, write_part
+from recla.sweep.run import Finished, SweepSummary, compute, dask_client, run_sweep
+from recla.sweep.spec import read_variants
 from recla.sweep.variant import SweepOptions
 
 SPEC = """
@@ -220,6 +227,133 @@ def agree(first: Path, other: Path) -> None:
                 assert np.array_equal(x, y), name
 
 
+def per_variant(seconds: float, count: int) -> str:
+    return f"{1e3 * seconds / count:.3f} ms"
+
+
+def recording_pieces(package: Path, folder: Path, count: int, copies: int) -> None:
+    """The command's share of a variant, timed alone (CPU time, ``time.process_time``): the
+    part's atomic write, opening it, and its ``H5Ocopy`` into a sweep file, at the start and
+    after ``copies`` copies (does the copy grow with the file?)."""
+    spec = folder / "pieces.toml"
+    spec.write_text(SPEC.format(count=count), encoding="utf-8")
+    cla = read_package(package)
+    variants = read_variants(spec, cla.component.n_modes)
+    done: list[Finished] = []
+    compute(cla, [(v, None) for v in variants.items], SweepOptions(method="conversion"),
+            done.append, workers=0)
+    output = folder / "pieces.h5"
+    open_parts(output, {"benchmark": "pieces"})
+    begin = time.process_time()
+    paths = [write_part(parts_folder(output), d.outcome.name, d.part) for d in done]
+    write = time.process_time() - begin
+    begin = time.process_time()
+    for path in paths:
+        h5py.h5f.open(str(path).encode(), h5py.h5f.ACC_RDONLY).close()
+    opening = time.process_time() - begin
+    copy, link = h5py.h5p.create(h5py.h5p.OBJECT_COPY), h5py.h5p.create(h5py.h5p.LINK_CREATE)
+    blocks = []
+    with h5py.File(folder / "copies.h5", "w") as out:
+        root = out.create_group("variants").id
+        for block in range(max(1, copies // count)):
+            begin = time.process_time()
+            for k, path in enumerate(paths):
+                source = h5py.h5f.open(str(path).encode(), h5py.h5f.ACC_RDONLY)
+                h5py.h5o.copy(source, PART_GROUP.encode(), root, f"{block}_{k}".encode(),
+                              copypl=copy, lcpl=link)
+                source.close()
+            blocks.append(time.process_time() - begin)
+    with h5py.File(paths[0]) as part:
+        objects: list[str] = []
+        part[PART_GROUP].visit(objects.append)
+    print(f"recording, timed alone over {count} variants: the part's write "
+          f"{per_variant(write, count)}, opening it {per_variant(opening, count)}, its "
+          f"H5Ocopy ({len(objects)} objects) {per_variant(blocks[0], count)} into an empty "
+          f"sweep file and {per_variant(blocks[-1], count)} into one of "
+          f"{count * (len(blocks) - 1)} variants", flush=True)
+
+
+def thread_seconds() -> dict[str, float]:
+    """This process's CPU time so far by thread, named as Python names them (Linux)."""
+    names = {t.native_id: t.name for t in threading.enumerate()}
+    ticks = os.sysconf("SC_CLK_TCK")
+    out = {}
+    for tid in os.listdir("/proc/self/task"):
+        try:
+            fields = Path(f"/proc/self/task/{tid}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:  # the thread ended
+            continue
+        out[names.get(int(tid), f"thread {tid}")] = (int(fields[11]) + int(fields[12])) / ticks
+    return out
+
+
+def command_threads(package: Path, folder: Path, count: int) -> None:
+    """The command's CPU per variant by thread, from the tenth variant recorded to the last,
+    in a two-worker sweep of ``count`` variants (the start-up left out)."""
+    spec = folder / f"threads{count}.toml"
+    spec.write_text(SPEC.format(count=count), encoding="utf-8")
+    marks: dict[int, dict[str, float]] = {}
+    recorded = [0]
+
+    def progress(total: int, done: int) -> Callable[[int], None]:
+        def tell(n: int) -> None:
+            recorded[0] += n
+            if recorded[0] in (count // 10, count):
+                marks[recorded[0]] = thread_seconds()
+        return tell
+
+    run_sweep(package, spec, folder / "threads.h5", SweepOptions(method="conversion"),
+              workers=2, progress=progress)
+    first, last = marks[count // 10], marks[count]
+    n = count - count // 10
+    used = sorted(((last[k] - first.get(k, 0.0), k) for k in last), reverse=True)
+    print(f"the command's CPU by thread, two workers, variants {count // 10} to {count}: "
+          + ", ".join(f"{name} {per_variant(t, n)}" for t, name in used if t > 0)
+          + " per variant", flush=True)
+
+
+def worker_ends(package: Path, folder: Path, count: int, runs: int = 6) -> None:
+    """How evenly two workers end a sweep of ``count`` variants: each worker's busy share of
+    the computing phase, the longest gap between its tasks and how far apart the two end,
+    from dask's task stream, with the guided batches and with uniform ones of the old rule
+    (``count // 16`` variants, at most 16), alternately first."""
+    from distributed import get_task_stream
+
+    spec = folder / f"ends{count}.toml"
+    spec.write_text(SPEC.format(count=count), encoding="utf-8")
+    uniform = max(1, min(16, count // 16))
+    with dask_client(2) as (client, _):
+        for run in range(runs):
+            kinds = [("guided", None), (f"uniform {uniform}", uniform)]
+            for label, size in kinds if run % 2 == 0 else kinds[::-1]:
+                with get_task_stream(client=client) as stream:
+                    run_sweep(package, spec, folder / f"ends{run}{size}.h5",
+                              SweepOptions(method="conversion"), client=client,
+                              batch_size=size)
+                tasks = [(e["worker"], min(s["start"] for s in e["startstops"]),
+                          max(s["stop"] for s in e["startstops"])) for e in stream.data
+                         if "batch_parts" in str(e["key"])]
+                begin, end = min(t[1] for t in tasks), max(t[2] for t in tasks)
+                ends, shares, gaps = [], [], []
+                for worker in sorted({t[0] for t in tasks}):
+                    spans = sorted((a, b) for w, a, b in tasks if w == worker)
+                    ends.append(spans[-1][1])
+                    shares.append(sum(b - a for a, b in spans) / (end - begin))
+                    gaps += [spans[k + 1][0] - spans[k][1] for k in range(len(spans) - 1)]
+                print(f"{label} batches, run {run + 1}: {len(tasks)} tasks over "
+                      f"{end - begin:.2f} s; workers busy "
+                      f"{', '.join(f'{100 * x:.0f} %' for x in shares)} of it, longest gap "
+                      f"{1e3 * max(gaps, default=0.0):.0f} ms, ending "
+                      f"{1e3 * (max(ends) - min(ends)):.0f} ms apart", flush=True)
+
+
+def costs(package: Path, folder: Path, count: int) -> None:
+    """Where a sweep's two cores go (docs/benchmarks.md, "A faster machine")."""
+    recording_pieces(package, folder, 200, copies=10_000)
+    command_threads(package, folder, count)
+    worker_ends(package, folder, 200)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--variants", type=int, default=10_000,
@@ -228,11 +362,16 @@ def main() -> None:
                         help="alternating one- and two-worker runs of the scaling row")
     parser.add_argument("--scaling", type=int, default=200,
                         help="variants of the 1-against-2-workers row (0: skip it)")
+    parser.add_argument("--costs", type=int, default=0,
+                        help="variants of the sweep whose command CPU is split by thread, "
+                        "with the recording's pieces and the workers' ends (0: skip)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         print(f"# {load()}: building the SC-LV package", flush=True)
         package = package_file(folder)
+        if args.costs:
+            costs(package, folder, args.costs)
         if args.scaling:
             scaling(package, folder, args.scaling, args.pairs)
         if args.variants:

@@ -461,14 +461,14 @@ def test_local_workers_run_with_one_blas_thread_and_recla_s_allocator_settings(m
     monitors made rare (run.CLUSTER_CONFIG)."""
     import os
 
-    from recla.sweep.run import BLAS_ENVIRONMENT, MALLOC_ENVIRONMENT, _client
+    from recla.sweep.run import BLAS_ENVIRONMENT, MALLOC_ENVIRONMENT, dask_client
 
     def environment() -> dict[str, str | None]:
         return {name: os.environ.get(name) for name in (*BLAS_ENVIRONMENT, *MALLOC_ENVIRONMENT)}
 
     monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")  # as an earlier nanny leaves it
     monkeypatch.delenv("MALLOC_MMAP_THRESHOLD_", raising=False)
-    with _client(1, None, None) as (client, n_workers):
+    with dask_client(1, None, None) as (client, n_workers):
         (seen,) = client.run(environment).values()
         (worker,) = client.run(lambda dask_worker: {
             name: c.callback_time for name, c in dask_worker.periodic_callbacks.items()}).values()
@@ -483,3 +483,29 @@ def test_local_workers_run_with_one_blas_thread_and_recla_s_allocator_settings(m
     assert n_workers == 1
     assert seen == {**BLAS_ENVIRONMENT, **MALLOC_ENVIRONMENT}
     assert int(seen["MALLOC_TRIM_THRESHOLD_"] or 0) > int(seen["MALLOC_MMAP_THRESHOLD_"] or 0)
+
+
+def test_a_batch_runs_on_one_blas_thread_and_gives_the_pools_back(inputs, monkeypatch):
+    """Wherever a batch runs (a joined cluster's worker has no recla environment), its
+    variants see one thread in every BLAS pool, and the pools are as they were after it;
+    the process's thread-pool controller is built once, not at every task."""
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    from recla.sweep import variant as module
+
+    package = read_package(inputs / "cla.h5")
+    variants = read_variants(inputs / "spec.toml", package.component.n_modes)
+    seen: list[set[int]] = []
+    monkeypatch.setattr(module, "run_variant", lambda *args: seen.append(
+        {pool["num_threads"] for pool in threadpoolctl.threadpool_info()
+         if pool["user_api"] == "blas"}))
+    with threadpoolctl.threadpool_limits(limits=2, user_api="blas"):
+        before = {pool["num_threads"] for pool in threadpoolctl.threadpool_info()
+                  if pool["user_api"] == "blas"}
+        for _ in range(2):
+            module.run_batch(package, tuple((v, None) for v in variants.items[:2]),
+                             SweepOptions(method="conversion"))
+        after = {pool["num_threads"] for pool in threadpoolctl.threadpool_info()
+                 if pool["user_api"] == "blas"}
+    assert before == after == {2}
+    assert seen == [{1}] * 4
+    assert module.thread_pools() is module.thread_pools()

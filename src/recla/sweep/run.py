@@ -266,8 +266,13 @@ def batches(tasks: Sequence[Task], workers: int, size: int | None = None) -> lis
 
 
 @contextmanager
-def _client(workers: int, scheduler: str | None, client: Any) -> Iterator[tuple[Any, int]]:
-    """A dask client: the given one, one joined to ``scheduler``, or a new LocalCluster's."""
+def dask_client(workers: int, scheduler: str | None = None,
+                client: Any = None) -> Iterator[tuple[Any, int]]:
+    """A dask client and its number of workers: ``client`` itself, one joined to
+    ``scheduler``, or that of a new LocalCluster of ``workers`` one-thread processes set up as
+    a sweep's (:data:`BLAS_ENVIRONMENT`, :data:`MALLOC_ENVIRONMENT`, :data:`CLUSTER_CONFIG`),
+    closed at the end of the block. ``run_sweep(client=...)`` takes it, so that several
+    sweeps (a benchmark's) share one cluster."""
     if client is not None:
         yield client, len(client.scheduler_info()["workers"])
         return
@@ -333,7 +338,7 @@ def compute(
         return 0, 0.0, time.perf_counter() - begin
     from distributed import as_completed, wait
 
-    with _client(workers, scheduler, client) as (dask, n_workers):
+    with dask_client(workers, scheduler, client) as (dask, n_workers):
         shared, shared_prepared = dask.scatter([package, prepared], broadcast=True)
         if tasks:
             wait([dask.submit(warm_up, shared, tasks[0], options, prepared=shared_prepared,

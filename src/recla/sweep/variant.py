@@ -10,6 +10,7 @@ sweep.
 
 from __future__ import annotations
 
+import functools
 import time
 import warnings
 from collections.abc import Mapping
@@ -230,7 +231,20 @@ def run_batch(
     """
     if not pin_blas:
         return [run_variant(package, v, options, c, prepared) for v, c in batch]
-    from threadpoolctl import threadpool_limits
-
-    with threadpool_limits(limits=1):
+    with thread_pools().limit(limits=1):
         return [run_variant(package, v, options, c, prepared) for v, c in batch]
+
+
+@functools.cache
+def thread_pools() -> Any:
+    """This process's ``threadpoolctl.ThreadpoolController``, built on first use.
+
+    Building one scans the process's loaded libraries for thread pools (BLAS, OpenMP): 2 ms
+    in a sweep's worker, which ``threadpool_limits`` paid at every task, as much as a sixth
+    of a one-variant task. A controller built once sets a limit in about 10 us. It is built
+    in the first task, when numpy's and scipy's libraries are loaded (this module imports
+    them).
+    """
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
