@@ -252,7 +252,10 @@ def batches(tasks: Sequence[Task], workers: int, size: int | None = None) -> lis
     :data:`BATCH_MOST` and at least one. The first batches are full, the sizes then fall
     with what is left, and the last ``BATCH_SHARE * workers`` or so are single variants: the
     workers finish within about a variant of each other. Tasks go out in order and dask hands
-    them to whichever worker is free, so the large batches run first.
+    them to whichever worker is free, so the large batches run first. Measured on 200 SC-LV
+    variants on two workers (docs/benchmarks.md): they end 1-13 ms apart, against 19-83 ms
+    with uniform batches of 12; on that fast machine the extra tasks cost about what the
+    even ending saves.
     """
     if size is not None:
         return [list(tasks[k:k + size]) for k in range(0, len(tasks), size)]
