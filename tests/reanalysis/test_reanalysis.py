@@ -160,3 +160,44 @@ def test_projected_damping_of_the_enriched_basis_is_checked():
     result = reanalyze(package, _consistent(1.5, 1.1, zeta=0.05), method="enriched",
                        damping="projected")
     assert all(np.isfinite(r.component.d).all() for r in result.responses.values())
+
+
+def test_a_basis_that_keeps_no_residual_vector_says_so(monkeypatch):
+    """enriched-residual's basis records how many residual vectors it kept. With none kept
+    (as the real model's README example on one machine: docs/accuracy.md, "A fragile
+    block") the reanalysis warns that its answer is the enriched method's, which it then
+    equals; the trust indicator's companions keep that to themselves."""
+    import warnings
+
+    from recla.reanalysis import methods
+    from recla.reanalysis.solve import ResidualVectorsDroppedWarning
+    from recla.reanalysis.trust import assess
+
+    make_original, make_changed, main = CHANGES["consistent, damped"]
+    package = truncated(run_cla(main, make_original(), residual=True), 7, residual=True)
+    assert package.residual is not None
+    changed = make_changed()
+    kept, offered = package_basis(package, "enriched-residual").residual_vectors
+    assert 0 < kept <= offered
+    assert package_basis(package, "enriched").residual_vectors == (0, 0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ResidualVectorsDroppedWarning)
+        reanalyze(package, changed, method="enriched-residual")
+
+    real = methods.orthogonal_blocks
+
+    def none_kept(N, blocks):
+        T, sizes = real(N, blocks)
+        return T[:, :sizes[0] + sizes[1]], [sizes[0], sizes[1], 0]
+
+    monkeypatch.setattr(methods, "orthogonal_blocks", none_kept)
+    with pytest.warns(ResidualVectorsDroppedWarning, match=f"none of the package's {offered} "):
+        result = reanalyze(package, changed, method="enriched-residual")
+    enriched = reanalyze(package, changed, method="enriched")
+    for case, response in result.responses.items():
+        y = enriched.responses[case].recovered["dtm"]
+        np.testing.assert_allclose(response.recovered["dtm"], y, rtol=0,
+                                   atol=1e-9 * np.abs(y).max())
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ResidualVectorsDroppedWarning)
+        assess(package, changed, reanalyze(package, changed, method="conversion"))

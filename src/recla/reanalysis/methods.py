@@ -139,6 +139,9 @@ class Galerkin(Value):
         The changed component in ``p~``.
     condense : int
         The trailing coordinates to eliminate by Guyan (static) condensation, 0 for none.
+    residual_vectors : tuple of int
+        ``(kept, offered)``: how many of the package's residual vectors the basis kept, of
+        how many it was offered (``enriched-residual``; ``(0, 0)`` for the other methods).
     """
 
     B: NDArray[np.float64]
@@ -149,6 +152,7 @@ class Galerkin(Value):
     force: NDArray[np.float64]
     coords: ChangedCoordinates
     condense: int = 0
+    residual_vectors: tuple[int, int] = (0, 0)
 
 
 def _package_basis(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
@@ -281,6 +285,7 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool) 
     return Galerkin(
         B=B, main_M=main_M, main_K=main_K, main_C=main_C, to_outputs=R_o @ T,
         force=force, coords=projection(package.component, changed),
+        residual_vectors=(kept[2], sizes[2]) if residual else (0, 0),
     )
 
 

@@ -66,6 +66,11 @@ class IndefiniteMassWarning(UserWarning):
     """A method's reduced mass has negative directions (Eq. 8 with a mass reduction)."""
 
 
+class ResidualVectorsDroppedWarning(UserWarning):
+    """The enriched-residual basis kept none of the package's residual vectors: its answer
+    is the enriched method's (docs/accuracy.md, "A fragile block")."""
+
+
 def _negative_directions(A: NDArray[np.float64]) -> tuple[int, float]:
     """How many eigenvalues of ``A`` are negative beyond roundoff, and the most negative one
     relative to the largest."""
@@ -219,6 +224,14 @@ def reduce_changed_system(
         g = METHODS[method](package, changed)
     else:
         g = for_changed(basis, package, changed, method)
+    kept, offered = g.residual_vectors
+    if offered and not kept:
+        warnings.warn(ResidualVectorsDroppedWarning(
+            f"none of the package's {offered} residual vectors stayed in the enriched-residual "
+            "basis: "
+            "their part outside the modes and the enrichment is not resolved at the data's "
+            "precision (docs/accuracy.md, 'A fragile block'), so this answer is the enriched "
+            "method's"), stacklevel=2)
     c = g.coords
     M_r, K_r, C_r = (
         main + g.B.T @ X @ g.B for main, X in ((g.main_M, c.M), (g.main_K, c.K), (g.main_C, c.C))

@@ -75,6 +75,7 @@ residual (``B`` not formed) the tail is as before.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Literal
@@ -95,7 +96,12 @@ from recla.reanalysis.convergence import (
     octave_tail,
 )
 from recla.reanalysis.methods import Galerkin, Method, chosen_method, package_basis
-from recla.reanalysis.solve import DampingRule, Reanalysis, reanalyze
+from recla.reanalysis.solve import (
+    DampingRule,
+    Reanalysis,
+    ResidualVectorsDroppedWarning,
+    reanalyze,
+)
 from recla.reanalysis.verdict import LOAD_ABOVE_POOR, MIN_ELASTIC, Trust, TrustRow, judged_groups
 from recla.results.compare import compare, response_groups
 from recla.values import Value
@@ -310,9 +316,12 @@ def _companion(
     """The companion reanalysis of ``package``; a failure says which companion failed."""
     try:
         # The pair was checked by the reanalysis assessed (the coarse package has the same
-        # component).
-        return reanalyze(package, changed, method=COMPANION, damping=damping, check=False,
-                         basis=basis)
+        # component). What a companion's basis kept is the indicator's business, not the
+        # user's answer's.
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ResidualVectorsDroppedWarning)
+            return reanalyze(package, changed, method=COMPANION, damping=damping, check=False,
+                             basis=basis)
     except ReclaError as error:
         raise NumericalError(
             f"the {COMPANION} companion reanalysis {where} failed: {error.problem}"
