@@ -227,8 +227,8 @@ def reduce_changed_system(
     kept, offered = g.residual_vectors
     if offered and not kept:
         warnings.warn(ResidualVectorsDroppedWarning(
-            f"none of the package's {offered} residual vectors stayed in the enriched-residual "
-            "basis: "
+            f"none of the package's {offered} residual vector{'s' if offered > 1 else ''} "
+            "stayed in the enriched-residual basis: "
             "their part outside the modes and the enrichment is not resolved at the data's "
             "precision (docs/accuracy.md, 'A fragile block'), so this answer is the enriched "
             "method's"), stacklevel=2)
