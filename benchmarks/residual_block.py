@@ -1,0 +1,206 @@
+"""The residual vectors of enriched-residual: how many its basis keeps, and why so few.
+
+Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/residual_block.py [--models beam
+small sclv real] [--floor]``. It prints the figures of docs/accuracy.md, "A fragile block"
+(3 minutes on 2 cores for every model, twice that with ``--floor``):
+
+1. the README's real-data example (the outboard on the inboard as ``recla import`` reads
+   them, 6 + 10 modes, residual flexibility, the 30 % stiffer outboard): each block's kept
+   and offered directions, the whole Gram matrix's noise and each block's, the smallest
+   kept and the largest dropped ``mu``, and the errors of ``enriched`` and
+   ``enriched-residual`` against the full re-run on the boundary and element forces;
+2. for each model of the case set, over every enriched-residual basis the case set builds:
+   the residual vectors kept of those offered, how many bases keep none, and the residual
+   block's own noise against the whole matrix's;
+3. with ``--floor``, the same case sets again with the whole matrix's noise as a floor of
+   every block's (the rule tried and not kept), and the criteria of both
+   (:func:`recla.studies.accuracy.check`).
+
+The orthogonalisation's Gram matrices are seen by wrapping
+:func:`recla.reanalysis.orthogonal.orthogonal_blocks` where the methods call it; the numbers
+depend on the machine's rounding, which is the point.
+"""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.linalg as la
+
+from recla.cla.package import run_cla
+from recla.demos import nastran
+from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
+from recla.reanalysis import methods
+from recla.reanalysis.solve import reanalyze
+from recla.results.compare import compare
+from recla.studies import changes
+from recla.studies.accuracy import CaseRow, check, run_cases
+from recla.tolerances import ENRICH_NOISE_FACTOR, ENRICH_RTOL
+
+AUTO = "enriched-residual"
+"""What ``auto`` runs on every package of the case set (each has residual flexibility)."""
+
+MODELS: dict[str, Callable[[], Any]] = {
+    "beam": beam_cases,
+    "small": lambda: sclv_cases("small", n_modes=(45,)),
+    "sclv": sclv_cases,
+    "real": real_cases,
+}
+"""The case sets: the beam, the small SC-LV model at 5 + 40 (make test's), the full SC-LV
+model and the real model."""
+
+
+@dataclass(frozen=True)
+class Block:
+    """One block of an orthogonalisation, after the first."""
+
+    offered: int
+    kept: int
+    noise: float  # the magnitude of its Gram matrix's most negative (scaled) eigenvalue
+    smallest_kept: float
+    largest_dropped: float
+
+
+@dataclass(frozen=True)
+class Call:
+    """One orthogonalisation: the whole matrix's noise and its blocks."""
+
+    floor: float
+    blocks: tuple[Block, ...]
+
+
+def scaled_noise(A: np.ndarray) -> float:
+    d = np.sqrt(np.maximum(np.diag(A), 1e-300))
+    return max(-float(la.eigvalsh(A / np.outer(d, d)).min(initial=0.0)), 0.0)
+
+
+def replay(N: np.ndarray, blocks: Sequence[np.ndarray],
+           floor: float = 0.0) -> tuple[np.ndarray, list[int], Call]:
+    """:func:`~recla.reanalysis.orthogonal.orthogonal_blocks` step by step, recording each
+    block's eigenvalues; ``floor`` is a least noise for every block (0: the library's rule,
+    which :class:`Watch` checks it reproduces)."""
+    first = np.asarray(blocks[0])
+    T = np.zeros((N.shape[0], first.size))
+    T[first, np.arange(first.size)] = 1.0
+    gram, sizes, out = N[np.ix_(first, first)], [first.size], []
+    for block in blocks[1:]:
+        cols = np.asarray(block)
+        cross = T.T @ N[:, cols]
+        coef = la.solve(gram, cross, assume_a="sym")
+        own = N[np.ix_(cols, cols)]
+        G = own - cross.T @ coef
+        d = np.sqrt(np.maximum(np.diag(own), 1e-300))
+        mu, W = la.eigh((G + G.T) / 2 / np.outer(d, d))
+        noise = max(0.0, -float(mu.min(initial=0.0)))
+        keep = mu > max(ENRICH_RTOL, ENRICH_NOISE_FACTOR * max(noise, floor))
+        out.append(Block(cols.size, int(keep.sum()), noise,
+                         float(mu[keep].min()) if keep.any() else np.nan,
+                         float(mu[~keep].max()) if (~keep).any() else np.nan))
+        W = (W[:, keep] / np.sqrt(mu[keep])) / d[:, None]
+        E = np.zeros((N.shape[0], cols.size))
+        E[cols, np.arange(cols.size)] = 1.0
+        T = np.hstack([T, (E - T @ coef) @ W])
+        gram = la.block_diag(gram, np.eye(W.shape[1]))
+        sizes.append(int(W.shape[1]))
+    return T, sizes, Call(scaled_noise(N), tuple(out))
+
+
+class Watch:
+    """Record every three-block orthogonalisation (enriched-residual's) for as long as the
+    block lasts, through :func:`replay`. The methods get the library's basis, or with
+    ``floor`` replay's with the whole matrix's noise as a floor of every block's (the rule
+    tried and not kept)."""
+
+    def __init__(self, floor: bool = False) -> None:
+        self.floor, self.calls = floor, list[Call]()
+
+    def __enter__(self) -> Watch:
+        def watched(N: np.ndarray, blocks: Sequence[np.ndarray]) -> Any:
+            T, sizes, call = replay(N, blocks, scaled_noise(N) if self.floor else 0.0)
+            if not self.floor:  # the library's own basis, which replay's sizes must match
+                T, kept = self.library(N, blocks)
+                assert sizes == kept, "replay is not the library's rule"
+            if len(blocks) == 3:
+                self.calls.append(call)
+            return T, sizes
+
+        self.library = methods.orthogonal_blocks
+        methods.orthogonal_blocks = watched
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        methods.orthogonal_blocks = self.library
+
+
+def readme_example() -> None:
+    """The README's real-data example, built as its commands build it."""
+    main, original = nastran.imported_models()
+    package = run_cla(main, original, n_modes=16, residual=True)
+    stiff = changes.stiffer(original, nastran.STIFFNESS_CHANGE)
+    rerun = run_cla(main, stiff)
+    for label, floor in (("as recla does", False), ("with the floor", True)):
+        with Watch(floor) as watch:
+            answers = {m: reanalyze(package, stiff, method=m)
+                       for m in ("enriched", "enriched-residual")}
+        call = watch.calls[0]
+        blocks = "; ".join(f"{b.kept} of {b.offered} kept (noise {b.noise:.2g}, smallest kept "
+                           f"{b.smallest_kept:.2g}, largest dropped {b.largest_dropped:.2g})"
+                           for b in call.blocks)
+        errors = {m: {d.group: d.max_dev for d in compare(
+            a.responses, rerun.responses, groups={"recovery/ifl", "recovery/ltm"})
+            if d.case == "toes_1"} for m, a in answers.items()}
+        print(f"README example, {label}: the whole N's noise {call.floor:.2g}; E: {blocks}; "
+              f"{answers['enriched-residual'].frequency_hz.size} reduced modes; toes_1 max_dev "
+              + ", ".join(f"{m} ifl {e['recovery/ifl']:.3g} ltm {e['recovery/ltm']:.3g}"
+                          for m, e in errors.items()), flush=True)
+
+
+def summary(name: str, calls: Sequence[Call]) -> str:
+    residual = [c.blocks[1] for c in calls]
+    ratio = [b.noise / max(c.floor, 1e-300) for c, b in zip(calls, residual, strict=True)]
+    return (f"{name}: {len(calls)} enriched-residual bases; residual vectors kept "
+            f"{min(b.kept for b in residual)}-{max(b.kept for b in residual)} of "
+            f"{min(b.offered for b in residual)}-{max(b.offered for b in residual)}, none in "
+            f"{sum(b.kept == 0 for b in residual)}; their block's noise up to "
+            f"{max(b.noise for b in residual):.2g}, {min(ratio):.2g}-{max(ratio):.2g} times the "
+            f"whole matrix's ({min(c.floor for c in calls):.2g}-{max(c.floor for c in calls):.2g})")
+
+
+def criteria(rows: Sequence[CaseRow]) -> str:
+    c = check(rows)
+    low = [r.estimate[m] / r.error[m] for r, m in c.optimistic]
+    worse = [r for r in rows if r.error[AUTO] > max(r.floor, r.same_truncation)]
+    return (f"auto above the floor {len(c.above_floor)} of {c.rows}, above half "
+            f"{len(c.above_half_floor)}, above the worse of the floor and the same-truncation "
+            f"CLA {len(worse)}; estimates below the true error {len(c.optimistic)} of {c.judged}"
+            + (f" ({min(low):.3f}-{max(low):.3f} of it)" if low else "")
+            + f", beyond 3x {len(c.beyond_three)}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--models", nargs="+", choices=list(MODELS), default=list(MODELS))
+    parser.add_argument("--floor", action="store_true",
+                        help="also run the case sets with the whole matrix's noise as a floor")
+    args = parser.parse_args()
+    warnings.simplefilter("ignore")
+    readme_example()
+    for name in args.models:
+        cases = MODELS[name]()
+        with Watch() as watch:
+            rows = run_cases(cases)
+        print(summary(name, watch.calls) + "; " + criteria(rows), flush=True)
+        if args.floor:
+            with Watch(floor=True) as watch:
+                rows = run_cases(cases)
+            print(f"{name} with the floor: " + summary(name, watch.calls) + "; "
+                  + criteria(rows), flush=True)
+
+
+if __name__ == "__main__":
+    main()
