@@ -2,7 +2,7 @@
 
 Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/residual_block.py [--models beam
 small sclv real] [--floor]``. It prints the figures of docs/accuracy.md, "A fragile block"
-(3 minutes on 2 cores for every model, twice that with ``--floor``):
+(75 s on 2 cores for every model with ``--floor``, on 2026-12-24's machine):
 
 1. the README's real-data example (the outboard on the inboard as ``recla import`` reads
    them, 6 + 10 modes, residual flexibility, the 30 % stiffer outboard): each block's kept
