@@ -2,7 +2,7 @@
 
 Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/residual_block.py [--models beam
 small sclv real] [--floor]``. It prints the figures of docs/accuracy.md, "A fragile block"
-(75 s on 2 cores for every model with ``--floor``, on 2026-12-24's machine):
+(54-75 s on 2 cores for every model with ``--floor``, on 2026-12-24's machine):
 
 1. the README's real-data example (the outboard on the inboard as ``recla import`` reads
    them, 6 + 10 modes, residual flexibility, the 30 % stiffer outboard): each block's kept
@@ -17,8 +17,9 @@ small sclv real] [--floor]``. It prints the figures of docs/accuracy.md, "A frag
    (:func:`recla.studies.accuracy.check`).
 
 The orthogonalisation's Gram matrices are seen by wrapping
-:func:`recla.reanalysis.orthogonal.orthogonal_blocks` where the methods call it; the numbers
-depend on the machine's rounding, which is the point.
+:func:`recla.reanalysis.orthogonal.orthogonal_blocks` where the methods call it, and its
+:func:`~recla.reanalysis.orthogonal.orthogonal_block`; the numbers depend on the machine's
+rounding, which is the point.
 """
 
 from __future__ import annotations
@@ -35,12 +36,11 @@ import scipy.linalg as la
 from recla.cla.package import run_cla
 from recla.demos import nastran
 from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
-from recla.reanalysis import methods
+from recla.reanalysis import methods, orthogonal
 from recla.reanalysis.solve import reanalyze
 from recla.results.compare import compare
 from recla.studies import changes
 from recla.studies.accuracy import CaseRow, check, run_cases
-from recla.tolerances import ENRICH_NOISE_FACTOR, ENRICH_RTOL
 
 AUTO = "enriched-residual"
 """What ``auto`` runs on every package of the case set (each has residual flexibility)."""
@@ -79,62 +79,42 @@ def scaled_noise(A: np.ndarray) -> float:
     return max(-float(la.eigvalsh(A / np.outer(d, d)).min(initial=0.0)), 0.0)
 
 
-def replay(N: np.ndarray, blocks: Sequence[np.ndarray],
-           floor: float = 0.0) -> tuple[np.ndarray, list[int], Call]:
-    """:func:`~recla.reanalysis.orthogonal.orthogonal_blocks` step by step, recording each
-    block's eigenvalues; ``floor`` is a least noise for every block (0: the library's rule,
-    which :class:`Watch` checks it reproduces)."""
-    first = np.asarray(blocks[0])
-    T = np.zeros((N.shape[0], first.size))
-    T[first, np.arange(first.size)] = 1.0
-    gram, sizes, out = N[np.ix_(first, first)], [first.size], []
-    for block in blocks[1:]:
-        cols = np.asarray(block)
-        cross = T.T @ N[:, cols]
-        coef = la.solve(gram, cross, assume_a="sym")
-        own = N[np.ix_(cols, cols)]
-        G = own - cross.T @ coef
-        d = np.sqrt(np.maximum(np.diag(own), 1e-300))
-        mu, W = la.eigh((G + G.T) / 2 / np.outer(d, d))
-        noise = max(0.0, -float(mu.min(initial=0.0)))
-        keep = mu > max(ENRICH_RTOL, ENRICH_NOISE_FACTOR * max(noise, floor))
-        out.append(Block(cols.size, int(keep.sum()), noise,
-                         float(mu[keep].min()) if keep.any() else np.nan,
-                         float(mu[~keep].max()) if (~keep).any() else np.nan))
-        W = (W[:, keep] / np.sqrt(mu[keep])) / d[:, None]
-        E = np.zeros((N.shape[0], cols.size))
-        E[cols, np.arange(cols.size)] = 1.0
-        T = np.hstack([T, (E - T @ coef) @ W])
-        gram = la.block_diag(gram, np.eye(W.shape[1]))
-        sizes.append(int(W.shape[1]))
-    return T, sizes, Call(scaled_noise(N), tuple(out))
-
-
 class Watch:
     """Record every three-block orthogonalisation (enriched-residual's) for as long as the
-    block lasts, through :func:`replay`. The methods get the library's basis, or with
-    ``floor`` replay's with the whole matrix's noise as a floor of every block's (the rule
-    tried and not kept)."""
+    block lasts: the methods' ``orthogonal_blocks`` and its ``orthogonal_block`` are wrapped
+    to note each block's eigenvalues. With ``floor`` the whole ``N``'s noise is passed as
+    every block's least noise (the rule tried and not kept)."""
 
     def __init__(self, floor: bool = False) -> None:
-        self.floor, self.calls = floor, list[Call]()
+        self.floor, self.calls, self.blocks = floor, list[Call](), list[Block]()
 
     def __enter__(self) -> Watch:
-        def watched(N: np.ndarray, blocks: Sequence[np.ndarray]) -> Any:
-            T, sizes, call = replay(N, blocks, scaled_noise(N) if self.floor else 0.0)
-            if not self.floor:  # the library's own basis, which replay's sizes must match
-                T, kept = self.library(N, blocks)
-                assert sizes == kept, "replay is not the library's rule"
-            if len(blocks) == 3:
-                self.calls.append(call)
-            return T, sizes
+        self.library = methods.orthogonal_blocks, orthogonal.orthogonal_block
+        library_blocks, library_block = self.library
 
-        self.library = methods.orthogonal_blocks
-        methods.orthogonal_blocks = watched
+        def block(N: np.ndarray, T: np.ndarray, gram: np.ndarray, cols: np.ndarray,
+                  floor: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+            columns, mu = library_block(N, T, gram, cols, floor)
+            k = columns.shape[1]
+            self.blocks.append(Block(cols.size, k, max(0.0, -float(mu[0])),
+                                     float(mu[-k]) if k else np.nan,
+                                     float(mu[-k - 1]) if k < mu.size else np.nan))
+            return columns, mu
+
+        def blocks(N: np.ndarray, raw: Sequence[np.ndarray]) -> Any:
+            self.blocks = []
+            whole = scaled_noise(N)
+            result = library_blocks(N, raw, whole if self.floor else 0.0)
+            if len(raw) == 3:
+                self.calls.append(Call(whole, tuple(self.blocks)))
+            return result
+
+        orthogonal.orthogonal_block = block
+        methods.orthogonal_blocks = blocks
         return self
 
     def __exit__(self, *exc: object) -> None:
-        methods.orthogonal_blocks = self.library
+        methods.orthogonal_blocks, orthogonal.orthogonal_block = self.library
 
 
 def readme_example() -> None:

@@ -28,7 +28,7 @@ from recla.tolerances import ENRICH_NOISE_FACTOR, ENRICH_RTOL
 
 
 def orthogonal_blocks(
-    N: NDArray[np.float64], blocks: Sequence[NDArray[np.int64]]
+    N: NDArray[np.float64], blocks: Sequence[NDArray[np.int64]], floor: float = 0.0
 ) -> tuple[NDArray[np.float64], list[int]]:
     """An ``N``-orthogonal basis of the raw columns, block by block.
 
@@ -40,6 +40,10 @@ def orthogonal_blocks(
     blocks : sequence of int arrays
         Raw column indices of each block, in order. The first block must be ``N``-orthogonal
         already (diagonal ``N``); it is kept whole.
+    floor : float
+        A least noise for every block (see Notes); 0, the methods' choice, lets each block
+        judge by its own Gram matrix (docs/accuracy.md, "A fragile block", has what a floor
+        from the whole ``N`` did).
 
     Returns
     -------
@@ -65,19 +69,39 @@ def orthogonal_blocks(
     gram = N[np.ix_(first, first)]
     sizes = [first.size]
     for block in blocks[1:]:
-        cols = np.asarray(block, dtype=np.int64)
-        cross = T.T @ N[:, cols]
-        coef = la.solve(gram, cross, assume_a="sym") if T.shape[1] else cross
-        own = N[np.ix_(cols, cols)]
-        G = own - cross.T @ coef
-        d = np.sqrt(np.maximum(np.diag(own), 1e-300))
-        mu, W = la.eigh((G + G.T) / 2 / np.outer(d, d))
-        noise = max(-float(mu.min(initial=0.0)), 0.0)
-        keep = mu > max(ENRICH_RTOL, ENRICH_NOISE_FACTOR * noise)
-        W = (W[:, keep] / np.sqrt(mu[keep])) / d[:, None]
-        E = np.zeros((N.shape[0], cols.size))
-        E[cols, np.arange(cols.size)] = 1.0
-        T = np.hstack([T, (E - T @ coef) @ W])
-        gram = la.block_diag(gram, np.eye(W.shape[1]))
-        sizes.append(int(W.shape[1]))
+        columns, _ = orthogonal_block(N, T, gram, np.asarray(block, dtype=np.int64), floor)
+        T = np.hstack([T, columns])
+        gram = la.block_diag(gram, np.eye(columns.shape[1]))
+        sizes.append(int(columns.shape[1]))
     return T, sizes
+
+
+def orthogonal_block(
+    N: NDArray[np.float64], T: NDArray[np.float64], gram: NDArray[np.float64],
+    cols: NDArray[np.int64], floor: float = 0.0,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """One block of :func:`orthogonal_blocks`: the raw columns ``cols`` made ``N``-orthonormal
+    and orthogonal to the basis ``T`` so far (``gram = T^T N T``).
+
+    Returns
+    -------
+    columns : ndarray, shape (n, k)
+        The block's new basis vectors, as combinations of the raw columns.
+    mu : ndarray, shape (cols.size,)
+        Its Gram matrix's Jacobi-scaled eigenvalues, ascending; the ``k`` kept are those
+        above :data:`~recla.tolerances.ENRICH_RTOL` and above
+        :data:`~recla.tolerances.ENRICH_NOISE_FACTOR` times the larger of ``-mu[0]`` and
+        ``floor`` (a least noise; 0 in the library's methods).
+    """
+    cross = T.T @ N[:, cols]
+    coef = la.solve(gram, cross, assume_a="sym") if T.shape[1] else cross
+    own = N[np.ix_(cols, cols)]
+    G = own - cross.T @ coef
+    d = np.sqrt(np.maximum(np.diag(own), 1e-300))
+    mu, W = la.eigh((G + G.T) / 2 / np.outer(d, d))
+    noise = max(-float(mu.min(initial=0.0)), 0.0, floor)
+    keep = mu > max(ENRICH_RTOL, ENRICH_NOISE_FACTOR * noise)
+    W = (W[:, keep] / np.sqrt(mu[keep])) / d[:, None]
+    E = np.zeros((N.shape[0], cols.size))
+    E[cols, np.arange(cols.size)] = 1.0
+    return (E - T @ coef) @ W, mu
