@@ -153,7 +153,9 @@ def sweep(package: Path, folder: Path, count: int, workers: int,
     spec.write_text(SPEC.format(count=count), encoding="utf-8")
     marks: list[float] = []
 
-    def progress(total: int, done: int) -> Callable[[int], None]:
+    def progress(total: int, done: int, phase: str) -> Callable[[int], None]:
+        if phase != "computing":
+            return lambda n: None
         return lambda n: marks.append(cpu_seconds())
 
     before = cpu_seconds()
@@ -171,7 +173,8 @@ def report(summary: SweepSummary, total: float, command_cpu: float, recording: f
             f"start-up {summary.startup_seconds:.1f} s, computing {summary.seconds:.1f} s; "
             f"{1e3 * per:.1f} ms per variant in the workers, dask and recording "
             f"{1e3 * overhead:.1f} ms per variant ({1e3 * summary.record_seconds / n:.1f} ms "
-            f"of it writing part files); the command's process {1e3 * command_cpu / n:.1f} ms "
+            f"of it writing part files), assembly {summary.assembly_seconds:.1f} s after; "
+            f"the command's process {1e3 * command_cpu / n:.1f} ms "
             f"of CPU per variant in all, {1e3 * recording:.1f} ms while recording; verdicts "
             f"{summary.verdicts}, {len(summary.failed)} failed")
 
@@ -295,7 +298,10 @@ def command_threads(package: Path, folder: Path, count: int) -> None:
     marks: dict[int, dict[str, float]] = {}
     recorded = [0]
 
-    def progress(total: int, done: int) -> Callable[[int], None]:
+    def progress(total: int, done: int, phase: str) -> Callable[[int], None]:
+        if phase != "computing":
+            return lambda n: None
+
         def tell(n: int) -> None:
             recorded[0] += n
             if recorded[0] in (count // 10, count):

@@ -297,6 +297,31 @@ def test_an_interrupted_sweep_resumes_to_the_same_file(inputs, tmp_path, monkeyp
     assert_same_file(tmp_path / "whole.h5", tmp_path / "resumed.h5")
 
 
+def test_progress_tells_the_variants_computed_then_all_of_them_assembled(inputs, tmp_path,
+                                                                        monkeypatch):
+    heard: list[tuple[str, int, int, int]] = []
+
+    def progress(total: int, done: int, phase: str):
+        heard.append((phase, total, done, 0))
+
+        def tell(n: int) -> None:
+            phase_, total_, done_, told = heard[-1]
+            heard[-1] = (phase_, total_, done_, told + n)
+        return tell
+
+    options, output = SweepOptions(method="conversion"), tmp_path / "s.h5"
+    monkeypatch.setenv(STOP_AFTER, "3")
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(inputs / "cla.h5", inputs / "spec.toml", output, options, workers=0,
+                  progress=progress)
+    assert heard == [("computing", 8, 0, 3)]  # interrupted before any assembly
+    monkeypatch.delenv(STOP_AFTER)
+    heard.clear()
+    run_sweep(inputs / "cla.h5", inputs / "spec.toml", output, options, workers=0,
+              progress=progress)
+    assert heard == [("computing", 8, 3, 5), ("assembling", 8, 0, 8)]
+
+
 def test_a_tampered_part_file_is_refused_naming_it(inputs, tmp_path, monkeypatch):
     args = [inputs / "cla.h5", inputs / "spec.toml", "--method", "conversion", "--workers",
             "0", "-o", tmp_path / "s.h5"]

@@ -11,13 +11,18 @@ from typing import Any
 from recla.cli.common import add_output, command, not_an_input
 
 
-def _bar(total: int, done: int) -> Callable[[int], None]:
-    """A tqdm bar on stderr, drawn only when stderr is a terminal."""
+def _bar(total: int, done: int, phase: str) -> Callable[[int], None]:
+    """A tqdm bar of one phase of the sweep on stderr, drawn only when stderr is a terminal."""
     from tqdm import tqdm
 
-    bar = tqdm(total=total, initial=done, unit="variant", file=sys.stderr,
+    bar = tqdm(total=total, initial=done, unit="variant", desc=phase, file=sys.stderr,
                disable=not sys.stderr.isatty(), dynamic_ncols=True)
-    return bar.update
+
+    def update(n: int) -> None:
+        bar.update(n)
+        if bar.n >= total:
+            bar.close()  # the next phase's bar takes its line
+    return update
 
 
 def _sweep(args: argparse.Namespace) -> None:

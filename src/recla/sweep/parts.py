@@ -18,9 +18,9 @@ A variant's group is some ninety HDF5 objects, and creating each costs HDF5 abou
 two cores, the process that records the variants cannot also create them without holding the
 workers back. So the worker that computed a variant also builds its part, as an HDF5 file in
 memory (:func:`part_image`), and returns the file's bytes; the recording process writes them
-to the side folder (:func:`write_part`) and copies ``/variant`` into the sweep file in one
-HDF5 call (:class:`recla.sweep.store.SweepFile`). The workers need no access to the side
-folder, so this holds on a remote cluster too.
+to the side folder (:func:`write_part`), and once every variant is there, copies each
+``/variant`` into the sweep file in one HDF5 call (:class:`recla.sweep.store.SweepFile`). The
+workers need no access to the side folder, so this holds on a remote cluster too.
 """
 
 from __future__ import annotations

@@ -4,9 +4,16 @@
 (:mod:`recla.sweep.parts`; a resumed sweep skips what is recorded there), and sends the
 variants in batches to a dask cluster. A worker computes each variant of its batch and builds
 its part file in memory (:func:`batch_parts`); as each batch returns, this process writes
-every part to the side folder and copies it into the sweep file being written
-(:mod:`recla.sweep.store`); the sweep file is complete (and renamed into place) when all are
-recorded.
+every part to the side folder. When every variant is recorded there, the sweep file is
+assembled from the side folder (:mod:`recla.sweep.store`) and renamed into place.
+
+The assembly waits for the end because, on a machine whose cores all run workers (the
+default), whatever this process does per variant is taken from the workers: copying each
+variant's group into the sweep file as it came was 0.6-1.0 ms of this process's 1.7 ms of CPU
+per variant, against variants of 11-13 ms, and two workers got 1.67-1.85 times one in
+computing time; with the copies after the computing, 0.6-0.9 ms and 1.70-1.85 times
+(docs/benchmarks.md, "The sweep file assembled at the end"). The copies then cost the same
+time once, alone, at the end: about 0.6 ms a variant.
 
 The cluster is, by default, a ``LocalCluster`` of ``workers`` processes with one thread
 each and BLAS pinned to one thread (``OMP_NUM_THREADS=1`` and the like, and threadpoolctl in
@@ -30,7 +37,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from recla.cla.package import ClaPackage
 from recla.cms.component import CraigBampton
@@ -96,7 +103,11 @@ have both cores busy, so that share comes off the variants). They are:
   or restarts a worker that outgrows its memory limit."""
 
 Progress = Callable[[int], None]
-"""Called with the number of variants just recorded."""
+"""Called with the number of variants just recorded (or just assembled)."""
+
+Phase = Literal["computing", "assembling"]
+"""A sweep's two long phases: the variants computed and recorded in the side folder, then
+the sweep file assembled from the side folder."""
 
 Task = tuple[Variant, CraigBampton | None]
 
@@ -143,8 +154,11 @@ class SweepSummary(Value):
     compute_seconds : float
         Sum of the variants' own compute times in the workers.
     record_seconds : float
-        Time spent here recording the finished variants (their part files and their groups
-        of the sweep file).
+        Time spent here recording the finished variants (writing their part files), in the
+        computing phase.
+    assembly_seconds : float
+        Time spent assembling the sweep file from the part files after the computing phase
+        (every variant's group, resumed ones included, and the envelopes).
     workers : int
         The number of workers that computed (0: in this process).
     outcomes : tuple of Outcome
@@ -161,6 +175,7 @@ class SweepSummary(Value):
     startup_seconds: float
     compute_seconds: float
     record_seconds: float
+    assembly_seconds: float
     workers: int
     outcomes: tuple[Outcome, ...] = field(default=())
 
@@ -377,7 +392,7 @@ def run_sweep(
     scheduler: str | None = None,
     client: Any = None,
     batch_size: int | None = None,
-    progress: Callable[[int, int], Progress] | None = None,
+    progress: Callable[[int, int, Phase], Progress] | None = None,
 ) -> SweepSummary:
     """Reanalyse every variant of ``variants_path`` from the package and write the sweep file.
 
@@ -400,7 +415,8 @@ def run_sweep(
     batch_size : int, optional
         Variants per dask task (see :func:`batches`).
     progress : callable, optional
-        ``progress(total, done)`` returns a callback that is told each recorded variant.
+        ``progress(total, done, phase)`` returns a callback that is told each variant
+        recorded (phase ``"computing"``), then each variant assembled (``"assembling"``).
 
     Returns
     -------
@@ -428,7 +444,8 @@ def run_sweep(
     done = open_parts(output, manifest) & set(variants.names)
     todo = [v for v in variants.items if v.name not in done]
     stop_after = _stop_after()
-    tell = progress(len(variants.items), len(done)) if progress else (lambda n: None)
+    tell = progress(len(variants.items), len(done), "computing") if progress else \
+        (lambda n: None)
     outcomes: list[Outcome] = []
 
     writing = [0.0]
@@ -440,22 +457,23 @@ def run_sweep(
     if variants.source == "spec":
         inputs["variants"] = variants.path
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
+    recorded: list[tuple[str, Path, dict[str, Any], PeakTable]] = []
     with sweep_file(output) as sweep:
 
         def record(done: Finished) -> None:
             began = time.perf_counter()
             outcome = done.outcome
-            sweep.add(outcome.name, write_part(folder, outcome.name, done.part),
-                      part_meta(outcome, done.peaks), done.peaks)
+            path = write_part(folder, outcome.name, done.part)
+            recorded.append((outcome.name, path, part_meta(outcome, done.peaks), done.peaks))
             writing[0] += time.perf_counter() - began
             outcomes.append(outcome)
             tell(1)
             if stop_after is not None and len(outcomes) >= stop_after:
                 raise KeyboardInterrupt(f"{STOP_AFTER}={stop_after}")
 
-        for name in sorted(done):
+        for name in sorted(done):  # read (and checked) before anything is computed
             path = part_file(folder, name)
-            sweep.add(name, path, *read_part(path))
+            recorded.append((name, path, *read_part(path)))
         tasks: list[Task] = []
         for v in todo:
             try:
@@ -465,13 +483,19 @@ def run_sweep(
         used, startup, seconds = compute(
             package, tasks, options, record, workers=n_workers, scheduler=scheduler,
             client=client, batch_size=batch_size) if tasks else (0, 0.0, 0.0)
+        began = time.perf_counter()
+        tell = progress(len(recorded), 0, "assembling") if progress else (lambda n: None)
+        for name, path, meta, peaks in sorted(recorded, key=lambda item: item[0]):
+            sweep.add(name, path, meta, peaks)
+            tell(1)
         sweep.finish(attributes, inputs, labels)
+        assembly = time.perf_counter() - began
     remove_parts(output)
     failed, verdicts = sweep.failed, sweep.verdicts
     return SweepSummary(
         output=output, n_variants=len(variants.items), resumed=len(done), failed=failed,
         verdicts=verdicts, seconds=seconds, startup_seconds=startup,
         compute_seconds=sum(o.seconds for o in outcomes), record_seconds=writing[0],
-        workers=used,
+        assembly_seconds=assembly, workers=used,
         outcomes=tuple(outcomes),
     )

@@ -1,9 +1,9 @@
-"""The sweep file, assembled from the side folder's part files as the variants finish.
+"""The sweep file, assembled from the side folder's part files once every variant is there.
 
-The sweep file is written beside its destination, atomically (:func:`sweep_file`): the
-variants recorded by an earlier run go in from their parts, each new one as soon as its part
-is written, and when all are in, the envelopes are added, the file is renamed into place and
-the side folder (:mod:`recla.sweep.parts`) removed. The sweep file holds nothing that depends
+The sweep file is written beside its destination, atomically (:func:`sweep_file`): every
+variant goes in from its part file (those of an earlier run and this run's alike), the
+envelopes are added, the file is renamed into place and the side folder
+(:mod:`recla.sweep.parts`) removed. The sweep file holds nothing that depends
 on scheduling or timing, so a resumed sweep's file equals an uninterrupted one's.
 """
 
@@ -26,9 +26,9 @@ from recla.version import __version__
 
 class SweepFile:
     """The sweep file while it is written (:func:`sweep_file`): each recorded variant goes in
-    as it comes, and :meth:`finish` adds the envelopes and the root attributes.
+    by :meth:`add`, and :meth:`finish` adds the envelopes and the root attributes.
 
-    Variants may come in any order (as the workers finish them): HDF5 keeps a group's members
+    Variants may come in any order: HDF5 keeps a group's members
     in name order, and the envelopes are formed in name order at the end, so the file does
     not depend on the order.
     """
@@ -59,8 +59,9 @@ class SweepFile:
         Notes
         -----
         HDF5's object copy (``H5Ocopy``) copies the group with everything in it, attributes
-        and compact datasets as they are, in one call: about 2.3 ms for an SC-LV variant's
-        ninety objects, against about 9 ms to create them again here.
+        and compact datasets as they are, in one call: for an SC-LV variant's ninety objects
+        about 2.3 ms on 2026-12-15's machine, against about 9 ms to create them again here,
+        and 0.6 ms on 2026-12-24's.
         """
         source = h5py.h5f.open(str(part).encode(), h5py.h5f.ACC_RDONLY)
         try:
