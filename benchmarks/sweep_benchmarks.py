@@ -48,8 +48,9 @@ import numpy as np
 from recla.cla.package import run_cla
 from recla.demos import sclv, sclv_model
 from recla.io.results import read_package, write_package
+from recla.sweep.cluster import dask_client
 from recla.sweep.parts import PART_GROUP, open_parts, parts_folder, write_part
-from recla.sweep.run import Finished, SweepSummary, compute, dask_client, run_sweep
+from recla.sweep.run import Finished, SweepSummary, compute, run_sweep
 from recla.sweep.spec import read_variants
 from recla.sweep.variant import SweepOptions
 
@@ -110,7 +111,7 @@ def variant_parallelism(package: Path, count: int = 150) -> tuple[float, float]:
     """What two processes each running ``count`` variants in a plain loop (no dask, no
     recording; the workers' BLAS and allocator settings) get against one, and one's time per
     variant (s). Each process builds its variants first and starts on a common signal."""
-    from recla.sweep.run import BLAS_ENVIRONMENT, MALLOC_ENVIRONMENT
+    from recla.sweep.cluster import BLAS_ENVIRONMENT, MALLOC_ENVIRONMENT
 
     env = {**os.environ, **BLAS_ENVIRONMENT, **MALLOC_ENVIRONMENT}
 

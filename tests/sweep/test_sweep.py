@@ -483,10 +483,10 @@ def test_local_workers_run_with_one_blas_thread_and_recla_s_allocator_settings(m
     MALLOC_TRIM_THRESHOLD_ (which made a variant 2.2 times slower), even after an earlier
     cluster's nanny copied it into this process's environment, which is given back; and
     without dask's statistical profiler (10 % of a variant's time in a worker), its periodic
-    monitors made rare (run.CLUSTER_CONFIG)."""
+    monitors made rare (cluster.CLUSTER_CONFIG)."""
     import os
 
-    from recla.sweep.run import BLAS_ENVIRONMENT, MALLOC_ENVIRONMENT, dask_client
+    from recla.sweep.cluster import BLAS_ENVIRONMENT, MALLOC_ENVIRONMENT, dask_client
 
     def environment() -> dict[str, str | None]:
         return {name: os.environ.get(name) for name in (*BLAS_ENVIRONMENT, *MALLOC_ENVIRONMENT)}

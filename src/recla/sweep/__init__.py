@@ -4,7 +4,7 @@
 parametric and Monte Carlo changes), :mod:`~recla.sweep.variant` computes one variant's
 peaks and trust verdict, :mod:`~recla.sweep.layout` writes a variant's group of the sweep
 file, :mod:`~recla.sweep.parts` keeps each finished variant in the side folder,
-:mod:`~recla.sweep.store` assembles the sweep file from them, and :mod:`~recla.sweep.run`
-orchestrates them on a dask cluster. The file layout is in docs/formats.md, the use in
-docs/sweep.md.
+:mod:`~recla.sweep.store` assembles the sweep file from them, :mod:`~recla.sweep.cluster`
+sets up the dask cluster, and :mod:`~recla.sweep.run` orchestrates them on it. The file
+layout is in docs/formats.md, the use in docs/sweep.md.
 """
