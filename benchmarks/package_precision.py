@@ -1,0 +1,142 @@
+"""The case set's answers from a package rounded as Nastran files hold it.
+
+Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/package_precision.py [--models beam
+sclv real] [--digits 8] [--rtol R]``. It prints the figures of docs/accuracy.md, "A package at
+eight significant digits" (about 2 minutes on 2026-12-24's machine).
+
+A vendor's package arrives at about eight significant digits (a punch file's fields) or in
+float32 (single-precision op4). This benchmark runs the accuracy case set
+(:func:`recla.studies.accuracy.run_cases`) twice, on the exact packages and on the same
+packages with their mode shapes at the component and the outputs and their residual
+flexibility (matrix, mass, outputs) rounded to ``--digits`` significant digits, and reports,
+per model and method, how far each row's error against the full re-run moves, as a fraction
+of the row's floor. A method whose answer moves by a sizeable part of its floor under the
+data's own rounding is not determined by the data. It also reanalyses every method of the
+case set on each rounded package and lists those that fail.
+
+``--rtol`` replaces :data:`recla.tolerances.ENRICH_RTOL` (``1e-12``), the least energy norm
+of an enrichment direction, in :mod:`recla.reanalysis.orthogonal` for both runs: the
+precision-aware threshold that was tried.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import warnings
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from recla.cla.package import ClaPackage
+from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
+from recla.reanalysis import orthogonal
+from recla.reanalysis.solve import reanalyze
+from recla.studies import accuracy
+from recla.studies.accuracy import CaseRow, run_cases
+
+MODELS: dict[str, Callable[[], Any]] = {"beam": beam_cases, "sclv": sclv_cases,
+                                        "real": real_cases}
+
+COMPARED = ("conversion", "enriched", "enriched-residual")
+"""The methods whose errors are compared (``enriched-residual`` is ``auto`` here)."""
+
+
+def rounded(a: np.ndarray, digits: int) -> np.ndarray:
+    """``a`` with every entry rounded to ``digits`` significant decimal digits."""
+    flat = [float(f"{v:.{digits - 1}e}") for v in np.asarray(a, dtype=np.float64).ravel()]
+    return np.array(flat).reshape(np.shape(a))
+
+
+def rounded_package(package: ClaPackage, digits: int) -> ClaPackage:
+    """The package with its mode shapes and residual flexibility at ``digits`` digits."""
+    r = package.residual
+    return package.with_(
+        phi_component=rounded(package.phi_component, digits),
+        phi_outputs=rounded(package.phi_outputs, digits),
+        residual=None if r is None else r.with_(
+            flexibility=rounded(r.flexibility, digits), mass=rounded(r.mass, digits),
+            outputs=rounded(r.outputs, digits)))
+
+
+class Rounding:
+    """While the block lasts, the case set's truncated packages with residual flexibility
+    (those the methods reanalyse) come rounded."""
+
+    def __init__(self, digits: int) -> None:
+        self.digits = digits
+
+    def __enter__(self) -> Rounding:
+        self.library = accuracy.truncated
+
+        def truncated(package: ClaPackage, n: int, residual: bool = False) -> ClaPackage:
+            out = self.library(package, n, residual=residual)
+            if not residual:
+                return out
+            return rounded_package(out, self.digits)
+
+        accuracy.truncated = truncated
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        accuracy.truncated = self.library
+
+
+def failures(model: Any, digits: int) -> list[str]:
+    """Every method of the case set reanalysed on each rounded truncated package, for every
+    change: the ones that raise, with their error."""
+    from recla.cla.package import run_cla, truncated
+
+    full = run_cla(model.main, model.original, residual=True)
+    out = []
+    for n in model.n_modes:
+        package = rounded_package(truncated(full, n, residual=True), digits)
+        for change, changed in model.changes.items():
+            for method in model.methods:
+                try:
+                    reanalyze(package, changed, method=method)
+                except Exception as error:  # what the benchmark reports
+                    out.append(f"{method}, {change}, {n} modes: {type(error).__name__}: "
+                               f"{error}")
+    return out
+
+
+def moves(exact: Sequence[CaseRow], rounded_rows: Sequence[CaseRow], method: str) -> str:
+    """How far ``method``'s errors move, as fractions of each row's exact floor (the net
+    interface loads left out: their errors are 1e-5 of their peak)."""
+    shift = np.array([abs(b.error[method] - a.error[method]) / a.floor
+                      for a, b in zip(exact, rounded_rows, strict=True)
+                      if not a.group.endswith("ifl_net") and a.floor > 0])
+    return (f"{method}: {shift.size} rows, moved by at most {shift.max():.3g} of the floor "
+            f"(median {np.median(shift):.2g}), by more than 5 % of it in "
+            f"{int(np.sum(shift > 0.05))}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--models", nargs="+", choices=list(MODELS), default=list(MODELS))
+    parser.add_argument("--digits", type=int, default=8)
+    parser.add_argument("--rtol", type=float, default=None,
+                        help="the least energy norm of an enrichment direction (1e-12)")
+    args = parser.parse_args()
+    if args.rtol is not None:
+        orthogonal.ENRICH_RTOL = args.rtol
+    print(f"packages rounded to {args.digits} significant digits; ENRICH_RTOL "
+          f"{orthogonal.ENRICH_RTOL:g}", flush=True)
+    for name in args.models:
+        model = MODELS[name]()
+        compared = dataclasses.replace(model, methods=COMPARED)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            exact = run_cases(compared)
+            with Rounding(args.digits):
+                rows = run_cases(compared)
+            failed = failures(model, args.digits)
+        print(f"{name}: " + "; ".join(moves(exact, rows, m) for m in COMPARED), flush=True)
+        for line in failed or ["no method fails on the rounded packages"]:
+            print(f"  {name}: {line}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
