@@ -39,7 +39,7 @@ from recla.studies.accuracy import CaseRow, run_cases
 MODELS: dict[str, Callable[[], Any]] = {"beam": beam_cases, "sclv": sclv_cases,
                                         "real": real_cases}
 
-COMPARED = ("conversion", "enriched", "enriched-residual")
+COMPARED = ("conversion", "residual-vectors", "enriched", "enriched-residual")
 """The methods whose errors are compared (``enriched-residual`` is ``auto`` here)."""
 
 

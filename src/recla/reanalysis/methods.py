@@ -46,7 +46,7 @@ from recla.cla.package import ClaPackage
 from recla.cms.component import CraigBampton
 from recla.errors import InputError
 from recla.reanalysis.orthogonal import orthogonal_blocks
-from recla.tolerances import RESIDUAL_RTOL, SEMIDEFINITE_RTOL
+from recla.tolerances import ENRICH_NOISE_FACTOR, RESIDUAL_RTOL, SEMIDEFINITE_RTOL
 from recla.values import Value
 
 Method = Literal[
@@ -220,7 +220,10 @@ def _residual_vectors(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
         )
     G = package.residual.flexibility
     g, U = la.eigh(G)
-    keep = g > RESIDUAL_RTOL * max(float(g.max(initial=0.0)), 1e-300)
+    # A flexibility is semidefinite: its most negative eigenvalue is the rounding level of the
+    # data (a package read at eight digits), and a direction within 100 times it is noise.
+    noise = ENRICH_NOISE_FACTOR * max(-float(g.min(initial=0.0)), 0.0)
+    keep = g > max(RESIDUAL_RTOL * max(float(g.max(initial=0.0)), 1e-300), noise)
     V = U[:, keep] / np.sqrt(g[keep])
     return G @ V, package.residual.outputs @ V, V.T @ package.residual.mass @ V
 

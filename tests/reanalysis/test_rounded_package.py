@@ -1,0 +1,54 @@
+"""A package as Nastran files hold it, rounded to eight significant digits.
+
+A vendor's package arrives at about eight significant digits. Its residual flexibility is then
+slightly indefinite, and its smallest positive eigenvalues are rounding: a residual vector
+built on one is noise scaled up by ``1 / sqrt(g)``. On the SC-LV model's 45-mode package with
+the stiffness change that made ``residual-vectors`` fail outright (the reduced mass came out
+at -4.6e294: "M: has no mass"). docs/accuracy.md, "A package at eight significant digits".
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from recla.cla.package import ClaPackage, run_cla, truncated
+from recla.demos.accuracy_cases import sclv_cases
+from recla.reanalysis.solve import reanalyze
+from recla.results.compare import compare
+
+
+def _rounded(a: np.ndarray) -> np.ndarray:
+    """Every entry at eight significant digits, as a punch file's fields hold them."""
+    return np.array([float(f"{v:.7e}") for v in a.ravel()]).reshape(a.shape)
+
+
+def _as_read(package: ClaPackage) -> ClaPackage:
+    r = package.residual
+    assert r is not None
+    return package.with_(
+        phi_component=_rounded(package.phi_component), phi_outputs=_rounded(package.phi_outputs),
+        residual=r.with_(flexibility=_rounded(r.flexibility), mass=_rounded(r.mass),
+                         outputs=_rounded(r.outputs)))
+
+
+@pytest.fixture(scope="module")
+def sclv_45():
+    cases = sclv_cases(n_modes=(45,))
+    full = run_cla(cases.main, cases.original, residual=True)
+    changed = cases.changes["stiffness"]
+    return truncated(full, 45, residual=True), changed, run_cla(cases.main, changed)
+
+
+def test_residual_vectors_on_a_rounded_package_move_by_a_sliver_of_their_error(sclv_45):
+    exact, changed, rerun = sclv_45
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reference = reanalyze(exact, changed, method="residual-vectors")
+        rounded = reanalyze(_as_read(exact), changed, method="residual-vectors")
+    moved = {r.group: r.max_dev for r in compare(rounded.responses, reference.responses)}
+    error = {r.group: r.max_dev for r in compare(reference.responses, rerun.responses)}
+    for group in ("recovery/dtm", "recovery/atm"):
+        assert moved[group] < 0.01 * error[group], group
