@@ -16,7 +16,9 @@ import pytest
 
 from recla.cla.package import ClaPackage, run_cla, truncated
 from recla.demos.accuracy_cases import sclv_cases
-from recla.reanalysis.solve import reanalyze
+from recla.errors import NumericalError
+from recla.reanalysis.methods import package_basis
+from recla.reanalysis.solve import reanalyze, reduce_changed_system
 from recla.results.compare import compare
 
 
@@ -52,3 +54,16 @@ def test_residual_vectors_on_a_rounded_package_move_by_a_sliver_of_their_error(s
     error = {r.group: r.max_dev for r in compare(reference.responses, rerun.responses)}
     for group in ("recovery/dtm", "recovery/atm"):
         assert moved[group] < 0.01 * error[group], group
+
+
+def test_a_basis_with_no_positive_mass_is_refused_naming_the_method(sclv_45):
+    """What the rounded package used to build: a reduced mass of -4.6e294. It is the basis
+    that is at fault, not an input, and the error says so instead of "M: has no mass"."""
+    exact, changed, _ = sclv_45
+    basis = package_basis(exact, "residual-vectors")
+    component = basis.B.T @ changed.M @ basis.B
+    broken = basis.with_(main_M=-component - np.eye(component.shape[0]))  # M_r = -I
+    with pytest.raises(NumericalError) as caught:
+        reduce_changed_system(exact, changed, "residual-vectors", basis=broken)
+    assert str(caught.value).startswith("method: 'residual-vectors' gives a reduced changed "
+                                        "system with no positive mass")

@@ -80,6 +80,26 @@ def _negative_directions(A: NDArray[np.float64]) -> tuple[int, float]:
     return int(negative.sum()), float(lam.min(initial=0.0) / scale)
 
 
+def _require_mass(M_r: NDArray[np.float64], method: Method) -> None:
+    """Refuse a reduced mass with no positive direction beyond the roundoff of its largest
+    entry: no reanalysis of it exists, and the mode solver would only say that "M" has no
+    mass. A basis built on rounding noise does this (a residual vector on a flexibility
+    eigenvalue of 2e-17 gave a reduced mass of -4.6e294); it is the library's basis, not the
+    user's input, that is at fault.
+
+    Raises
+    ------
+    NumericalError
+        Naming the method and the reduced mass's extreme eigenvalues.
+    """
+    lam = la.eigvalsh(M_r)
+    if lam.size and lam[-1] <= SEMIDEFINITE_RTOL * abs(float(lam[0])):
+        raise NumericalError(
+            f"{method!r} gives a reduced changed system with no positive mass (its "
+            f"eigenvalues run from {lam[0]:.3g} to {lam[-1]:.3g}): the method's basis is "
+            "degenerate for this package; try another method", parameter="method")
+
+
 @dataclass(frozen=True, eq=False, kw_only=True)
 class ReducedSystem(Value):
     """The changed system projected on a method's basis, and its own modes.
@@ -236,12 +256,14 @@ def reduce_changed_system(
     M_r, K_r, C_r = (
         main + g.B.T @ X @ g.B for main, X in ((g.main_M, c.M), (g.main_K, c.K), (g.main_C, c.C))
     )
+    _require_mass((M_r + M_r.T) / 2, method)
     T = _guyan(K_r, g.condense) if g.condense else np.eye(K_r.shape[0])
     M_r, K_r, C_r = (T.T @ A @ T for A in (M_r, K_r, C_r))
     T_k = independent_directions(M_r, K_r)
     M_r, K_r, C_r = (T_k.T @ A @ T_k for A in (M_r, K_r, C_r))
     T = T @ T_k
     M_r, K_r, C_r = ((A + A.T) / 2 for A in (M_r, K_r, C_r))
+    _require_mass(M_r, method)  # and what the independent directions leave of it
     n_negative, worst = _negative_directions(M_r)
     if n_negative:
         warnings.warn(
