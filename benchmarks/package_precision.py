@@ -1,8 +1,9 @@
 """The case set's answers from a package rounded as Nastran files hold it.
 
 Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/package_precision.py [--models beam
-sclv real] [--digits 8] [--rtol R]``. It prints the figures of docs/accuracy.md, "A package at
-eight significant digits" (about 2 minutes on 2026-12-24's machine).
+sclv real] [--digits 8] [--rtol R] [--plot PNG]``. It prints the figures of
+docs/accuracy.md, "A package at eight significant digits" (about a minute on 2026-12-24's
+machine).
 
 A vendor's package arrives at about eight significant digits (a punch file's fields) or in
 float32 (single-precision op4). This benchmark runs the accuracy case set
@@ -25,6 +26,7 @@ import argparse
 import dataclasses
 import warnings
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -113,17 +115,48 @@ def moves(exact: Sequence[CaseRow], rounded_rows: Sequence[CaseRow], method: str
             f"{int(np.sum(shift > 0.05))}")
 
 
+def figure(runs: Sequence[tuple[str, Sequence[CaseRow], Sequence[CaseRow]]],
+           digits: int) -> Any:
+    """One panel per model: each row's error from the rounded package against the exact
+    package's, both over the row's floor, for every compared method. On the diagonal the
+    answer is the data's; off it, the rounding's."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(3.8 * len(runs) + 1.6, 3.8), layout="constrained")
+    axes = fig.subplots(1, len(runs), squeeze=False)[0]
+    marks = {"conversion": "o", "residual-vectors": "s", "enriched": "^",
+             "enriched-residual": "x"}
+    for ax, (name, exact, rounded_rows) in zip(axes, runs, strict=True):
+        for k, method in enumerate(COMPARED):
+            pairs = np.array([(a.error[method] / a.floor, b.error[method] / a.floor)
+                              for a, b in zip(exact, rounded_rows, strict=True)
+                              if not a.group.endswith("ifl_net") and a.floor > 0])
+            ax.scatter(pairs[:, 0], pairs[:, 1], s=14, marker=marks[method],
+                       color=f"C{k}", alpha=0.7, label=method)
+        low = min(ax.get_xlim()[0], ax.get_ylim()[0])
+        high = max(ax.get_xlim()[1], ax.get_ylim()[1])
+        ax.plot([low, high], [low, high], color="k", lw=1)
+        ax.set(title=name, xscale="log", yscale="log", xlabel="error / floor, exact package")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel(f"error / floor, package at {digits} digits")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside right upper")
+    return fig
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--models", nargs="+", choices=list(MODELS), default=list(MODELS))
     parser.add_argument("--digits", type=int, default=8)
     parser.add_argument("--rtol", type=float, default=None,
                         help="the least energy norm of an enrichment direction (1e-12)")
+    parser.add_argument("--plot", type=Path, help="also draw every model's rows here (PNG)")
     args = parser.parse_args()
     if args.rtol is not None:
         orthogonal.ENRICH_RTOL = args.rtol
     print(f"packages rounded to {args.digits} significant digits; ENRICH_RTOL "
           f"{orthogonal.ENRICH_RTOL:g}", flush=True)
+    runs = []
     for name in args.models:
         model = MODELS[name]()
         compared = dataclasses.replace(model, methods=COMPARED)
@@ -136,6 +169,10 @@ def main() -> None:
         print(f"{name}: " + "; ".join(moves(exact, rows, m) for m in COMPARED), flush=True)
         for line in failed or ["no method fails on the rounded packages"]:
             print(f"  {name}: {line}", flush=True)
+        runs.append((name, exact, rows))
+    if args.plot:
+        figure(runs, args.digits).savefig(args.plot, dpi=110)
+        print(f"figure: {args.plot}", flush=True)
 
 
 if __name__ == "__main__":
