@@ -12,8 +12,9 @@ default), whatever this process does per variant is taken from the workers: copy
 variant's group into the sweep file as it came was 0.6-1.0 ms of this process's 1.7 ms of CPU
 per variant, against variants of 11-13 ms, and two workers got 1.67-1.85 times one in
 computing time at 1000 variants; with the copies after the computing, 0.6-1.0 ms and
-1.68-2.28 times, medians 1.84-1.96 (docs/benchmarks.md, "The sweep file assembled at the
-end"). The copies then cost the same time once, at the end: about 0.8 ms a variant.
+medians of 1.82-2.06 times at 1000 variants and 1.70-1.89 at 200 (docs/benchmarks.md,
+"The sweep file assembled at the end"). The copies then cost the same time once, at the end:
+about 0.8 ms a variant.
 
 The cluster is, by default, a ``LocalCluster`` of ``workers`` processes with one thread
 each and BLAS pinned to one thread (:mod:`recla.sweep.cluster`, and threadpoolctl in each
