@@ -188,7 +188,9 @@ carry real information (measured against an exact projection of the whole system
 
 ENRICH_NOISE_FACTOR = 100.0
 """An enrichment direction must also exceed this multiple of the rounding level seen in the
-data (the most negative eigenvalue of a Gram matrix that must be semidefinite)."""
+data (the most negative eigenvalue of a Gram matrix that must be semidefinite). A residual
+vector must exceed it too, on the residual flexibility's eigenvalues
+(:func:`recla.reanalysis.methods._residual_vectors`)."""
 
 QUASI_STATIC_FACTOR = 10.0
 """Modes of a reduced changed system above this multiple of the highest frequency the data

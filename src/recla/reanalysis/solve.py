@@ -71,28 +71,26 @@ class ResidualVectorsDroppedWarning(UserWarning):
     is the enriched method's (docs/accuracy.md, "A fragile block")."""
 
 
-def _negative_directions(A: NDArray[np.float64]) -> tuple[int, float]:
-    """How many eigenvalues of ``A`` are negative beyond roundoff, and the most negative one
-    relative to the largest."""
-    lam = la.eigvalsh(A)
+def _negative_directions(lam: NDArray[np.float64]) -> tuple[int, float]:
+    """How many of a matrix's eigenvalues ``lam`` are negative beyond roundoff, and the most
+    negative one relative to the largest."""
     scale = max(float(np.abs(lam).max(initial=0.0)), 1e-300)
     negative = lam < -SEMIDEFINITE_RTOL * scale
     return int(negative.sum()), float(lam.min(initial=0.0) / scale)
 
 
-def _require_mass(M_r: NDArray[np.float64], method: Method) -> None:
-    """Refuse a reduced mass with no positive direction beyond the roundoff of its largest
-    entry: no reanalysis of it exists, and the mode solver would only say that "M" has no
-    mass. A basis built on rounding noise does this (a residual vector on a flexibility
-    eigenvalue of 2e-17 gave a reduced mass of -4.6e294); it is the library's basis, not the
-    user's input, that is at fault.
+def _require_mass(lam: NDArray[np.float64], method: Method) -> None:
+    """Refuse a reduced mass, given by its ascending eigenvalues ``lam``, with no positive
+    direction beyond the roundoff of its largest one: no reanalysis of it exists, and the mode
+    solver would only say that "M" has no mass. A basis built on rounding noise does this (a
+    residual vector on a flexibility eigenvalue of 2e-17 gave a reduced mass of -4.6e294); it
+    is the library's basis, not the user's input, that is at fault.
 
     Raises
     ------
     NumericalError
         Naming the method and the reduced mass's extreme eigenvalues.
     """
-    lam = la.eigvalsh(M_r)
     if lam.size and lam[-1] <= SEMIDEFINITE_RTOL * abs(float(lam[0])):
         raise NumericalError(
             f"{method!r} gives a reduced changed system with no positive mass (its "
@@ -256,15 +254,20 @@ def reduce_changed_system(
     M_r, K_r, C_r = (
         main + g.B.T @ X @ g.B for main, X in ((g.main_M, c.M), (g.main_K, c.K), (g.main_C, c.C))
     )
-    _require_mass((M_r + M_r.T) / 2, method)
+    diagonal = np.diag(M_r)
+    if diagonal.size and diagonal.max() <= SEMIDEFINITE_RTOL * np.abs(diagonal).max():
+        # No positive diagonal, which a mass with a positive direction has: look closer
+        # before the independent directions, which need one.
+        _require_mass(la.eigvalsh((M_r + M_r.T) / 2), method)
     T = _guyan(K_r, g.condense) if g.condense else np.eye(K_r.shape[0])
     M_r, K_r, C_r = (T.T @ A @ T for A in (M_r, K_r, C_r))
     T_k = independent_directions(M_r, K_r)
     M_r, K_r, C_r = (T_k.T @ A @ T_k for A in (M_r, K_r, C_r))
     T = T @ T_k
     M_r, K_r, C_r = ((A + A.T) / 2 for A in (M_r, K_r, C_r))
-    _require_mass(M_r, method)  # and what the independent directions leave of it
-    n_negative, worst = _negative_directions(M_r)
+    lam = la.eigvalsh(M_r)
+    _require_mass(lam, method)  # what the independent directions leave of it
+    n_negative, worst = _negative_directions(lam)
     if n_negative:
         warnings.warn(
             f"{method}: the reduced mass has {n_negative} negative direction(s) (down to "
@@ -357,7 +360,7 @@ def _solve_reduced(
         Q = march_modal(plans[h], Phi.T @ force, initial=initial)
     else:
         C = Phi.T @ reduced.C @ Phi
-        if _negative_directions(C)[0]:
+        if _negative_directions(la.eigvalsh(C))[0]:
             raise NumericalError(
                 "the projected damping of this basis is indefinite (the original component's "
                 "damping subtracted through the modes)",
