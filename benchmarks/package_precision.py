@@ -37,29 +37,13 @@ from recla.reanalysis import orthogonal
 from recla.reanalysis.solve import reanalyze
 from recla.studies import accuracy
 from recla.studies.accuracy import CaseRow, run_cases
+from recla.studies.precision import rounded_package
 
 MODELS: dict[str, Callable[[], Any]] = {"beam": beam_cases, "sclv": sclv_cases,
                                         "real": real_cases}
 
 COMPARED = ("conversion", "residual-vectors", "enriched", "enriched-residual")
 """The methods whose errors are compared (``enriched-residual`` is ``auto`` here)."""
-
-
-def rounded(a: np.ndarray, digits: int) -> np.ndarray:
-    """``a`` with every entry rounded to ``digits`` significant decimal digits."""
-    flat = [float(f"{v:.{digits - 1}e}") for v in np.asarray(a, dtype=np.float64).ravel()]
-    return np.array(flat).reshape(np.shape(a))
-
-
-def rounded_package(package: ClaPackage, digits: int) -> ClaPackage:
-    """The package with its mode shapes and residual flexibility at ``digits`` digits."""
-    r = package.residual
-    return package.with_(
-        phi_component=rounded(package.phi_component, digits),
-        phi_outputs=rounded(package.phi_outputs, digits),
-        residual=None if r is None else r.with_(
-            flexibility=rounded(r.flexibility, digits), mass=rounded(r.mass, digits),
-            outputs=rounded(r.outputs, digits)))
 
 
 class Rounding:

@@ -14,26 +14,19 @@ import warnings
 import numpy as np
 import pytest
 
-from recla.cla.package import ClaPackage, run_cla, truncated
+from recla.cla.package import run_cla, truncated
 from recla.demos.accuracy_cases import sclv_cases
 from recla.errors import NumericalError
 from recla.reanalysis.methods import package_basis
 from recla.reanalysis.solve import reanalyze, reduce_changed_system
 from recla.results.compare import compare
+from recla.studies.precision import rounded, rounded_package
 
 
-def _rounded(a: np.ndarray) -> np.ndarray:
-    """Every entry at eight significant digits, as a punch file's fields hold them."""
-    return np.array([float(f"{v:.7e}") for v in a.ravel()]).reshape(a.shape)
-
-
-def _as_read(package: ClaPackage) -> ClaPackage:
-    r = package.residual
-    assert r is not None
-    return package.with_(
-        phi_component=_rounded(package.phi_component), phi_outputs=_rounded(package.phi_outputs),
-        residual=r.with_(flexibility=_rounded(r.flexibility), mass=_rounded(r.mass),
-                         outputs=_rounded(r.outputs)))
+def test_rounding_keeps_the_digits_a_punch_file_holds():
+    values = np.array([[1.23456789012, -9.87654321987e-20], [0.0, 2.0 / 3.0]])
+    assert rounded(values, 8).tolist() == [[1.2345679, -9.8765432e-20], [0.0, 0.66666667]]
+    assert rounded(values, 3).tolist() == [[1.23, -9.88e-20], [0.0, 0.667]]
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +42,7 @@ def test_residual_vectors_on_a_rounded_package_move_by_a_sliver_of_their_error(s
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         reference = reanalyze(exact, changed, method="residual-vectors")
-        rounded = reanalyze(_as_read(exact), changed, method="residual-vectors")
+        rounded = reanalyze(rounded_package(exact), changed, method="residual-vectors")
     moved = {r.group: r.max_dev for r in compare(rounded.responses, reference.responses)}
     error = {r.group: r.max_dev for r in compare(reference.responses, rerun.responses)}
     for group in ("recovery/dtm", "recovery/atm"):

@@ -1,0 +1,43 @@
+"""A package as files of limited precision hold it, for studies of what the methods resolve.
+
+A vendor's package is read from files of about eight significant digits (a punch file's
+fields) or of float32 (a single-precision op4). :func:`rounded_package` gives the package a
+study computed in float64 as such a file would hold it: its mode shapes at the component and
+the outputs and its residual flexibility (matrix, mass, outputs) rounded to ``digits``
+significant decimal digits. ``benchmarks/package_precision.py`` and
+``tests/reanalysis/test_rounded_package.py`` use it (docs/accuracy.md, "A package at eight
+significant digits").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from recla.cla.package import ClaPackage
+
+
+def rounded(a: NDArray[np.float64], digits: int) -> NDArray[np.float64]:
+    """``a`` with every entry rounded to ``digits`` significant decimal digits.
+
+    Notes
+    -----
+    Each entry goes through its decimal text (``f"{v:.{digits - 1}e}"``) and back, so the
+    result is the double nearest to the decimal a file would hold, as a reader parsing that
+    file gets it.
+    """
+    flat = [float(f"{v:.{digits - 1}e}") for v in np.asarray(a, dtype=np.float64).ravel()]
+    return np.array(flat).reshape(np.shape(a))
+
+
+def rounded_package(package: ClaPackage, digits: int = 8) -> ClaPackage:
+    """The package with its mode shapes (``phi_component``, ``phi_outputs``) and residual
+    flexibility (``flexibility``, ``mass``, ``outputs``) at ``digits`` significant digits;
+    everything else as it is."""
+    r = package.residual
+    return package.with_(
+        phi_component=rounded(package.phi_component, digits),
+        phi_outputs=rounded(package.phi_outputs, digits),
+        residual=None if r is None else r.with_(
+            flexibility=rounded(r.flexibility, digits), mass=rounded(r.mass, digits),
+            outputs=rounded(r.outputs, digits)))
