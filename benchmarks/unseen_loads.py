@@ -13,10 +13,13 @@ in its load, so each change is re-run twice per truncation (the case itself, and
 part alone) and every scale is their combination (checked against a direct re-run once per
 truncation).
 
-For every truncation the package is made once from the case's own loads; each scale's
-package is checked to equal it (its modal forces, to 1e-9 of their peak, against a CLA of the
-case's own loads truncated by the same eigen-solver), so the
-reanalyses and their estimates are those of the case set. Only the re-run changes.
+For every truncation the package is made once from the case's own loads, without the loads'
+residual forces (:func:`recla.cla.package.without_residual_forces`: those carry the unseen
+part's static displacement at the interface, so with them the family no longer hands over one
+package); each scale's package is checked to equal it (its modal forces, to 1e-9 of their
+peak, against a CLA of the case's own loads truncated by the same eigen-solver), so the
+reanalyses and their estimates are those of a vendor who gives the residual flexibility
+alone. Only the re-run changes.
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from recla.cla.package import run_cla, truncated
+from recla.cla.package import run_cla, truncated, without_residual_forces
 from recla.cms.recovery import CaseResponse
 from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
 from recla.dynamics.integrate import Response
@@ -83,7 +86,7 @@ def run(model: ModelCases, scales: Sequence[float], log: Callable[[str], None]) 
     own = {change: run_cla(model.main, changed) for change, changed in model.changes.items()}
     rows: list[dict] = []
     for n in model.n_modes:
-        package = truncated(full, n, residual=True)
+        package = without_residual_forces(truncated(full, n, residual=True))
         seen_main = unseen_loads(model.main, model.original, n, 0.0)
         share = unseen_share(model.main, model.original, n)
         log(f"{model.name}: {n} modes: unseen share {share}")

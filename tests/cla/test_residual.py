@@ -16,8 +16,8 @@ import pytest
 import scipy.linalg as la
 from conftest import free_beam
 
-from recla.cla.coupling import couple
-from recla.cla.package import run_cla, truncated
+from recla.cla.coupling import couple, loaded_rows
+from recla.cla.package import run_cla, truncated, without_residual_forces
 from recla.cla.residual import elastic_flexibility, residual_flexibility
 from recla.cms.craig_bampton import craig_bampton
 from recla.demos import beam
@@ -85,7 +85,13 @@ def test_complete_package_has_zero_residual(study):
 
 
 def _system_basis(study, changed, n_modes, kind):
-    """The method's basis in the whole system's coordinates, from the vendor's matrices."""
+    """The method's Ritz frequencies from the whole changed system (:func:`_system_ritz`)."""
+    return _system_ritz(study, changed, n_modes, kind)[0]
+
+
+def _system_ritz(study, changed, n_modes, kind):
+    """The method's basis in the whole system's coordinates, from the vendor's matrices: the
+    changed system's Ritz frequencies on it and its Ritz modes (system DOFs)."""
     main, original, _ = study
     system = couple(original, main)
     modes = normal_modes(system.M, system.K, n_modes=n_modes)
@@ -111,7 +117,8 @@ def _system_basis(study, changed, n_modes, kind):
     changed_system = couple(changed, main)
     M, K = W.T @ changed_system.M @ W, W.T @ changed_system.K @ W
     T = independent_directions(M, K)
-    return normal_modes(T.T @ M @ T, T.T @ K @ T).frequency_hz
+    modes = normal_modes(T.T @ M @ T, T.T @ K @ T)
+    return modes.frequency_hz, W @ T @ modes.Phi
 
 
 @pytest.mark.parametrize("method", ["residual-vectors", "enriched", "enriched-residual"])
@@ -127,6 +134,71 @@ def test_method_is_the_galerkin_projection_of_the_whole_changed_system(study, me
     reference = _system_basis(study, changed, n_modes, method)
     np.testing.assert_allclose(ours, reference[: ours.size], rtol=1e-7, atol=1e-6)
     assert np.all(reference[ours.size:] > 10 * changed.frequency_hz.max())
+
+
+@pytest.mark.parametrize("n_modes", [7, 11, N_MODES])
+def test_vendor_residual_force_equals_the_dropped_modes(study, n_modes):
+    """``X^T F`` from the vendor's inertia-relief flexibility equals the sum of the dropped
+    modes' static displacements (:func:`recla.cla.residual.with_dropped_load`). (At 9 modes
+    an eigenvalue of ``G`` sits at the vendor's noise cut, 1e-9 of ``G_e``, which removes it
+    from the vendor's vectors alone: the forces then differ by 6e-5 of their peak.)"""
+    main, original, complete = study
+    vendor = run_cla(main, original, n_modes=n_modes, residual=True)
+    summed = truncated(complete, n_modes, residual=True)
+    assert vendor.residual_loads and summed.residual_loads
+    for name, load in vendor.loads.items():
+        a, b = load.residual_force, summed.loads[name].residual_force
+        assert a is not None and b is not None
+        assert np.abs(b).max() > 0.0
+        assert np.abs(a - b).max() < 1e-8 * np.abs(b).max()
+
+
+def test_complete_package_has_zero_residual_force(study):
+    _, _, complete = study
+    for load in complete.loads.values():
+        assert load.residual_force is not None and np.abs(load.residual_force).max() == 0.0
+
+
+@pytest.mark.parametrize("n_modes", [7, 9])
+def test_enriched_residual_forces_every_basis_vector_exactly(study, n_modes):
+    """Each Ritz mode of the changed system on the enriched-residual span gets the load's
+    exact generalised force ``phi^T F``, the whole system's, from the package's modal and
+    residual forces. Without the residual forces the residual vectors get none, and the
+    Ritz modes' forces differ."""
+    main, _, complete = study
+    changed = _component(0.6, mass=1.4)
+    package = truncated(complete, n_modes, residual=True)
+    reduced = reduce_changed_system(package, changed, "enriched-residual")
+    frequency, Phi = _system_ritz(study, changed, n_modes, "enriched-residual")
+    system = couple(changed, main)
+    (name, case), = main.loads.items()
+    F = np.zeros((system.K.shape[0], case.time.size))
+    F[loaded_rows(system, case)] = case.force
+    n_r = reduced.modes.frequency_hz.size
+    np.testing.assert_allclose(reduced.modes.frequency_hz, frequency[:n_r], rtol=1e-7, atol=1e-6)
+    # The beam bends alike in two planes: compare each cluster of equal frequencies by the
+    # norm of its modal forces, which does not depend on the modes chosen within it.
+    clusters = np.split(np.arange(n_r), np.flatnonzero(np.diff(frequency[:n_r]) > 1e-3) + 1)
+    ours = reduced.modes.Phi.T @ reduced.load(package.loads[name])
+    exact = Phi[:, :n_r].T @ F
+    scale = np.abs(exact).max()
+
+    def norms(Q):
+        return np.array([la.norm(Q[cluster], axis=0) for cluster in clusters])
+
+    np.testing.assert_allclose(norms(ours), norms(exact), rtol=0, atol=1e-7 * scale)
+    unforced = without_residual_forces(package)
+    bare = reduce_changed_system(unforced, changed, "enriched-residual")
+    without = bare.modes.Phi.T @ bare.load(unforced.loads[name])
+    assert np.abs(norms(without) - norms(exact)).max() > 1e-3 * scale
+
+
+def test_residual_forces_go_with_the_residual_on_every_case(study):
+    _, _, complete = study
+    package = truncated(complete, 9, residual=True)
+    with pytest.raises(InputError, match="needs /residual too") as caught:
+        package.with_(residual=None)
+    assert caught.value.dataset == "/loads/lateral/residual_force"
 
 
 def test_residual_guyan_is_eq34(study):

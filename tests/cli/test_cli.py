@@ -213,6 +213,7 @@ def test_residual_flexibility_flows_file_to_file(flow):
         assert f["residual/flexibility"].shape == (17, 17)
         assert f["residual/mass"].shape == (17, 17)
         assert f["residual/outputs"].shape == (2, 17)
+        assert f["loads/lateral/residual_force"].shape == (17, f["loads/lateral/time"].size)
     tip = {m: {r["group"]: r["max_dev"] for r in compare_json(d / f"cla13r_{m}.h5",
                                                                d / "reference.h5")}["recovery/dtm"]
            for m in METHODS}
@@ -226,7 +227,11 @@ def test_auto_records_the_method_it_ran(flow):
     d: Path = flow["dir"]
     assert flow["stdout"]["cla13r_auto.h5"].startswith(
         f"{d / 'cla13r_auto.h5'}: auto (enriched-residual), damping modal")
+    assert "reduced modes, residual vectors forced by the loads" in flow["stdout"][
+        "cla13r_auto.h5"]
     assert read_method(d / "cla13r_auto.h5") == ("auto", "enriched-residual")
+    with h5py.File(d / "cla13r_auto.h5") as f:
+        assert bool(f.attrs["residual_forced"])
     assert read_method(d / "cla13r_enriched.h5") == ("enriched", "enriched")
     same = compare_json(d / "cla13r_auto.h5", d / "cla13r_enriched-residual.h5")
     assert max(r["max_dev"] for r in same) == 0.0

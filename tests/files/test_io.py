@@ -195,6 +195,31 @@ def test_package_round_trip(tmp_path, packages, which):
         for field in ("flexibility", "mass", "outputs"):
             np.testing.assert_array_equal(getattr(back.residual, field),
                                           getattr(package.residual, field))
+    assert back.residual_loads == package.residual_loads == (which == "truncated+residual")
+    for name, load in package.loads.items():
+        if load.residual_force is not None:
+            np.testing.assert_array_equal(back.loads[name].residual_force, load.residual_force)
+
+
+def test_a_package_from_before_the_residual_forces_reads_without_them(tmp_path, packages):
+    path = tmp_path / "cla.h5"
+    write_package(path, packages["truncated+residual"])
+    with h5py.File(path, "a") as f:
+        for name in f["loads"]:
+            del f[f"loads/{name}/residual_force"]
+    back = read_package(path)
+    assert back.residual is not None and not back.residual_loads
+
+
+def test_residual_forces_without_the_residual_are_refused(tmp_path, packages):
+    path = tmp_path / "cla.h5"
+    write_package(path, packages["truncated+residual"])
+    with h5py.File(path, "a") as f:
+        del f["residual"]
+    with pytest.raises(InputError, match="needs /residual too") as caught:
+        read_package(path)
+    assert caught.value.dataset.startswith("/loads/") and caught.value.dataset.endswith(
+        "/residual_force")
 
 
 def test_package_copies_the_component_file_whole(tmp_path, packages, beam_components):

@@ -42,18 +42,15 @@ def test_own_responses_are_the_truncated_cla():
     assert max(r.max_dev for r in compare(own_responses(package), cla.responses)) < 1e-10
 
 
-def test_beam_auto_beats_the_floor_but_in_one_row(beam_rows):
-    """Below the original CLA's own error everywhere but in the tip acceleration at 5 + 4
-    after the paper's change, where the changed system's own 9-mode CLA errs 2.5 times the
-    floor and auto lands between the two. Exact at 5 + 8."""
+def test_beam_auto_is_exact_where_its_basis_spans_the_beam(beam_rows):
+    """At 5 + 4 and 5 + 8 modes the package's modes, the enrichment and the residual vectors
+    span the whole changed beam (24 Ritz modes and 2 static ones), and the loads' residual
+    forces give each basis vector its exact generalised force: auto is the re-run to 1e-5 of
+    the floor in every row. (Without the residual forces its tip acceleration at 5 + 4 after
+    the paper's change was 1.75 times the floor: docs/accuracy.md.)"""
     for r in beam_rows:
-        if (r.change, r.n_modes, r.group) == ("paper", 9, "recovery/atm"):
-            assert r.floor < r.error[AUTO] < r.same_truncation
-        else:
-            assert r.error[AUTO] <= r.floor
-        if r.n_modes == 13:
-            assert r.error[AUTO] < 1e-6
-    assert len(check(beam_rows, AUTO).above_floor) == 1
+        assert r.error[AUTO] < 1e-5 * r.floor
+    assert check(beam_rows, AUTO).above_floor == []
 
 
 def test_beam_trust_is_never_optimistic(beam_rows):

@@ -26,7 +26,13 @@ from numpy.typing import NDArray
 
 from recla.checks import fault, require_shape
 from recla.cla.coupling import MainStructure, couple, loaded_rows, time_step
-from recla.cla.residual import ResidualFlexibility, residual_flexibility, with_dropped_modes
+from recla.cla.residual import (
+    ResidualFlexibility,
+    flexibility_of,
+    residual_vectors,
+    with_dropped_load,
+    with_dropped_modes,
+)
 from recla.cms.component import CraigBampton, check_craig_bampton
 from recla.cms.recovery import CaseResponse, case_response, rigid_part
 from recla.dynamics.integrate import solve_modal, static_response
@@ -52,18 +58,25 @@ class ModalLoad(Value):
     initial : {"rest", "static"}
         How the response starts (:data:`recla.dynamics.response.Initial`); a reanalysis
         starts its own modes the same way.
+    residual_force : ndarray, shape (n_c, n_t), or None
+        ``X^T F`` on the package's residual vectors (:mod:`recla.cla.residual`), where the
+        vendor computed the residual flexibility with this load: the static displacement the
+        dropped modes give the component's coordinates.
     """
 
     time: NDArray[np.float64]
     modal_force: NDArray[np.float64]
     static_force: NDArray[np.float64]
     initial: Initial = "rest"
+    residual_force: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         n_t = np.size(self.time)
         require_shape(self.time, (n_t,), "/time")
         require_shape(self.modal_force, (None, n_t), "/modal_force")
         require_shape(self.static_force, (None, n_t), "/static_force")
+        if self.residual_force is not None:
+            require_shape(self.residual_force, (None, n_t), "/residual_force")
         require_initial(self.initial, "/@initial")
 
     @property
@@ -98,7 +111,8 @@ class ClaPackage(Value):
         kept (or they were asked for).
     residual : ResidualFlexibility or None
         The residual vectors of the truncation at the component and the outputs
-        (:mod:`recla.cla.residual`), if the vendor computed them.
+        (:mod:`recla.cla.residual`), if the vendor computed them. Every load then carries
+        its :attr:`ModalLoad.residual_force`, or none does (a package from before it).
     """
 
     frequency_hz: NDArray[np.float64]
@@ -128,6 +142,22 @@ class ClaPackage(Value):
         if self.residual is not None:
             require_shape(self.residual.flexibility, (n_c, n_c), "/residual/flexibility")
             require_shape(self.residual.outputs, (n_o, n_c), "/residual/outputs")
+        forced = [name for name, load in self.loads.items() if load.residual_force is not None]
+        for name in forced:
+            require_shape(self.loads[name].residual_force, (n_c, None),
+                          f"/loads/{name}/residual_force")
+        if forced and (self.residual is None or len(forced) < len(self.loads)):
+            missing = "/residual" if self.residual is None else "/loads/" + next(
+                name for name in self.loads if name not in forced) + "/residual_force"
+            raise fault(f"/loads/{forced[0]}/residual_force",
+                        f"needs {missing} too: residual forces go with the residual "
+                        "flexibility, for every load case")
+
+    @property
+    def residual_loads(self) -> bool:
+        """Whether the loads carry their residual forces (:attr:`ModalLoad.residual_force`)."""
+        return bool(self.loads) and all(
+            load.residual_force is not None for load in self.loads.values())
 
     @property
     def omega(self) -> NDArray[np.float64]:
@@ -204,6 +234,8 @@ def run_cla(
     zeta = np.full(modes.omega.size, main.zeta)
     n_c = system.n_c
     out_rows = system.main_to_system[main.outputs]
+    X, G = residual_vectors(system.M, system.K, modes, np.arange(n_c)) if residual else (None,
+                                                                                        None)
     phi_c, phi_o = modes.Phi[:n_c], modes.Phi[out_rows]
     psi_c, psi_o = modes.Psi[:n_c], modes.Psi[out_rows]
     loads: dict[str, ModalLoad] = {}
@@ -216,6 +248,7 @@ def run_cla(
             modal_force=modes.Phi[rows].T @ case.force,
             static_force=modes.Psi[rows].T @ case.force,
             initial=initial or case.initial,
+            residual_force=None if X is None else X[rows].T @ case.force,
         )
         Q = solve_modal(modes.omega, zeta, load.modal_force, load.dt, initial=load.initial,
                         rigid=modes.omega == 0)
@@ -225,11 +258,7 @@ def run_cla(
             component, case.time, superpose(Q, Q_s, phi_c, psi_c), superpose(Q, Q_s, phi_o, psi_o),
             rigid_part(component, Q.rows(rigid), phi_c[:, rigid], phi_o[:, rigid]),
         )
-    flexibility = (
-        residual_flexibility(system.M, system.K, modes, np.arange(n_c), out_rows)
-        if residual
-        else None
-    )
+    flexibility = None if X is None or G is None else flexibility_of(X, G, system.M, out_rows)
     return ClaPackage(
         frequency_hz=modes.frequency_hz,
         zeta=zeta,
@@ -260,7 +289,8 @@ def truncated(
         Keep the package's static modes.
     residual : bool
         Carry the package's residual flexibility over, with the dropped modes added to it
-        (:func:`recla.cla.residual.with_dropped_modes`). A complete package with residual
+        (:func:`recla.cla.residual.with_dropped_modes`), and its loads' residual forces
+        (:func:`recla.cla.residual.with_dropped_load`). A complete package with residual
         flexibility (zero) so gives the exact residual of any truncation.
 
     Returns
@@ -273,11 +303,7 @@ def truncated(
     require_rigid_kept(package.omega, n_modes)
     warn_if_cluster_split(package.omega, n_modes)
     n_s = package.n_static if static else 0
-    loads = {
-        name: load.with_(modal_force=load.modal_force[:n_modes],
-                         static_force=load.static_force[:n_s])
-        for name, load in package.loads.items()
-    }
+    drop, dropped_static = slice(n_modes, None), slice(n_s, None)
     flexibility = None
     if residual:
         if package.residual is None:
@@ -285,8 +311,6 @@ def truncated(
                 "is missing: cannot add the dropped modes to it", model="package",
                 dataset="/residual",
             )
-        drop = slice(n_modes, None)
-        dropped_static = slice(n_s, None)
         flexibility = with_dropped_modes(
             package.residual,
             package.phi_component[:, drop],
@@ -295,6 +319,21 @@ def truncated(
             package.static_component[:, dropped_static],
             package.static_outputs[:, dropped_static],
         )
+
+    def residual_force(load: ModalLoad) -> NDArray[np.float64] | None:
+        if not residual or load.residual_force is None:
+            return None
+        return with_dropped_load(
+            load.residual_force, package.phi_component[:, drop], package.omega[drop],
+            load.modal_force[drop], package.static_component[:, dropped_static],
+            load.static_force[dropped_static])
+
+    loads = {
+        name: load.with_(modal_force=load.modal_force[:n_modes],
+                         static_force=load.static_force[:n_s],
+                         residual_force=residual_force(load))
+        for name, load in package.loads.items()
+    }
     return package.with_(
         frequency_hz=package.frequency_hz[:n_modes],
         zeta=package.zeta[:n_modes],
@@ -306,3 +345,10 @@ def truncated(
         static_outputs=package.static_outputs[:, :n_s],
         residual=flexibility,
     )
+
+
+def without_residual_forces(package: ClaPackage) -> ClaPackage:
+    """``package`` with its loads' residual forces left out: what a vendor who gives only the
+    residual flexibility hands back (the methods then leave the residual vectors unforced)."""
+    return package.with_(loads={name: load.with_(residual_force=None)
+                                for name, load in package.loads.items()})

@@ -18,6 +18,12 @@ component coordinate (n, n_c):
   omega^4``;
 * ``outputs = X[o]`` (n_o, n_c): the residual response at the main-structure outputs.
 
+and, with each load case, its *residual force* ``X^T F`` (n_c, n_t)
+(:attr:`recla.cla.package.ModalLoad.residual_force`): the load's generalised force on the
+residual vectors, which by reciprocity is the static displacement the dropped modes give the
+component's coordinates under the load. It tells a reanalysis how hard the load drives what the
+truncation dropped, as seen from the component (:func:`with_dropped_load`).
+
 ``Z``, the paper's residual stiffness (Eq. 8 and 34), is the inverse of ``flexibility`` on
 its range; recla never forms it. Directions in which ``G`` is rounding noise (below
 :data:`NOISE_RTOL` of ``G_e``) are removed, so a package that keeps every mode has ``G = 0``.
@@ -167,14 +173,11 @@ def _deflated_solve(
     return X - Z @ la.solve(S, W.T @ X)
 
 
-def residual_flexibility(
-    M: Matrix,
-    K: Matrix,
-    modes: Modes,
-    component_rows: NDArray[np.int64],
-    output_rows: NDArray[np.int64],
-) -> ResidualFlexibility:
-    """The residual vectors of the retained ``modes`` of the system ``(M, K)``.
+def residual_vectors(
+    M: Matrix, K: Matrix, modes: Modes, component_rows: NDArray[np.int64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The residual vectors ``X`` (n, n_c) of the retained ``modes`` of the system ``(M, K)``,
+    and ``G = X[c]``.
 
     Parameters
     ----------
@@ -182,12 +185,16 @@ def residual_flexibility(
         The coupled system.
     modes : Modes
         The retained modes, every rigid-body mode included (and static modes, if retained).
-    component_rows, output_rows : ndarray of int
-        Rows of the component's coordinates c and of the main-structure outputs in ``x``.
+    component_rows : ndarray of int, shape (n_c,)
+        Rows of the component's coordinates c in ``x``.
 
     Returns
     -------
-    ResidualFlexibility
+    X : ndarray, shape (n, n_c)
+        ``X = (G_e - retained part) E_c`` (module notes), on the range of ``G = X[c]`` above
+        the noise of ``G_e`` (:data:`~recla.tolerances.NOISE_RTOL`).
+    G : ndarray, shape (n_c, n_c)
+        ``X[c]``, formed from its eigen-decomposition (exactly symmetric).
     """
     rigid = modes.omega == 0.0
     Phi_r = modes.Phi[:, rigid]
@@ -198,24 +205,33 @@ def residual_flexibility(
     X = X_e - retained
     if not np.all(np.isfinite(X)):
         raise NumericalError("gives a non-finite flexibility", model="system", dataset="/K")
-    return _clean(X, X_e[component_rows], M, component_rows, output_rows)
-
-
-def _clean(
-    X: NDArray[np.float64],
-    G_e: NDArray[np.float64],
-    M: Matrix,
-    component_rows: NDArray[np.int64],
-    output_rows: NDArray[np.int64],
-) -> ResidualFlexibility:
-    """Project the residual vectors on the range of ``G`` above the noise of ``G_e``."""
     G = X[component_rows]
     g, U = la.eigh((G + G.T) / 2)
+    G_e = X_e[component_rows]
     scale = max(float(np.abs(la.eigvalsh((G_e + G_e.T) / 2)).max(initial=0.0)), 1e-300)
     keep = g > NOISE_RTOL * scale
     U_r = U[:, keep]
-    X = X @ U_r @ U_r.T
-    G = U_r @ np.diag(g[keep]) @ U_r.T
+    return X @ U_r @ U_r.T, U_r @ np.diag(g[keep]) @ U_r.T
+
+
+def residual_flexibility(
+    M: Matrix,
+    K: Matrix,
+    modes: Modes,
+    component_rows: NDArray[np.int64],
+    output_rows: NDArray[np.int64],
+) -> ResidualFlexibility:
+    """The residual vectors of the retained ``modes`` of the system ``(M, K)`` at the
+    component and the outputs: :func:`flexibility_of` the :func:`residual_vectors`."""
+    X, G = residual_vectors(M, K, modes, component_rows)
+    return flexibility_of(X, G, M, output_rows)
+
+
+def flexibility_of(
+    X: NDArray[np.float64], G: NDArray[np.float64], M: Matrix, output_rows: NDArray[np.int64]
+) -> ResidualFlexibility:
+    """What the package keeps of the :func:`residual_vectors` ``X, G``: ``G``, ``X^T M X``
+    and ``X[o]``."""
     mass = X.T @ (M @ X)
     return ResidualFlexibility(flexibility=G, mass=(mass + mass.T) / 2, outputs=X[output_rows])
 
@@ -264,3 +280,41 @@ def with_dropped_modes(
         mass=residual.mass + (scaled / omega**2) @ phi_component.T,
         outputs=residual.outputs + phi_outputs @ scaled.T + static_outputs @ static_component.T,
     )
+
+
+def with_dropped_load(
+    residual_force: NDArray[np.float64],
+    phi_component: NDArray[np.float64],
+    omega: NDArray[np.float64],
+    modal_force: NDArray[np.float64],
+    static_component: NDArray[np.float64],
+    static_force: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """A load's residual force ``X^T F`` after some more modes are dropped from the truncation.
+
+    Parameters
+    ----------
+    residual_force : ndarray, shape (n_c, n_t)
+        ``X^T F`` of the larger truncation (zero for a complete package).
+    phi_component : ndarray, shape (n_c, n_d)
+        The dropped modes at the component.
+    omega : ndarray, shape (n_d,)
+        Their circular frequencies (rad/s), none of them rigid.
+    modal_force : ndarray, shape (n_d, n_t)
+        Their modal forces ``phi^T F``.
+    static_component, static_force : ndarray, shapes (n_c, n_s), (n_s, n_t)
+        The dropped static modes at c and their forces ``psi^T F``.
+
+    Returns
+    -------
+    ndarray, shape (n_c, n_t)
+
+    Notes
+    -----
+    Column k of ``X`` is the dropped modes' static response to a unit load on coordinate
+    ``c_k``, so ``X^T F = sum_dropped phi_c (phi^T F) / omega^2 + psi_c (psi^T F)``: by
+    reciprocity, the static displacement the dropped modes give the component's coordinates
+    under the load. Each dropped mode adds its term, as in :func:`with_dropped_modes`.
+    """
+    return (residual_force + (phi_component / omega**2) @ modal_force
+            + static_component @ static_force)

@@ -58,8 +58,13 @@ def _reanalyze(args: argparse.Namespace) -> None:
                  ", ".join(f"slot {k + 1} <- {'-' if pairing.sign[k] < 0 else ''}mode "
                            f"{pairing.order[k] + 1}" for k in moved)))
     method = args.method + (f" ({result.chosen_method})" if result.chosen_method else "")
+    forcing = ""
+    if result.basis == "enriched-residual":
+        forcing = (", residual vectors forced by the loads" if result.residual_forced else
+                   ", residual vectors unforced (the package has no /loads/<case>/"
+                   "residual_force: `recla cla --residual-flexibility` writes them)")
     print(f"{args.output}: {method}, damping {args.damping}, "
-          f"{result.frequency_hz.size} reduced modes")
+          f"{result.frequency_hz.size} reduced modes{forcing}")
     if prediction.trust is not None:
         print(f"trust: {prediction.trust.explain()}")
 

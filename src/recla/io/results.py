@@ -13,8 +13,9 @@ Extensions to the contract, all optional: ``/modes/static_component``,
 ``/modes/static_outputs`` and ``/loads/<case>/static_force`` (static modes, written when every
 mode is kept); ``/loads/<case>/@initial`` (how the case starts, ``"rest"`` if absent); the
 rigid-body share of the responses (``/rigid``, ``/responses/<case>/rigid``,
-:mod:`recla.io.rigid`); ``/residual/{flexibility,mass,outputs}`` (the truncation's residual vectors,
-:mod:`recla.cla.residual`); ``/responses/<case>/time``; provenance attributes on ``/``; and in
+:mod:`recla.io.rigid`); ``/residual/{flexibility,mass,outputs}`` and
+``/loads/<case>/residual_force`` (the truncation's residual vectors and the loads on them,
+:mod:`recla.io.residual`); ``/responses/<case>/time``; provenance attributes on ``/``; and in
 a result, ``/trust`` (:mod:`recla.reanalysis.trust`), ``/pairing``
 (:mod:`recla.reanalysis.pairing`) and the row labels (``/recovery/<name>/{@on, labels}``,
 ``/component_labels``, ``/outputs``).
@@ -35,13 +36,10 @@ from numpy.typing import NDArray
 from recla.checks import (
     fault,
     require_damping_ratios,
-    require_semidefinite,
     require_shape,
-    require_symmetric,
 )
 from recla.cla.coupling import check_time
 from recla.cla.package import ClaPackage, ModalLoad
-from recla.cla.residual import ResidualFlexibility
 from recla.cms.component import RECOVERY_ON, CraigBampton, RecoveryOn
 from recla.cms.recovery import CaseResponse
 from recla.dynamics.integrate import Response
@@ -60,6 +58,7 @@ from recla.io.hdf5 import (
     write_labels,
 )
 from recla.io.models import read_cb_group, read_initial, write_cb_group
+from recla.io.residual import read_residual, read_residual_force, write_residual
 from recla.io.rigid import read_rigid, write_rigid
 from recla.reanalysis.pairing import Pairing
 from recla.reanalysis.solve import Reanalysis
@@ -340,31 +339,10 @@ def write_package(
             write_cb_group(f.create_group("component"), package.component)
         else:
             _copy_whole(component_file, f.create_group("component"))
-        if package.residual is not None:
-            residual = f.create_group("residual")
-            write_array(residual, "flexibility", package.residual.flexibility)
-            write_array(residual, "mass", package.residual.mass)
-            write_array(residual, "outputs", package.residual.outputs)
+        write_residual(f, package)
         _write_responses(f, package.responses, storage)
         f.attrs["storage"] = storage
         stamp(f, inputs or {})
-
-
-def _read_residual(f: h5py.File, n_c: int, n_o: int) -> ResidualFlexibility | None:
-    """``/residual``, checked: square symmetric semidefinite blocks of the right sizes."""
-    if "residual" not in f:
-        return None
-    group = require_group(f, "residual")
-    blocks = []
-    for name, shape in (("flexibility", (n_c, n_c)), ("mass", (n_c, n_c)), ("outputs", (n_o, n_c))):
-        A = read_array(group, name, 2)
-        require_shape(A, shape, f"/residual/{name}")
-        blocks.append(A)
-    for name, A in zip(("flexibility", "mass"), blocks, strict=False):
-        require_symmetric(A, f"/residual/{name}")
-        require_semidefinite(A, f"/residual/{name}")
-    flexibility, mass, outputs = blocks
-    return ResidualFlexibility(flexibility=flexibility, mass=mass, outputs=outputs)
 
 
 def _copy_whole(source: str | Path, group: h5py.Group) -> None:
@@ -414,9 +392,10 @@ def read_package(path: str | Path) -> ClaPackage:
             static = read_optional_array(group, "static_force", 2)
             static = np.zeros((n_s, time.size)) if static is None else static
             require_shape(static, (n_s, time.size), f"{where}/static_force")
-            loads[name] = ModalLoad(time=time, modal_force=force, static_force=static,
-                                    initial=read_initial(group))
-        residual = _read_residual(f, n_c, outputs.size)
+            loads[name] = ModalLoad(
+                time=time, modal_force=force, static_force=static, initial=read_initial(group),
+                residual_force=read_residual_force(group, where, n_c, time.size))
+        residual = read_residual(f, n_c, outputs.size)
         return ClaPackage(
             frequency_hz=frequency,
             zeta=zeta,
@@ -466,6 +445,8 @@ def write_result(
         f.attrs["method"] = result.method
         if result.chosen_method is not None:
             f.attrs["chosen_method"] = result.chosen_method
+        if result.basis == "enriched-residual":
+            f.attrs["residual_forced"] = result.residual_forced
         f.attrs["damping"] = result.damping
         _write_labels(f, component, outputs, output_labels)
         if trust is not None:

@@ -142,6 +142,10 @@ class Galerkin(Value):
     residual_vectors : tuple of int
         ``(kept, offered)``: how many of the package's residual vectors the basis kept, of
         how many it was offered (``enriched-residual``; ``(0, 0)`` for the other methods).
+    residual_force : ndarray, shape (n_r, n_c), or None
+        Reduced force from each load's residual force ``X^T F``
+        (:attr:`recla.cla.package.ModalLoad.residual_force`), where the method uses it
+        (``enriched-residual`` on a package whose loads carry it); None otherwise.
     """
 
     B: NDArray[np.float64]
@@ -153,6 +157,7 @@ class Galerkin(Value):
     coords: ChangedCoordinates
     condense: int = 0
     residual_vectors: tuple[int, int] = (0, 0)
+    residual_force: NDArray[np.float64] | None = None
 
 
 def _package_basis(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
@@ -193,7 +198,7 @@ def _residual_basis(
     package: ClaPackage, changed: CraigBampton, residual_mass: bool, condense: bool
 ) -> Galerkin:
     """The package's modes plus the residual vectors (module notes, "Residual flexibility")."""
-    X, X_o, H = _residual_vectors(package)
+    X, X_o, H, _ = _residual_vectors(package)
     B, O, M0, K0, C0 = _package_basis(package)
     n_w = X.shape[1]
     if not residual_mass:
@@ -211,8 +216,9 @@ def _residual_basis(
 
 
 def _residual_vectors(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
-    """The residual vectors ``X = G V`` at c and o, with unit stiffness, and their mass
-    ``H = V^T mass V`` (module notes, "Residual flexibility")."""
+    """The residual vectors ``X = G V`` at c and o, with unit stiffness, their mass
+    ``H = V^T mass V`` (module notes, "Residual flexibility") and ``V`` (n_c, n_w): the
+    load ``X^T F`` on them is ``V^T`` times the package's residual force."""
     if package.residual is None:
         raise InputError(
             "is missing: the residual methods need the vendor's residual flexibility",
@@ -225,7 +231,7 @@ def _residual_vectors(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
     noise = ENRICH_NOISE_FACTOR * max(-float(g.min(initial=0.0)), 0.0)
     keep = g > max(RESIDUAL_RTOL * max(float(g.max(initial=0.0)), 1e-300), noise)
     V = U[:, keep] / np.sqrt(g[keep])
-    return G @ V, package.residual.outputs @ V, V.T @ package.residual.mass @ V
+    return G @ V, package.residual.outputs @ V, V.T @ package.residual.mass @ V, V
 
 
 def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool) -> Galerkin:
@@ -244,9 +250,12 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool) 
     against both, keeping the modes whole (see that module for why).
 
     Forces: a load on the main structure does nothing to ``E`` (``E^T F = 0``), so the
-    orthogonalised ``E`` get the exact generalised force ``-a^T f_j``. The part of ``X``
-    outside the modes and ``E`` would need the dropped modes' forces, which the package does
-    not hold: like every residual method, it gets none.
+    orthogonalised ``E`` get the exact generalised force ``-a^T f_j``. The orthogonalised
+    ``X_perp = X - [Phi, E] c`` gets ``V^T (X^T F) - c^T [f_j; 0]`` where the loads carry their
+    residual force ``X^T F`` (:attr:`recla.cla.package.ModalLoad.residual_force`): the exact
+    generalised force of every basis vector. A package without it does not say how hard the
+    load drives the dropped modes, and ``X_perp`` then gets no force, like every residual
+    method (docs/accuracy.md, "The residual vectors forced").
     """
     c = package.component
     n_i = c.n_modes
@@ -257,7 +266,7 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool) 
     sizes = [n_p, n_i]
     M0x, K0x, C0x = M0, K0, C0
     if residual:
-        X, X_o, H = _residual_vectors(package)
+        X, X_o, H, V = _residual_vectors(package)
         parts_c.append(X)
         parts_o.append(X_o)
         sizes.append(X.shape[1])
@@ -280,7 +289,11 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool) 
     blocks = np.split(np.arange(n), np.cumsum(sizes)[:-1])
     T, kept = orthogonal_blocks((N + N.T) / 2, blocks)
     force = T[:n_p].T.copy()
-    force[kept[0] + kept[1]:] = 0.0
+    residual_force = None
+    if residual and package.residual_loads:
+        residual_force = T[n_p + n_i:].T @ V.T
+    else:
+        force[kept[0] + kept[1]:] = 0.0
     B = R_c @ T
     main_M, main_K = (_without_rounding(T.T @ A @ T, B.T @ X @ B)
                       for A, X in zip(main[:2], (c.M, c.K), strict=True))
@@ -289,6 +302,7 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool) 
         B=B, main_M=main_M, main_K=main_K, main_C=main_C, to_outputs=R_o @ T,
         force=force, coords=projection(package.component, changed),
         residual_vectors=(kept[2], sizes[2]) if residual else (0, 0),
+        residual_force=residual_force,
     )
 
 

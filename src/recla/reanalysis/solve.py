@@ -31,7 +31,7 @@ import scipy.linalg as la
 from numpy.typing import NDArray
 
 from recla.checks import fault
-from recla.cla.package import ClaPackage
+from recla.cla.package import ClaPackage, ModalLoad
 from recla.cms.component import CraigBampton, check_craig_bampton
 from recla.cms.recovery import CaseResponse, case_response, rigid_part
 from recla.dynamics.integrate import (
@@ -114,6 +114,9 @@ class ReducedSystem(Value):
         Reduced coordinates to the main-structure outputs.
     force : ndarray, shape (n_r, n_j + n_s)
         Reduced force from the package's ``[f_j; f_s]``.
+    residual_force : ndarray, shape (n_r, n_c), or None
+        Reduced force from each load's residual force ``X^T F``, where the basis uses it
+        (:attr:`recla.reanalysis.methods.Galerkin.residual_force`).
     """
 
     M: NDArray[np.float64]
@@ -123,6 +126,14 @@ class ReducedSystem(Value):
     to_component: NDArray[np.float64]
     to_outputs: NDArray[np.float64]
     force: NDArray[np.float64]
+    residual_force: NDArray[np.float64] | None = None
+
+    def load(self, load: ModalLoad) -> NDArray[np.float64]:
+        """The reduced force history (n_r, n_t) of one of the package's load cases."""
+        force = self.force @ np.vstack([load.modal_force, load.static_force])
+        if self.residual_force is not None and load.residual_force is not None:
+            force = force + self.residual_force @ load.residual_force
+        return force
 
     @property
     def frequency_hz(self) -> NDArray[np.float64]:
@@ -152,6 +163,9 @@ class Reanalysis(Value):
     responses: Mapping[str, CaseResponse]
     chosen_method: Method | None = None
     """For ``"auto"``, the method it chose (:func:`recla.reanalysis.methods.chosen_method`)."""
+    residual_forced: bool = False
+    """Whether the basis's residual vectors got the loads' residual forces (``enriched-residual``
+    on a package that carries them: :attr:`recla.cla.package.ModalLoad.residual_force`)."""
 
     @property
     def basis(self) -> Method:
@@ -295,6 +309,7 @@ def reduce_changed_system(
         to_component=to_component,
         to_outputs=g.to_outputs @ T,
         force=T.T @ g.force,
+        residual_force=None if g.residual_force is None else T.T @ g.residual_force,
     )
 
 
@@ -434,7 +449,7 @@ def reanalyze(
     responses: dict[str, CaseResponse] = {}
     plans: dict[float, ModalRecurrence] = {}
     for name, load in package.loads.items():
-        force = reduced.force @ np.vstack([load.modal_force, load.static_force])
+        force = reduced.load(load)
         Q, Q_s = _solve_reduced(reduced, package, force, load.dt, damping, load.initial,
                                 plans)
         p, outputs = (superpose(Q, Q_s, T @ reduced.modes.Phi, T @ reduced.modes.Psi)
@@ -446,4 +461,5 @@ def reanalyze(
     return Reanalysis(
         method=method, damping=damping, frequency_hz=reduced.frequency_hz, responses=responses,
         chosen_method=chosen_method(package) if method == "auto" else None,
+        residual_forced=reduced.residual_force is not None,
     )

@@ -3,8 +3,8 @@
 A vendor's package is read from files of about eight significant digits (a punch file's
 fields) or of float32 (a single-precision op4). :func:`rounded_package` gives the package a
 study computed in float64 as such a file would hold it: its mode shapes at the component and
-the outputs and its residual flexibility (matrix, mass, outputs) rounded to ``digits``
-significant decimal digits. ``benchmarks/package_precision.py`` and
+the outputs, its residual flexibility (matrix, mass, outputs) and its loads' residual
+forces rounded to ``digits`` significant decimal digits. ``benchmarks/package_precision.py`` and
 ``tests/reanalysis/test_rounded_package.py`` use it (docs/accuracy.md, "A package at eight
 significant digits").
 """
@@ -31,11 +31,15 @@ def rounded(a: NDArray[np.float64], digits: int) -> NDArray[np.float64]:
 
 
 def rounded_package(package: ClaPackage, digits: int = 8) -> ClaPackage:
-    """The package with its mode shapes (``phi_component``, ``phi_outputs``) and residual
-    flexibility (``flexibility``, ``mass``, ``outputs``) at ``digits`` significant digits;
-    everything else as it is."""
+    """The package with its mode shapes (``phi_component``, ``phi_outputs``), residual
+    flexibility (``flexibility``, ``mass``, ``outputs``) and its loads' residual forces at
+    ``digits`` significant digits; everything else as it is."""
     r = package.residual
+    loads = {name: load.with_(residual_force=None if load.residual_force is None
+                              else rounded(load.residual_force, digits))
+             for name, load in package.loads.items()}
     return package.with_(
+        loads=loads,
         phi_component=rounded(package.phi_component, digits),
         phi_outputs=rounded(package.phi_outputs, digits),
         residual=None if r is None else r.with_(
