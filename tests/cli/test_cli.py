@@ -30,6 +30,7 @@ from recla.io.hdf5 import sha256
 from recla.io.models import read_component, read_fe_component, write_fe_component, write_main
 from recla.io.results import read_method
 from recla.reanalysis.methods import METHODS
+from recla.reanalysis.verdict import RESOLUTION
 
 DT = 1e-2
 INPUTS = ("beam_b.h5", "beam_a.fe.h5", "beam_a_stiff.fe.h5", "beam_a.h5", "beam_a_stiff.h5")
@@ -237,6 +238,23 @@ def test_auto_records_the_method_it_ran(flow):
     assert max(r["max_dev"] for r in same) == 0.0
 
 
+def test_a_package_without_residual_forces_says_its_residual_vectors_are_unforced(
+        flow, tmp_path):
+    """A package written before the residual forces (or by a vendor who gives G alone)
+    reanalyses as before, and the command says what that means."""
+    d: Path = flow["dir"]
+    old = tmp_path / "old.h5"
+    shutil.copy(d / "cla13r.h5", old)
+    with h5py.File(old, "a") as f:
+        for name in f["loads"]:
+            del f[f"loads/{name}/residual_force"]
+    out = run_ok(["reanalyze", old, d / "sc_stiff.h5", "-o", tmp_path / "auto.h5",
+                  "--method", "auto"])
+    assert "residual vectors unforced (the package has no /loads/<case>/residual_force" in out
+    with h5py.File(tmp_path / "auto.h5") as f:
+        assert not bool(f.attrs["residual_forced"])
+
+
 def test_reanalyze_prints_and_stores_the_trust_indicator(flow):
     d: Path = flow["dir"]
     out = flow["stdout"]["cla13r_conversion.h5"]
@@ -248,7 +266,8 @@ def test_reanalyze_prints_and_stores_the_trust_indicator(flow):
         labels = [x.decode() for x in trust["labels"][()]]
         assert "lateral/recovery/atm" in labels
         estimate = trust["estimate"][()]
-        np.testing.assert_allclose(estimate, trust["spread"][()] + trust["truncation"][()])
+        terms = sum(trust[name][()] for name in ("spread", "truncation", "extrapolation", "tail"))
+        np.testing.assert_allclose(estimate, terms + RESOLUTION)
         assert trust.attrs["estimate"] == pytest.approx(
             max(e for e, name in zip(estimate, labels, strict=True)
                 if "/recovery/" in name))

@@ -22,7 +22,7 @@ from recla.reanalysis.trust import (
     tail_scale,
     trust_reference,
 )
-from recla.reanalysis.verdict import FAIR, GOOD, Trust, TrustRow, judged_groups
+from recla.reanalysis.verdict import FAIR, GOOD, RESOLUTION, Trust, TrustRow, judged_groups
 from recla.results.compare import compare
 
 DT = 1e-3
@@ -117,11 +117,13 @@ def test_verdicts_read_the_spacecraft_outputs_first():
 
 
 def test_verdicts_read_the_physical_groups():
-    assert _trust(0.01, GOOD).verdict == "good"
-    assert _trust(0.01, FAIR).verdict == "fair"
+    """Each estimate is its terms plus the indicator's resolution (0.1 % of the peak)."""
+    assert _trust(0.01, GOOD - RESOLUTION).verdict == "good"
+    assert _trust(0.01, GOOD).verdict == "fair"
+    assert _trust(0.01, FAIR - RESOLUTION).verdict == "fair"
     poor = _trust(0.01, 0.3)
-    assert poor.verdict == "poor" and poor.estimate == 0.3
-    assert poor.explain().startswith("poor: estimated error up to 30 % of the peak "
+    assert poor.verdict == "poor" and poor.estimate == pytest.approx(0.3 + RESOLUTION)
+    assert poor.explain().startswith("poor: estimated error up to 30.1 % of the peak "
                                      "(recovery/g1 of case 'c')")
     assert _trust(0.01, coarser=0).verdict == "unknown"
     assert np.isnan(_trust(0.01, coarser=0).estimate)
@@ -193,7 +195,8 @@ def test_the_truncation_term_is_carried_on_by_the_load_above_the_modes(beams):
     assert extrapolation(loaded(0.1)) == {}
     rows = (TrustRow(case="c", group="recovery/atm", spread=0.0, truncation=0.1,
                      extrapolation=0.05, tail=0.01),)
-    assert Trust(method="auto", coarser_modes=9, rows=rows).estimate == pytest.approx(0.16)
+    assert Trust(method="auto", coarser_modes=9, rows=rows).estimate == pytest.approx(
+        0.16 + RESOLUTION)
 
 
 def test_a_step_from_rest_rings_every_octave_of_the_tail_as_hard_as_the_top_one(beams):

@@ -58,10 +58,11 @@ def _reanalyze(args: argparse.Namespace) -> None:
                  ", ".join(f"slot {k + 1} <- {'-' if pairing.sign[k] < 0 else ''}mode "
                            f"{pairing.order[k] + 1}" for k in moved)))
     method = args.method + (f" ({result.chosen_method})" if result.chosen_method else "")
-    forcing = ""
-    if result.basis == "enriched-residual":
-        forcing = (", residual vectors forced by the loads" if result.residual_forced else
-                   ", residual vectors unforced (the package has no /loads/<case>/"
+    forcing = ""  # none kept: the warning says so
+    if result.basis == "enriched-residual" and result.residual_forced:
+        forcing = ", residual vectors forced by the loads"
+    elif result.basis == "enriched-residual" and not package.residual_loads:
+        forcing = (", residual vectors unforced (the package has no /loads/<case>/"
                    "residual_force: `recla cla --residual-flexibility` writes them)")
     print(f"{args.output}: {method}, damping {args.damping}, "
           f"{result.frequency_hz.size} reduced modes{forcing}")

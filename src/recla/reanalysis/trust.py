@@ -20,7 +20,8 @@ companion: the ``auto`` reanalysis, the most complete basis the package allows
   the share of the band's own contribution that the companion's residual did not absorb
   (:func:`tail_scale`, Notes).
 
-``estimate = max(spread + truncation + extrapolation + tail, RESOLUTION)``. The verdict
+``estimate = spread + truncation + extrapolation + tail + RESOLUTION`` (the terms are measured
+against a companion whose own error is not resolved below ``RESOLUTION``). The verdict
 reads it on the spacecraft's recovered outputs (:mod:`recla.reanalysis.verdict`: its
 ``judged_groups`` against ``GOOD`` and ``FAIR``).
 The share of the load resultants' spectrum above the highest retained mode

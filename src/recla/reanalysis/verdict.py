@@ -28,9 +28,11 @@ FAIR = 0.20
 """An estimate up to this fraction of the peak response reads "fair"; above it, "poor"."""
 
 RESOLUTION = 1e-3
-"""The estimate never reads below this fraction of the peak: the indicator does not resolve
-smaller errors (on the SC-LV model at 5+8 modes the displacement errors of 1.3e-4 of the
-peak, drift-dominated, were underestimated by up to 5 times)."""
+"""Added to every estimate, as a fraction of the peak: the indicator does not resolve smaller
+errors (on the SC-LV model at 5+8 modes the displacement errors of 1.3e-4 of the peak,
+drift-dominated, were underestimated by up to 5 times), and its terms are measured against a
+companion whose own error it does not know below this either (with the residual forces the
+beam's companion is exact, and a method's spread from it equalled its true error to 3e-8)."""
 
 LOAD_ABOVE_POOR = 0.25
 """When more than this share of the load resultants' amplitude spectrum lies above the highest
@@ -58,9 +60,8 @@ class TrustRow(Value):
 
     @property
     def estimate(self) -> float:
-        """``max(spread + truncation + extrapolation + tail, RESOLUTION)``."""
-        return max(self.spread + self.truncation + self.extrapolation + self.tail,
-                   RESOLUTION)
+        """``spread + truncation + extrapolation + tail + RESOLUTION``."""
+        return self.spread + self.truncation + self.extrapolation + self.tail + RESOLUTION
 
 
 @dataclass(frozen=True, kw_only=True)
