@@ -16,8 +16,10 @@ data's own rounding is not determined by the data. It also reanalyses every meth
 case set on each rounded package and lists those that fail.
 
 ``--rtol`` replaces :data:`recla.tolerances.ENRICH_RTOL` (``1e-12``), the least energy norm
-of an enrichment direction, in :mod:`recla.reanalysis.orthogonal` for both runs: the
-precision-aware threshold that was tried.
+of an enrichment direction, in :mod:`recla.reanalysis.orthogonal` and
+:mod:`recla.reanalysis.methods` for both runs: the precision-aware threshold that was tried
+(``enriched-residual``'s enrichment block keeps
+:data:`recla.tolerances.ENRICH_BEFORE_RESIDUAL_RTOL`).
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ import numpy as np
 
 from recla.cla.package import ClaPackage
 from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
-from recla.reanalysis import orthogonal
+from recla.reanalysis import methods, orthogonal
 from recla.reanalysis.solve import reanalyze
 from recla.studies import accuracy
 from recla.studies.accuracy import CaseRow, run_cases
@@ -137,7 +139,7 @@ def main() -> None:
     parser.add_argument("--plot", type=Path, help="also draw every model's rows here (PNG)")
     args = parser.parse_args()
     if args.rtol is not None:
-        orthogonal.ENRICH_RTOL = args.rtol
+        orthogonal.ENRICH_RTOL = methods.ENRICH_RTOL = args.rtol
     print(f"packages rounded to {args.digits} significant digits; ENRICH_RTOL "
           f"{orthogonal.ENRICH_RTOL:g}", flush=True)
     runs = []

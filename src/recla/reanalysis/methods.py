@@ -46,7 +46,13 @@ from recla.cla.package import ClaPackage
 from recla.cms.component import CraigBampton
 from recla.errors import InputError
 from recla.reanalysis.orthogonal import orthogonal_blocks
-from recla.tolerances import ENRICH_NOISE_FACTOR, RESIDUAL_RTOL, SEMIDEFINITE_RTOL
+from recla.tolerances import (
+    ENRICH_BEFORE_RESIDUAL_RTOL,
+    ENRICH_NOISE_FACTOR,
+    ENRICH_RTOL,
+    RESIDUAL_RTOL,
+    SEMIDEFINITE_RTOL,
+)
 from recla.values import Value
 
 Method = Literal[
@@ -287,7 +293,8 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool) 
     N[:, e] = R_c.T @ (c.M + c.K / scale) @ E
     N[e, :] = N[:, e].T
     blocks = np.split(np.arange(n), np.cumsum(sizes)[:-1])
-    T, kept = orthogonal_blocks((N + N.T) / 2, blocks)
+    rtol = (ENRICH_BEFORE_RESIDUAL_RTOL, ENRICH_RTOL) if residual else (ENRICH_RTOL,)
+    T, kept = orthogonal_blocks((N + N.T) / 2, blocks, rtol=rtol)
     force = T[:n_p].T.copy()
     residual_force = None
     if residual and package.residual_loads and kept[2]:

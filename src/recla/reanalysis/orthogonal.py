@@ -28,7 +28,8 @@ from recla.tolerances import ENRICH_NOISE_FACTOR, ENRICH_RTOL
 
 
 def orthogonal_blocks(
-    N: NDArray[np.float64], blocks: Sequence[NDArray[np.int64]], floor: float = 0.0
+    N: NDArray[np.float64], blocks: Sequence[NDArray[np.int64]], floor: float = 0.0,
+    rtol: Sequence[float] | None = None,
 ) -> tuple[NDArray[np.float64], list[int]]:
     """An ``N``-orthogonal basis of the raw columns, block by block.
 
@@ -44,6 +45,9 @@ def orthogonal_blocks(
         A least noise for every block (see Notes); 0, the methods' choice, lets each block
         judge by its own Gram matrix (docs/accuracy.md, "A fragile block", has what a floor
         from the whole ``N`` did).
+    rtol : sequence of float, optional
+        The least energy norm of a direction, per block after the first; by default
+        :data:`~recla.tolerances.ENRICH_RTOL` for every one.
 
     Returns
     -------
@@ -68,8 +72,10 @@ def orthogonal_blocks(
     T[first, np.arange(first.size)] = 1.0
     gram = N[np.ix_(first, first)]
     sizes = [first.size]
-    for block in blocks[1:]:
-        columns, _ = orthogonal_block(N, T, gram, np.asarray(block, dtype=np.int64), floor)
+    rtols = [ENRICH_RTOL] * (len(blocks) - 1) if rtol is None else list(rtol)
+    for block, least in zip(blocks[1:], rtols, strict=True):
+        columns, _ = orthogonal_block(N, T, gram, np.asarray(block, dtype=np.int64), floor,
+                                      least)
         T = np.hstack([T, columns])
         gram = la.block_diag(gram, np.eye(columns.shape[1]))
         sizes.append(int(columns.shape[1]))
@@ -78,7 +84,7 @@ def orthogonal_blocks(
 
 def orthogonal_block(
     N: NDArray[np.float64], T: NDArray[np.float64], gram: NDArray[np.float64],
-    cols: NDArray[np.int64], floor: float = 0.0,
+    cols: NDArray[np.int64], floor: float = 0.0, rtol: float | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """One block of :func:`orthogonal_blocks`: the raw columns ``cols`` made ``N``-orthonormal
     and orthogonal to the basis ``T`` so far (``gram = T^T N T``).
@@ -89,7 +95,7 @@ def orthogonal_block(
         The block's new basis vectors, as combinations of the raw columns.
     mu : ndarray, shape (cols.size,)
         Its Gram matrix's Jacobi-scaled eigenvalues, ascending; the ``k`` kept are those
-        above :data:`~recla.tolerances.ENRICH_RTOL` and above
+        above ``rtol`` (by default :data:`~recla.tolerances.ENRICH_RTOL`) and above
         :data:`~recla.tolerances.ENRICH_NOISE_FACTOR` times the larger of ``-mu[0]`` and
         ``floor`` (a least noise; 0 in the library's methods).
     """
@@ -100,7 +106,7 @@ def orthogonal_block(
     d = np.sqrt(np.maximum(np.diag(own), 1e-300))
     mu, W = la.eigh((G + G.T) / 2 / np.outer(d, d))
     noise = max(-float(mu.min(initial=0.0)), 0.0, floor)
-    keep = mu > max(ENRICH_RTOL, ENRICH_NOISE_FACTOR * noise)
+    keep = mu > max(ENRICH_RTOL if rtol is None else rtol, ENRICH_NOISE_FACTOR * noise)
     W = (W[:, keep] / np.sqrt(mu[keep])) / d[:, None]
     E = np.zeros((N.shape[0], cols.size))
     E[cols, np.arange(cols.size)] = 1.0
