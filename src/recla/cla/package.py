@@ -234,8 +234,8 @@ def run_cla(
     zeta = np.full(modes.omega.size, main.zeta)
     n_c = system.n_c
     out_rows = system.main_to_system[main.outputs]
-    X, G = residual_vectors(system.M, system.K, modes, np.arange(n_c)) if residual else (None,
-                                                                                        None)
+    X, G = (residual_vectors(system.M, system.K, modes, np.arange(n_c)) if residual
+            else (None, None))
     phi_c, phi_o = modes.Phi[:n_c], modes.Phi[out_rows]
     psi_c, psi_o = modes.Psi[:n_c], modes.Psi[out_rows]
     loads: dict[str, ModalLoad] = {}
