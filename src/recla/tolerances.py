@@ -186,7 +186,7 @@ of numbers of order 1 (``I - phi_c^T M_c phi_c``), known to about ``eps``; at ``
 still known to about ``2e-4`` of itself. On the real model, directions down to ``1e-13``
 carry real information (measured against an exact projection of the whole system)."""
 
-ENRICH_BEFORE_RESIDUAL_RTOL = 1e-10
+ENRICH_BEFORE_RESIDUAL_RTOL = 1e-8
 """:data:`ENRICH_RTOL` for the enrichment block of ``enriched-residual``, which the residual
 vectors are orthogonalised against after it. The package takes its modes as exactly
 orthonormal; their shapes at the component, through which the enrichment's cross terms are
@@ -194,9 +194,13 @@ formed, are so only to about ``1e-13`` (Jacobi-scaled, on the real model). An en
 direction of norm ``mu`` carries that inconsistency amplified by ``1 / mu``, and the residual
 block's Gram matrix inherits it: on the real model at 25 modes its most negative eigenvalue was
 ``-4e-3`` (``-4e-6`` with the system's own Gram matrix), so its noise rule kept 17 of 37
-residual vectors and not those the loads drive. From ``1e-10`` (the same up to ``1e-8``) the
-boundary forces there come to ``1e-3`` of their floor instead of ``0.43`` (docs/accuracy.md,
-"The residual vectors forced"). ``enriched`` alone, with no block after its enrichment, keeps
+residual vectors and not those the loads drive. From ``1e-10`` the boundary forces there come
+to ``1e-3`` of their floor instead of ``0.43``, and the case set is the same up to ``1e-8``. A
+vendor's own 16-mode package of the same model (the README's example) is less consistent: cut
+to 11 or 13 modes for the trust indicator's companion, it lost every residual vector up to
+``1e-10`` (boundary forces 35-40 % off, the estimate 185 % against a true 0.19 %) and keeps them
+from ``1e-9``. ``1e-8`` is the plateau's upper end (docs/accuracy.md, "The residual vectors
+forced"). ``enriched`` alone, with no block after its enrichment, keeps
 ``ENRICH_RTOL``: at 57 modes on the real model it needs its directions down to ``1e-12``."""
 
 ENRICH_NOISE_FACTOR = 100.0

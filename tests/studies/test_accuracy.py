@@ -63,7 +63,7 @@ def test_sclv_auto_is_no_worse_than_either_cla_but_in_one_row(sclv_rows):
     """At 5 + 40 the LV's modes above 45 Hz limit every method: auto stays at or below the
     worse of the original CLA's error and the changed system's own 45-mode CLA, but for the
     spacecraft accelerations at ignition after the paper's change, 1.04 times the floor (the
-    enrichment's directions below 1e-10 are left out before the residual vectors:
+    enrichment's directions below 1e-8 are left out before the residual vectors:
     recla.tolerances.ENRICH_BEFORE_RESIDUAL_RTOL; with them it was within). Auto is above
     the floor itself in that row and in the engine-cutoff displacements of the same change,
     by at most 6 % (with those directions, in one row or none)."""

@@ -171,3 +171,28 @@ def test_trust_is_never_below_the_true_error_and_within_three_times(rows):
     assert checks.optimistic == []
     assert checks.beyond_three == []
     assert checks.optimistic_verdicts == []
+
+
+def test_a_vendors_own_package_keeps_its_residual_vectors_when_cut_for_the_companion(cases):
+    """The trust indicator cuts the package to about half its elastic modes. A vendor's own
+    16-mode package (its residual flexibility and mass from the inertia-relief flexibility,
+    not from the all-mode sums) cut to 11 modes lost every residual vector while enrichment
+    directions down to 1e-10 stayed in front of them, and the companion erred 35 % on the
+    boundary forces (recla.tolerances.ENRICH_BEFORE_RESIDUAL_RTOL). With the cut at 1e-8 it
+    keeps them and is as good as the 16-mode answer."""
+    from recla.reanalysis.methods import package_basis
+    from recla.studies.accuracy import judged_deviations
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IndefinitePartWarning)
+        package = run_cla(cases.main, cases.original, n_modes=16, residual=True)
+        changed = cases.changes["stiffness"]
+        rerun = run_cla(cases.main, changed)
+    coarse = truncated(package, 11, static=True, residual=True)
+    kept, offered = package_basis(coarse, "enriched-residual").residual_vectors
+    assert 0 < kept < offered
+    for pkg in (package, coarse):
+        errors = judged_deviations(reanalyze(pkg, changed, method="auto").responses,
+                                   rerun.responses)
+        assert max(v for (_, g), v in errors.items() if g == "recovery/ifl") < 0.01
+        assert max(v for (_, g), v in errors.items() if g == "recovery/ltm") < 1e-4
