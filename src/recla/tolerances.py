@@ -195,11 +195,11 @@ direction of norm ``mu`` carries that inconsistency amplified by ``1 / mu``, and
 block's Gram matrix inherits it: on the real model at 25 modes its most negative eigenvalue was
 ``-4e-3`` (``-4e-6`` with the system's own Gram matrix), so its noise rule kept 17 of 37
 residual vectors and not those the loads drive. From ``1e-10`` the boundary forces there come
-to ``1e-3`` of their floor instead of ``0.43``, and the case set is the same up to ``1e-8``. A
+to ``1e-3`` of their floor instead of ``0.43``, and the case set is the same up to ``1e-5``. A
 vendor's own 16-mode package of the same model (the README's example) is less consistent: cut
 to 11 or 13 modes for the trust indicator's companion, it lost every residual vector up to
 ``1e-10`` (boundary forces 35-40 % off, the estimate 185 % against a true 0.19 %) and keeps them
-from ``1e-9``. ``1e-8`` is the plateau's upper end (docs/accuracy.md, "The residual vectors
+from ``1e-9``. ``1e-8`` sits inside that plateau (docs/accuracy.md, "The residual vectors
 forced"). ``enriched`` alone, with no block after its enrichment, keeps
 ``ENRICH_RTOL``: at 57 modes on the real model it needs its directions down to ``1e-12``."""
 
