@@ -18,6 +18,7 @@ from recla.reanalysis.trust import (
     coarser_truncation,
     companion_results,
     extrapolation,
+    group_tail_scale,
     residual_band,
     tail_scale,
     trust_reference,
@@ -256,10 +257,23 @@ def test_the_tail_scale_is_the_largest_share_of_a_verdict_group():
     assert tail_scale(moved, band) == {"c": 0.5, "d": 1.0}
 
 
+def test_each_verdict_group_takes_its_own_tail_scale():
+    """min(1, moved / band) for each verdict group that has both; the others, and the groups
+    the verdict does not read, are left to the case's largest (tail_scale)."""
+    moved = {("c", "recovery/atm"): 0.2, ("c", "recovery/dtm"): 0.5, ("c", "outputs/a"): 5.0,
+             ("d", "recovery/atm"): 3.0, ("e", "recovery/atm"): np.nan,
+             ("f", "recovery/atm"): 1.0}
+    band = {("c", "recovery/atm"): 1.0, ("c", "recovery/dtm"): 1.0, ("c", "outputs/a"): 1.0,
+            ("d", "recovery/atm"): 1.0, ("e", "recovery/atm"): 1.0, ("f", "recovery/atm"): 0.0}
+    assert group_tail_scale(moved, band) == {("c", "recovery/atm"): 0.2,
+                                             ("c", "recovery/dtm"): 0.5,
+                                             ("d", "recovery/atm"): 1.0}
+
+
 def test_the_tail_is_scaled_by_what_the_residual_left_of_the_band(beams):
     """docs/accuracy.md (issue 13): with residual flexibility the octave tail is scaled by
-    how far the companion moved over the band, against what the band's modes add alone;
-    without it the tail is the octave tail itself."""
+    how far the companion moved over the band, against what the band's modes add alone
+    (each verdict group by its own share); without it the tail is the octave tail itself."""
     complete, changed, _ = beams
     bare = truncated(complete, 13)
     result = reanalyze(bare, changed, method="conversion")
@@ -273,13 +287,14 @@ def test_the_tail_is_scaled_by_what_the_residual_left_of_the_band(beams):
     assert coarse is not None
     judged = judged_groups(r.group for r in compare(coarse.responses, best.responses))
     band = band_contribution(package, coarser_truncation(package))
-    share = {}
+    share, own = {}, {}
     for r in compare(coarse.responses, best.responses, groups=judged):
         y = best.responses[r.case].recovered[r.group.removeprefix("recovery/")]
-        share[r.case] = max(share.get(r.case, 0.0),
-                            r.max_dev * np.abs(y).max() / band[(r.case, r.group)])
+        own[(r.case, r.group)] = r.max_dev * np.abs(y).max() / band[(r.case, r.group)]
+        share[r.case] = max(share.get(r.case, 0.0), own[(r.case, r.group)])
     assert 0 < max(share.values()) < 1  # the residual absorbed part of the band
     trust = assess(package, changed, result)
-    for row in trust.rows:
+    for row in trust.rows:  # a verdict group's own share; the case's largest for the others
+        expected = own.get((row.case, row.group), share[row.case])
         np.testing.assert_allclose(row.tail, octave_tail(package)[(row.case, row.group)]
-                                   * min(1.0, share[row.case]), rtol=1e-12)
+                                   * min(1.0, expected), rtol=1e-12)

@@ -18,7 +18,7 @@ companion: the ``auto`` reanalysis, the most complete basis the package allows
   retained octave, moved up octave by octave and driven by the actual loads, would add: the
   convergence not yet seen. Where the package carries residual flexibility, it is scaled by
   the share of the band's own contribution that the companion's residual did not absorb
-  (:func:`tail_scale`, Notes).
+  (:func:`group_tail_scale`, :func:`tail_scale`, Notes).
 
 ``estimate = spread + truncation + extrapolation + tail + RESOLUTION`` (the terms are measured
 against a companion whose own error is not resolved below ``RESOLUTION``). The verdict
@@ -64,14 +64,18 @@ holds their static share, and the truncation term shows how much of a band that 
 to ``n_j'`` with that truncation's residual, the companion moved by ``T P`` (``P`` its peak),
 where the band's modes add ``B`` by themselves to the package's own response
 (:func:`recla.reanalysis.convergence.band_contribution`). The tail is scaled by
-``s = min(1, T P / B)``, the share of the band's contribution the residual did not absorb,
-per load case the largest over the verdict's groups (:func:`tail_scale`): the dropped modes
-are assumed to be no better absorbed by the residual at ``n_j`` than the band's were by the
-residual at ``n_j'``. On the paper's beam at 5 + 8 modes the companion moved by 0.6-0.75 of
-what the band adds, at 5 + 4 by 0.19-0.25. Taking each group's own share instead of the
-case's largest made 39 estimates of the real model optimistic (the boundary and element
-forces of ``enriched-residual`` at 6 + 51 modes, down to 0.70 of the true error); without a
-residual (``B`` not formed) the tail is as before.
+``s = min(1, T P / B)``, the share of the band's contribution the residual did not absorb:
+each verdict group's own where it has one (:func:`group_tail_scale`), else the case's largest
+over the verdict's groups (:func:`tail_scale`). The dropped modes are assumed to be no better
+absorbed by the residual at ``n_j`` than the band's were by the residual at ``n_j'``. On the
+paper's beam at 5 + 8 modes the companion moved by 0.6-0.75 of what the band adds, at 5 + 4 by
+0.19-0.25. Each group's own share was first tried with the residual vectors unforced, and made
+39 estimates of the real model optimistic (the boundary and element forces of
+``enriched-residual`` at 6 + 51 modes, down to 0.70 of the true error), so the case's largest
+was used for every group. With the loads' residual forces it makes none optimistic, and the
+real model's verdict at 6 + 51 goes from "fair" to "good" (estimates 0.116 to 0.0038, true
+errors up to 2.6e-4; docs/accuracy.md). Without a residual (``B`` not formed) the tail is as
+before.
 """
 
 from __future__ import annotations
@@ -260,6 +264,17 @@ def tail_scale(moved: Mapping[tuple[str, str], float],
     return out
 
 
+def group_tail_scale(moved: Mapping[tuple[str, str], float],
+                     band: Mapping[tuple[str, str], float]) -> dict[tuple[str, str], float]:
+    """Each verdict group's own factor on its octave tail, ``min(1, moved / band)``, where it
+    has both (the arguments as for :func:`tail_scale`, which gives the other groups theirs).
+    """
+    judged = judged_groups(group for _, group in moved)
+    return {(case, group): min(1.0, value / band[(case, group)])
+            for (case, group), value in moved.items()
+            if group in judged and band.get((case, group), 0.0) > 0.0 and np.isfinite(value)}
+
+
 def _peaks(responses: Mapping[str, CaseResponse], window: tuple[float, float] | None,
            groups: set[str]) -> dict[tuple[str, str], float]:
     """The largest magnitude of each of ``groups`` per case, in ``window`` (as
@@ -405,13 +420,16 @@ def assess(
     if extrapolated is None:
         extrapolated = reference.extrapolation if reference else extrapolation(package)
     scale: dict[str, float] = {}
+    own_scale: dict[tuple[str, str], float] = {}
     if coarse is not None:
         bands = band if band is not None else reference.band if reference else residual_band(
             package, coarser_truncation(package))
         if bands:
             peaks = _peaks(best.responses, window, judged_groups(g for _, g in moved))
-            scale = tail_scale({key: value * peaks[key] for key, value in moved.items()
-                                if key in peaks}, bands)
+            moved_units = {key: value * peaks[key] for key, value in moved.items()
+                           if key in peaks}
+            scale = tail_scale(moved_units, bands)
+            own_scale = group_tail_scale(moved_units, bands)
     trust_rows = []
     for (case, group), value in spread.items():
         truncation = moved.get((case, group), np.nan)
@@ -421,7 +439,8 @@ def assess(
             group=group,
             spread=0.0 if best is result else value,
             truncation=truncation,
-            tail=tail.get((case, group), 0.0) * scale.get(case, 1.0),
+            tail=tail.get((case, group), 0.0) * own_scale.get((case, group),
+                                                              scale.get(case, 1.0)),
             extrapolation=factor * truncation if factor else 0.0,
         ))
     f = package.frequency_hz
