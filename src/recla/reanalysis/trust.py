@@ -255,12 +255,9 @@ def tail_scale(moved: Mapping[tuple[str, str], float],
     dict of case to float
         A case without a group that has both is left out (its tail is not scaled).
     """
-    judged = judged_groups(group for _, group in moved)
     out: dict[str, float] = {}
-    for (case, group), value in moved.items():
-        b = band.get((case, group), 0.0)
-        if group in judged and b > 0.0 and np.isfinite(value):
-            out[case] = max(out.get(case, 0.0), min(1.0, value / b))
+    for (case, _), share in group_tail_scale(moved, band).items():
+        out[case] = max(out.get(case, 0.0), share)
     return out
 
 
