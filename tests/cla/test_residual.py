@@ -145,7 +145,7 @@ def test_vendor_residual_force_equals_the_dropped_modes(study, n_modes):
     main, original, complete = study
     vendor = run_cla(main, original, n_modes=n_modes, residual=True)
     summed = truncated(complete, n_modes, residual=True)
-    assert vendor.residual_loads and summed.residual_loads
+    assert vendor.has_residual_forces and summed.has_residual_forces
     for name, load in vendor.loads.items():
         a, b = load.residual_force, summed.loads[name].residual_force
         assert a is not None and b is not None

@@ -195,7 +195,8 @@ def test_package_round_trip(tmp_path, packages, which):
         for field in ("flexibility", "mass", "outputs"):
             np.testing.assert_array_equal(getattr(back.residual, field),
                                           getattr(package.residual, field))
-    assert back.residual_loads == package.residual_loads == (which == "truncated+residual")
+    forced = which == "truncated+residual"
+    assert back.has_residual_forces == package.has_residual_forces == forced
     for name, load in package.loads.items():
         if load.residual_force is not None:
             np.testing.assert_array_equal(back.loads[name].residual_force, load.residual_force)
@@ -208,7 +209,7 @@ def test_a_package_from_before_the_residual_forces_reads_without_them(tmp_path, 
         for name in f["loads"]:
             del f[f"loads/{name}/residual_force"]
     back = read_package(path)
-    assert back.residual is not None and not back.residual_loads
+    assert back.residual is not None and not back.has_residual_forces
 
 
 def test_residual_forces_without_the_residual_are_refused(tmp_path, packages):

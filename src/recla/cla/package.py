@@ -143,18 +143,19 @@ class ClaPackage(Value):
             require_shape(self.residual.flexibility, (n_c, n_c), "/residual/flexibility")
             require_shape(self.residual.outputs, (n_o, n_c), "/residual/outputs")
         forced = [name for name, load in self.loads.items() if load.residual_force is not None]
+        unforced = [name for name in self.loads if name not in forced]
         for name in forced:
             require_shape(self.loads[name].residual_force, (n_c, None),
                           f"/loads/{name}/residual_force")
-        if forced and (self.residual is None or len(forced) < len(self.loads)):
-            missing = "/residual" if self.residual is None else "/loads/" + next(
-                name for name in self.loads if name not in forced) + "/residual_force"
+        if forced and (self.residual is None or unforced):
+            missing = ("/residual" if self.residual is None
+                       else f"/loads/{unforced[0]}/residual_force")
             raise fault(f"/loads/{forced[0]}/residual_force",
                         f"needs {missing} too: residual forces go with the residual "
                         "flexibility, for every load case")
 
     @property
-    def residual_loads(self) -> bool:
+    def has_residual_forces(self) -> bool:
         """Whether the loads carry their residual forces (:attr:`ModalLoad.residual_force`)."""
         return bool(self.loads) and all(
             load.residual_force is not None for load in self.loads.values())

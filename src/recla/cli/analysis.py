@@ -61,7 +61,7 @@ def _reanalyze(args: argparse.Namespace) -> None:
     forcing = ""  # none kept: the warning says so
     if result.basis == "enriched-residual" and result.residual_forced:
         forcing = ", residual vectors forced by the loads"
-    elif result.basis == "enriched-residual" and not package.residual_loads:
+    elif result.basis == "enriched-residual" and not package.has_residual_forces:
         forcing = (", residual vectors unforced (the package has no /loads/<case>/"
                    "residual_force: `recla cla --residual-flexibility` writes them)")
     print(f"{args.output}: {method}, damping {args.damping}, "
