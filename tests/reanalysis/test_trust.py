@@ -9,6 +9,7 @@ import pytest
 
 from recla.cla.package import run_cla, truncated
 from recla.cms.craig_bampton import craig_bampton
+from recla.cms.transmissibility import base_drive_transmissibility
 from recla.demos import beam
 from recla.dynamics.integrate import solve_modal
 from recla.reanalysis.convergence import band_contribution, load_above, octave_tail
@@ -171,7 +172,8 @@ def test_the_octave_tail_of_a_slow_load_is_a_third_of_the_top_octave(beams):
 def test_the_truncation_term_is_carried_on_by_the_load_above_the_modes(beams):
     """docs/accuracy.md: with more than LOAD_ABOVE_POOR of the load above the highest mode,
     every group's truncation term is carried on by the load above over the load of the band
-    it measured; with less, only a recovery on the boundary accelerations (``"ad"``) is, by
+    it measured, weighted for the component's recoveries by their base-drive
+    transmissibility; with less, only a recovery on the boundary accelerations (``"ad"``) is, by
     the next band's load. Tones on exact FFT bins: 40 Hz in the band (20.7, 63.5] Hz, 100 Hz
     above it and in the next band (63.5, 195] Hz."""
     from recla.cla.package import ModalLoad
@@ -191,7 +193,18 @@ def test_the_truncation_term_is_carried_on_by_the_load_above_the_modes(beams):
     rho = extrapolation(loaded(0.5))
     assert 0.5 / 1.5 > LOAD_ABOVE_POOR
     assert {"recovery/dtm", "recovery/atm", "outputs/a"} <= {g for _, g in rho}
-    np.testing.assert_allclose(list(rho.values()), 0.5, rtol=1e-9)
+    coordinates = [value for (_, group), value in rho.items() if not group.startswith("recovery")]
+    np.testing.assert_allclose(coordinates, 0.5, rtol=1e-9)
+    # The component's recoveries see the two tones through its base-drive transmissibility.
+    component = package.component
+    for name in ("dtm", "atm"):
+        W = base_drive_transmissibility(component, component.recovery[name], np.array([40, 100.]))
+        assert rho[("c", f"recovery/{name}")] == pytest.approx(0.5 * W[1] / W[0], rel=1e-9)
+    # dtm and atm read the same tip DOFs: a displacement is -1 / w^2 of the acceleration
+    np.testing.assert_array_equal(component.recovery["dtm"].matrix,
+                                  component.recovery["atm"].matrix)
+    assert rho[("c", "recovery/dtm")] == pytest.approx(
+        rho[("c", "recovery/atm")] * (40 / 100) ** 2, rel=1e-9)
     assert not any(r.on == "ad" for r in package.component.recovery.values())
     assert extrapolation(loaded(0.1)) == {}
     rows = (TrustRow(case="c", group="recovery/atm", spread=0.0, truncation=0.1,

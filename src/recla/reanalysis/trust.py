@@ -54,9 +54,16 @@ the extrapolation ``rho T`` of :func:`extrapolation`, per load case, with
   23 estimates beyond 3 times the true error on the SC-LV model and removed no optimistic
   one.
 
-The extrapolation assumes a flat transmission to the outputs above ``f_max``, pessimistic
-for a spacecraft that isolates itself from high frequencies: on the SC-LV model at 5 + 20
-modes the estimates are 3.4-11 times the true error.
+Where all of the load above ``f_max`` is carried on, a recovery of the component (on ``d``,
+``v`` or ``a``) weights both bands of the spectrum by its base-drive transmissibility
+(:func:`recla.cms.transmissibility.base_drive_transmissibility`): the component's own CB
+model says how its interior outputs see interface motion at each frequency, and a spacecraft
+that isolates itself from high frequencies passes less of the load above ``f_max`` than of
+the band. The other groups (the CB coordinates, the main structure's outputs) keep the flat
+ratio. On the SC-LV model at 5 + 20 modes the spacecraft accelerations' ``rho`` falls from
+4.0-4.3 to 0.94-0.96 and auto's estimates from 4.8-8.5 to 2.0-4.1 times the true error
+(docs/accuracy.md); at 5 + 8 modes, whose load above lies on the spacecraft's resonances, it
+falls from 5.7 to 5.1 only.
 
 The octave tail assumes that the dropped modes add to the companion's answer what modes like
 the top octave would add to a truncated CLA. With residual flexibility the companion already
@@ -86,11 +93,13 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+from numpy.typing import NDArray
 
 from recla.checks import fault
 from recla.cla.package import ClaPackage, truncated
 from recla.cms.component import CraigBampton
 from recla.cms.recovery import CaseResponse
+from recla.cms.transmissibility import base_drive_transmissibility
 from recla.dynamics.modal import splits_cluster
 from recla.errors import NumericalError, ReclaError
 from recla.reanalysis.convergence import (
@@ -156,16 +165,46 @@ def extrapolation(package: ClaPackage) -> dict[tuple[str, str], float]:
     groups = [*(f"{p}/{q}" for p in ("component", "outputs") for q in "dva"),
               *(f"recovery/{name}" for name in package.component.recovery)]
     out: dict[tuple[str, str], float] = {}
+    weights: dict[tuple[int, float], dict[str, NDArray[np.float64]]] = {}
     for case, spectrum in spectra.items():
         seen = band(spectrum, f_c, f_max)
         if seen == 0.0:
             continue
         if band(spectrum, f_max) > LOAD_ABOVE_POOR:
-            rho, chosen = band(spectrum, f_max) / seen, groups
+            rho = {group: band(spectrum, f_max) / seen for group in groups}
+            hz = spectrum[0]
+            key = (hz.size, float(hz[-1]))
+            if key not in weights:
+                weights[key] = _transmissibilities(package.component, hz)
+            for name, weight in weights[key].items():
+                rho[f"recovery/{name}"] = _weighted_ratio(spectrum, weight, f_c, f_max)
         else:
-            rho, chosen = band(spectrum, f_max, f_max**2 / f_c) / seen, ad
-        out.update({(case, group): rho for group in chosen if rho > 0.0})
+            rho = {group: band(spectrum, f_max, f_max**2 / f_c) / seen for group in ad}
+        out.update({(case, group): value for group, value in rho.items() if value > 0.0})
     return out
+
+
+def _transmissibilities(component: CraigBampton, hz: NDArray[np.float64]
+                        ) -> dict[str, NDArray[np.float64]]:
+    """Each recovery's :func:`recla.cms.transmissibility.base_drive_transmissibility` at
+    ``hz`` (0 at 0 Hz), for those that have one."""
+    out = {}
+    positive = hz > 0
+    for name, recovery in component.recovery.items():
+        weight = base_drive_transmissibility(component, recovery, hz[positive])
+        if weight is not None:
+            out[name] = np.zeros(hz.size)
+            out[name][positive] = weight
+    return out
+
+
+def _weighted_ratio(spectrum: tuple[NDArray[np.float64], NDArray[np.float64]],
+                    weight: NDArray[np.float64], f_c: float, f_max: float) -> float:
+    """The load spectrum weighted by an output's transmissibility: its share above ``f_max``
+    over its share in ``(f_c, f_max]`` (0 if that is 0)."""
+    weighted = (spectrum[0], spectrum[1] * weight)
+    seen = band(weighted, f_c, f_max)
+    return band(weighted, f_max) / seen if seen > 0.0 else 0.0
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
