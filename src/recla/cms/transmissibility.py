@@ -84,7 +84,7 @@ def base_drive_transmissibility(
     for start in range(0, w.size, CHUNK):
         ws = w[start:start + CHUNK, None]
         g = ws**2 / (omega**2 - ws**2 + 2j * zeta * omega * ws)  # (n_f, n_i)
-        H = np.einsum("ri,fi,ix->frx", Y_q, g, drive) + rigid[None]
+        H = Y_q @ (g[:, :, None] * drive[None]) + rigid[None]  # (n_f, n_r, n_x)
         if recovery.on == "v":
             H = H / (1j * ws[:, :, None])
         elif recovery.on == "d":
