@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import scipy.linalg as la
 
 from recla.cms.component import CraigBampton, Recovery
@@ -63,3 +64,14 @@ def test_an_interface_force_has_no_transmissibility():
     cb = craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs)
     force = Recovery(on="ad", matrix_a=cb.M[cb.n_modes:], matrix_d=cb.K[cb.n_modes:])
     assert base_drive_transmissibility(cb, force, np.array([10.0])) is None
+
+
+def test_an_undamped_mode_read_at_its_frequency_stays_finite():
+    """At resonance ``|1 + 2 i zeta| / (2 zeta)``, with ``zeta`` at least MIN_ZETA."""
+    from recla.cms.transmissibility import MIN_ZETA
+
+    cb = CraigBampton(M=np.array([[1.0, 1.0], [1.0, 1.0]]), K=np.diag([(2 * np.pi * 10) ** 2, 0]),
+                      n_modes=1, zeta=np.zeros(1),
+                      recovery={"atm": Recovery(on="a", matrix=np.array([[1.0, 1.0]]))})
+    W = base_drive_transmissibility(cb, cb.recovery["atm"], np.array([10.0]))
+    assert W == pytest.approx(abs(1 + 2j * MIN_ZETA) / (2 * MIN_ZETA), rel=1e-9)

@@ -25,6 +25,11 @@ from recla.cms.component import CraigBampton, Recovery, rigid_body_modes
 CHUNK = 256
 """Frequencies evaluated at once (bounds the (n_f, n_r, n_x) work array)."""
 
+MIN_ZETA = 1e-6
+"""Damping ratio under which a fixed-interface mode is taken as this: an undamped mode read
+exactly at its frequency would otherwise give an infinite transmissibility (a weight of 1e6
+times the static one, where 2 % damping gives 25)."""
+
 
 def interface_directions(cb: CraigBampton) -> NDArray[np.float64]:
     """Orthonormal directions ``R`` (n_b, n_x) of the boundary's rigid-body motion: the null
@@ -46,7 +51,8 @@ def base_drive_transmissibility(
     Parameters
     ----------
     cb : CraigBampton
-        The component; its modal damping ``zeta`` damps the resonances.
+        The component; its modal damping ``zeta`` damps the resonances (at least
+        :data:`MIN_ZETA`).
     recovery : Recovery
         On ``"a"``, ``"v"`` or ``"d"`` (the velocity and displacement of a unit acceleration
         are ``1 / (i w)`` and ``-1 / w^2`` of it).
@@ -78,7 +84,7 @@ def base_drive_transmissibility(
     Y_q, Y_b = Y[:, :n_i], Y[:, n_i:]
     drive = cb.M[:n_i, n_i:] @ R  # (n_i, n_x)
     rigid = (Y_b @ R).astype(complex)  # (n_r, n_x)
-    omega, zeta = cb.omega, cb.zeta
+    omega, zeta = cb.omega, np.maximum(cb.zeta, MIN_ZETA)
     w = 2 * np.pi * np.asarray(hz, dtype=np.float64)
     out = np.empty(w.size)
     for start in range(0, w.size, CHUNK):
