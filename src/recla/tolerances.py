@@ -187,8 +187,9 @@ still known to about ``2e-4`` of itself. On the real model, directions down to `
 carry real information (measured against an exact projection of the whole system)."""
 
 ENRICH_BEFORE_RESIDUAL_RTOL = 1e-8
-""":data:`ENRICH_RTOL` for the enrichment block of ``enriched-residual``, which the residual
-vectors are orthogonalised against after it. The package takes its modes as exactly
+""":data:`ENRICH_RTOL` for the enrichment block of ``enriched-residual`` on a package whose
+loads carry their residual forces, the residual vectors being orthogonalised against it after
+it. The package takes its modes as exactly
 orthonormal; their shapes at the component, through which the enrichment's cross terms are
 formed, are so only to about ``1e-13`` (Jacobi-scaled, on the real model). An enrichment
 direction of norm ``mu`` carries that inconsistency amplified by ``1 / mu``, and the residual
@@ -201,7 +202,10 @@ to 11 or 13 modes for the trust indicator's companion, it lost every residual ve
 ``1e-10`` (boundary forces 35-40 % off, the estimate 185 % against a true 0.19 %) and keeps them
 from ``1e-9``. ``1e-8`` sits inside that plateau (docs/accuracy.md, "The residual vectors
 forced"). ``enriched`` alone, with no block after its enrichment, keeps
-``ENRICH_RTOL``: at 57 modes on the real model it needs its directions down to ``1e-12``."""
+``ENRICH_RTOL``: at 57 modes on the real model it needs its directions down to ``1e-12``. So
+does ``enriched-residual`` on a package without the residual forces, whose residual vectors
+take no load: cut at ``1e-8``, its boundary forces there went from 0.33 to 0.57 of the floor
+and its trust estimates to 0.65 of the true error."""
 
 ENRICH_NOISE_FACTOR = 100.0
 """An enrichment direction must also exceed this multiple of the rounding level seen in the

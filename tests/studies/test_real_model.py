@@ -196,3 +196,34 @@ def test_a_vendors_own_package_keeps_its_residual_vectors_when_cut_for_the_compa
                                    rerun.responses)
         assert max(v for (_, g), v in errors.items() if g == "recovery/ifl") < 0.01
         assert max(v for (_, g), v in errors.items() if g == "recovery/ltm") < 1e-4
+
+
+def test_a_package_without_the_residual_forces_keeps_the_enrichment_it_had(cases):
+    """A package whose loads carry no residual forces (an older file, or a vendor who gives
+    the residual flexibility alone) leaves its residual vectors unforced. Its enrichment
+    block keeps directions down to ENRICH_RTOL: cut at ENRICH_BEFORE_RESIDUAL_RTOL, as for a
+    forced package, auto's boundary forces at 6 + 51 modes went from 0.33 to 0.57 of the
+    floor, and the trust estimate fell to 0.65 of the true error. Measured here: at most half
+    the floor, and every judged estimate at or above its true error."""
+    from recla.cla.package import without_residual_forces
+    from recla.reanalysis.trust import assess
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IndefinitePartWarning)
+        full = run_cla(cases.main, cases.original, residual=True)
+        changed = cases.changes["stiffness"]
+        rerun = run_cla(cases.main, changed)
+    package = without_residual_forces(truncated(full, 57, residual=True))
+    assert not package.has_residual_forces
+    floor = {(r.case, r.group): r.max_dev for r in compare(own_responses(package),
+                                                            full.responses)}
+    result = reanalyze(package, changed, method="auto")
+    assert not result.residual_forced
+    true = {(r.case, r.group): r.max_dev for r in compare(result.responses, rerun.responses)}
+    for key, value in true.items():
+        if key[1] == "recovery/ifl":
+            assert value <= floor[key] / 2, key
+    trust = assess(package, changed, result, rows="judged")
+    assert trust.rows
+    for row in trust.rows:
+        assert row.estimate >= true[(row.case, row.group)], row

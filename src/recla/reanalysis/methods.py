@@ -293,7 +293,11 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool) 
     N[:, e] = R_c.T @ (c.M + c.K / scale) @ E
     N[e, :] = N[:, e].T
     blocks = np.split(np.arange(n), np.cumsum(sizes)[:-1])
-    rtol = (ENRICH_BEFORE_RESIDUAL_RTOL, ENRICH_RTOL) if residual else (ENRICH_RTOL,)
+    # The enrichment is cut harder before residual vectors the loads force (the tolerance's
+    # notes); unforced ones keep the enrichment whole, as ``enriched`` does.
+    forced = residual and package.has_residual_forces
+    rtol = ((ENRICH_BEFORE_RESIDUAL_RTOL, ENRICH_RTOL) if forced
+            else (ENRICH_RTOL,) * len(sizes[1:]))
     T, kept = orthogonal_blocks((N + N.T) / 2, blocks, rtol=rtol)
     force = T[:n_p].T.copy()
     residual_force = None

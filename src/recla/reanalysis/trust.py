@@ -465,7 +465,8 @@ def assess(
             moved_units = {key: value * peaks[key] for key, value in moved.items()
                            if key in peaks}
             scale = tail_scale(moved_units, bands)
-            own_scale = group_tail_scale(moved_units, bands)
+            if best.residual_forced and coarse.residual_forced:
+                own_scale = group_tail_scale(moved_units, bands)
     trust_rows = []
     for (case, group), value in spread.items():
         truncation = moved.get((case, group), np.nan)
