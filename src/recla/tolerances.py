@@ -188,8 +188,8 @@ carry real information (measured against an exact projection of the whole system
 
 ENRICH_BEFORE_RESIDUAL_RTOL = 1e-8
 """:data:`ENRICH_RTOL` for the enrichment block of ``enriched-residual`` on a package whose
-loads carry their residual forces, the residual vectors being orthogonalised against it after
-it. The package takes its modes as exactly
+loads carry their residual forces (the residual vectors are orthogonalised against that
+block next). The package takes its modes as exactly
 orthonormal; their shapes at the component, through which the enrichment's cross terms are
 formed, are so only to about ``1e-13`` (Jacobi-scaled, on the real model). An enrichment
 direction of norm ``mu`` carries that inconsistency amplified by ``1 / mu``, and the residual

@@ -61,7 +61,7 @@ model says how its interior outputs see interface motion at each frequency, and 
 that isolates itself from high frequencies passes less of the load above ``f_max`` than of
 the band. The other groups (the CB coordinates, the main structure's outputs) keep the flat
 ratio. On the SC-LV model at 5 + 20 modes the spacecraft accelerations' ``rho`` falls from
-4.0-4.3 to 0.94-0.96 and auto's estimates from 4.8-8.5 to 2.0-4.1 times the true error
+4.0-4.3 to 0.94-0.96 and auto's estimates from 4.7-8.4 to 2.0-4.1 times the true error
 (docs/accuracy.md); at 5 + 8 modes, whose load above lies on the spacecraft's resonances, it
 falls from 5.7 to 5.1 only.
 
@@ -81,8 +81,9 @@ paper's beam at 5 + 8 modes the companion moved by 0.6-0.75 of what the band add
 ``enriched-residual`` at 6 + 51 modes, down to 0.70 of the true error), so the case's largest
 was used for every group. With the loads' residual forces it makes none optimistic, and the
 real model's verdict at 6 + 51 goes from "fair" to "good" (estimates 0.116 to 0.0038, true
-errors up to 2.6e-4; docs/accuracy.md). Without a residual (``B`` not formed) the tail is as
-before.
+errors up to 2.6e-4; docs/accuracy.md). So each group takes its own share only where both
+companions' residual vectors are forced (:attr:`recla.reanalysis.solve.Reanalysis.residual_forced`),
+and the case's largest otherwise. Without a residual (``B`` not formed) the tail is as before.
 """
 
 from __future__ import annotations
