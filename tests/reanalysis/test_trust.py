@@ -311,3 +311,28 @@ def test_the_tail_is_scaled_by_what_the_residual_left_of_the_band(beams):
         expected = own.get((row.case, row.group), share[row.case])
         np.testing.assert_allclose(row.tail, octave_tail(package)[(row.case, row.group)]
                                    * min(1.0, expected), rtol=1e-12)
+
+
+def test_unforced_companions_scale_every_group_by_the_case_s_largest_share(beams):
+    """Each verdict group's own tail share was measured with the residual vectors forced;
+    where the package has no residual forces, every group of a case takes the case's
+    largest share (docs/accuracy.md, "Each verdict group's own tail scale")."""
+    from recla.cla.package import without_residual_forces
+
+    complete, changed, _ = beams
+    package = without_residual_forces(truncated(complete, 13, residual=True))
+    result = reanalyze(package, changed, method="conversion")
+    best, coarse = companion_results(package, changed)
+    assert coarse is not None and not best.residual_forced and not coarse.residual_forced
+    judged = judged_groups(r.group for r in compare(coarse.responses, best.responses))
+    band = band_contribution(package, coarser_truncation(package))
+    share: dict[str, float] = {}
+    for r in compare(coarse.responses, best.responses, groups=judged):
+        y = best.responses[r.case].recovered[r.group.removeprefix("recovery/")]
+        value = r.max_dev * np.abs(y).max() / band[(r.case, r.group)]
+        share[r.case] = max(share.get(r.case, 0.0), value)
+    assert 0 < max(share.values()) < 1
+    tail = octave_tail(package)
+    for row in assess(package, changed, result).rows:
+        np.testing.assert_allclose(row.tail, tail[(row.case, row.group)]
+                                   * min(1.0, share[row.case]), rtol=1e-12)
