@@ -301,7 +301,7 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool) 
     T, kept = orthogonal_blocks((N + N.T) / 2, blocks, rtol=rtol)
     force = T[:n_p].T.copy()
     residual_force = None
-    if residual and package.has_residual_forces and kept[2]:
+    if forced and kept[2]:
         residual_force = T[n_p + n_i:].T @ V.T
     else:
         force[kept[0] + kept[1]:] = 0.0
