@@ -139,6 +139,11 @@ def test_a_quarter_of_the_load_above_the_modes_makes_the_verdict_poor():
     assert above.verdict == "poor" and above.estimate == fine.estimate
     assert "30 % of the load spectrum lies above the highest retained mode (9.8 Hz)" in (
         above.explain())
+    # The estimate is then what the package resolves, not a bound, and the line says so.
+    assert above.explain().startswith(
+        "poor: estimated error 1.1 % of the peak (recovery/atm of case 'c') from what the "
+        "package resolves, but 30 % ")
+    assert "the error can be larger; do not use these loads" in above.explain()
 
 
 def test_the_octave_tail_of_a_slow_load_is_a_third_of_the_top_octave(beams):

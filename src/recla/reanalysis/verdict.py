@@ -137,25 +137,27 @@ class Trust(Value):
             )
         where = f"{worst.group} of case {worst.case!r}"
         pct = f"{100 * self.estimate:.3g} %"
-        note = ""
+        advice = "do not use these loads; ask the vendor for more modes, residual flexibility "\
+            "or a re-run CLA"
         if self.load_above > LOAD_ABOVE_POOR:
-            note = (f"; poor whatever the estimate: {100 * self.load_above:.0f} % of the load "
-                    f"spectrum lies above the highest retained mode ({self.highest_hz:.4g} Hz),"
-                    " where no spacecraft-side quantity can see the response")
+            return (
+                f"poor: estimated error {pct} of the peak ({where}) from what the package "
+                f"resolves, but {100 * self.load_above:.0f} % of the load spectrum lies above "
+                f"the highest retained mode ({self.highest_hz:.4g} Hz), where no "
+                f"spacecraft-side quantity can see the response and the error can be larger; "
+                f"{advice}"
+            )
         if self.verdict == "good":
             return (
                 f"good: estimated error up to {pct} of the peak ({where}); the reanalysis can "
-                f"stand in for a re-run CLA at this level{note}"
+                "stand in for a re-run CLA at this level"
             )
         if self.verdict == "fair":
             return (
                 f"fair: estimated error up to {pct} of the peak ({where}); use it for trends "
-                f"and design choices, and confirm the final loads with a re-run CLA{note}"
+                "and design choices, and confirm the final loads with a re-run CLA"
             )
-        return (
-            f"poor: estimated error up to {pct} of the peak ({where}); do not use these "
-            f"loads; ask the vendor for more modes, residual flexibility or a re-run CLA{note}"
-        )
+        return f"poor: estimated error up to {pct} of the peak ({where}); {advice}"
 
 
 def judged_groups(groups: Iterable[str]) -> set[str]:
