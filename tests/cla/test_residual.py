@@ -4,7 +4,10 @@
 * ``residual-vectors`` and ``enriched`` equal a Galerkin projection of the *whole* changed
   system (vendor matrices) on their bases;
 * ``residual-guyan`` equals the paper's Eq. 34 written in flexibility form;
-* ``residual`` (Eq. 8) and its Guyan form coincide for a pure stiffness change.
+* ``residual`` (Eq. 8) and its Guyan form coincide for a pure stiffness change;
+* the residual vector of a load on a component modal coordinate lies in the span of the
+  retained modes and the unit vector on that coordinate (and its residual force follows from
+  the modal forces), on the beam and the SC-LV model.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from recla.cla.package import run_cla, truncated, without_residual_forces
 from recla.cla.residual import elastic_flexibility, residual_flexibility
 from recla.cms.craig_bampton import craig_bampton
 from recla.demos import beam
+from recla.demos.accuracy_cases import beam_cases, sclv_cases
 from recla.dynamics.modal import normal_modes
 from recla.errors import InputError
 from recla.reanalysis.solve import (
@@ -271,3 +275,45 @@ def test_eq8_warns_when_a_mass_reduction_makes_its_mass_indefinite(study):
         warnings.simplefilter("error")
         reduced = reduce_changed_system(package, lighter, "residual-vectors")
     assert la.eigvalsh(reduced.M).min() > 0
+
+
+def _q_load_coefficients(package) -> np.ndarray:
+    """``A`` (n_i, n_j + n_s) with ``X e_i = E e_i / k_i - [Phi, Psi] A[i]``."""
+    c = package.component
+    n_i, omega = c.n_modes, package.omega
+    rigid = omega == 0
+    phi = package.phi_component
+    A = np.zeros((n_i, omega.size + package.n_static))
+    A[:, np.flatnonzero(rigid)] = c.M[:, :n_i].T @ phi[:, rigid] / c.k_i[:, None]
+    A[:, np.flatnonzero(~rigid)] = phi[:n_i, ~rigid] / omega[~rigid] ** 2
+    A[:, omega.size:] = package.static_component[:n_i]
+    return A
+
+
+@pytest.mark.parametrize("model", ["beam", "sclv (small)"])
+def test_a_load_on_a_modal_coordinate_leaves_a_residual_in_the_modes_and_the_enrichment(model):
+    """A unit load on ``q_i`` alone deflects ``q_i`` by ``1 / k_i`` (``K_qb = 0``), and the
+    rigid-body modes have no q part, so its residual vector is
+    ``X e_i = E e_i / k_i - Phi_r (Phi_r,c^T M_c e_i) / k_i - sum_retained phi phi_qi / omega^2``
+    (less ``Psi Psi_qi^T`` for retained static modes): in the span of the modes and ``E``
+    (docs/accuracy.md, "The residual vectors' own basis"). At the component that is
+    ``G e_i``, and the residual force's q rows are ``-A [f_j; f_s]``: both from the package
+    alone, to the rounding of the all-mode sums."""
+    cases = beam_cases() if model == "beam" else sclv_cases("small")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        full = run_cla(cases.main, cases.original, residual=True)
+    c = cases.original
+    for n in cases.n_modes:
+        package = truncated(full, n, residual=True)
+        assert package.residual is not None and package.has_residual_forces
+        A = _q_load_coefficients(package)
+        expected = -np.hstack([package.phi_component, package.static_component]) @ A.T
+        expected[: c.n_modes] += np.diag(1 / c.k_i)
+        G_q = package.residual.flexibility[:, : c.n_modes]
+        np.testing.assert_allclose(G_q, expected, rtol=0, atol=1e-7 * np.abs(G_q).max())
+        for load in package.loads.values():
+            assert load.residual_force is not None
+            r_q = load.residual_force[: c.n_modes]
+            f = np.vstack([load.modal_force, load.static_force])
+            np.testing.assert_allclose(r_q, -A @ f, rtol=0, atol=1e-6 * np.abs(r_q).max())
