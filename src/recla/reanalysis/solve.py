@@ -48,6 +48,7 @@ from recla.dynamics.rigid import RoundedPart
 from recla.dynamics.superposition import superpose
 from recla.errors import InputError, NumericalError
 from recla.reanalysis.methods import METHODS, Galerkin, Method, chosen_method, for_changed
+from recla.reanalysis.spurious import SpuriousModeWarning, spurious_directions
 from recla.tolerances import (
     DAMPING_ON_STATIC_RTOL,
     DEPENDENT_RTOL,
@@ -60,6 +61,13 @@ DampingRule = Literal["modal", "projected"]
 """How the reduced changed system is damped (see :func:`reanalyze`)."""
 
 DAMPING_RULES: tuple[DampingRule, ...] = get_args(DampingRule)
+
+
+SPURIOUS_CHECKED: tuple[Method, ...] = ("residual-vectors", "enriched", "enriched-residual",
+                                        "auto")
+"""The methods whose bases are Galerkin projections of the system with more than the package's
+modes: the directions giving the original system a mode the package lacks are left out
+(:mod:`recla.reanalysis.spurious`)."""
 
 
 class IndefiniteMassWarning(UserWarning):
@@ -278,6 +286,17 @@ def reduce_changed_system(
     T_k = independent_directions(M_r, K_r)
     M_r, K_r, C_r = (T_k.T @ A @ T_k for A in (M_r, K_r, C_r))
     T = T @ T_k
+    if method in SPURIOUS_CHECKED:
+        P, hz = spurious_directions(package, g, T)
+        if hz.size:
+            warnings.warn(SpuriousModeWarning(
+                f"{method}: left out {hz.size} direction(s) of the basis in which the original "
+                f"system would have a mode below the package's highest "
+                f"({package.frequency_hz.max():.4g} Hz) that the package does not have "
+                f"({', '.join(f'{f:.4g}' for f in hz)} Hz): rounding, not structure "
+                "(recla.reanalysis.spurious)"), stacklevel=2)
+            M_r, K_r, C_r = (P.T @ A @ P for A in (M_r, K_r, C_r))
+            T = T @ P
     M_r, K_r, C_r = ((A + A.T) / 2 for A in (M_r, K_r, C_r))
     lam = la.eigvalsh(M_r)
     _require_mass(lam, method)  # what the independent directions leave of it

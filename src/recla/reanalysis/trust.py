@@ -117,6 +117,7 @@ from recla.reanalysis.solve import (
     ResidualVectorsDroppedWarning,
     reanalyze,
 )
+from recla.reanalysis.spurious import SpuriousModeWarning
 from recla.reanalysis.verdict import LOAD_ABOVE_POOR, MIN_ELASTIC, Trust, TrustRow, judged_groups
 from recla.results.compare import compare, response_groups
 from recla.values import Value
@@ -373,6 +374,7 @@ def _companion(
         # user's answer's.
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ResidualVectorsDroppedWarning)
+            warnings.simplefilter("ignore", SpuriousModeWarning)
             return reanalyze(package, changed, method=COMPANION, damping=damping, check=False,
                              basis=basis)
     except ReclaError as error:
