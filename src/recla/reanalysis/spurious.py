@@ -53,7 +53,8 @@ def spurious_directions(
     P : ndarray, shape (n_k, n_k - s)
         Orthonormal; ``T @ P`` leaves out the ``s`` spurious directions (the identity if none).
     hz : ndarray, shape (s,)
-        The spurious modes' frequencies (Hz), ascending.
+        The spurious directions' Rayleigh-quotient frequencies (Hz), ascending (a single
+        spurious mode's own frequency).
 
     Notes
     -----
@@ -93,6 +94,6 @@ def spurious_directions(
     W = la.lstsq(T, np.eye(T.shape[0])[:, own])[0]
     U = la.svd(Y.T @ S @ W)[0]
     Z = Y @ U[:, own.size:]
-    lam = la.eigvalsh(Z.T @ K0 @ Z, Z.T @ M0 @ Z)
     Q = la.qr(S @ Z)[0]
-    return Q[:, Z.shape[1]:], np.sqrt(np.maximum(lam, 0.0)) / (2 * np.pi)
+    lam = np.einsum("ij,ij->j", Z, K0 @ Z) / np.einsum("ij,ij->j", Z, M0 @ Z)
+    return Q[:, Z.shape[1]:], np.sort(np.sqrt(np.maximum(lam, 0.0))) / (2 * np.pi)
