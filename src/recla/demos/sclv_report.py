@@ -25,6 +25,7 @@ from recla.demos.study_report import (
 from recla.io.atomic import atomic_folder, write_json, write_text
 from recla.io.models import write_component, write_fe_component, write_main
 from recla.reanalysis.solve import IndefiniteMassWarning
+from recla.reanalysis.spurious import SpuriousModeWarning
 from recla.report.tables import table
 from recla.studies.study import Progress
 
@@ -135,7 +136,9 @@ def main(
     """``recla demo sclv -o DIR``: run, then write the files, tables and figures to ``DIR``.
 
     ``DIR`` is built in a temporary sibling folder and renamed into place when complete. Eq.
-    8's indefinite-mass warnings (one per affected reanalysis) are summed up in one line.
+    8's indefinite-mass warnings and the spurious-direction warnings
+    (:class:`~recla.reanalysis.spurious.SpuriousModeWarning`), one per affected reanalysis, are
+    each summed up in one line.
     With ``case_set``, also run the model's accuracy case set and write ``case_set.md``.
     """
     say = progress or (lambda message: None)
@@ -146,12 +149,16 @@ def main(
         if case_set:
             cases = case_set_text(sclv_cases(size), progress)
     indefinite = [w for w in caught if issubclass(w.category, IndefiniteMassWarning)]
+    spurious = [w for w in caught if issubclass(w.category, SpuriousModeWarning)]
     for w in caught:
-        if w not in indefinite:
+        if w not in indefinite and w not in spurious:
             warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     if indefinite:
         say(f"Eq. 8 (residual) had an indefinite reduced mass in {len(indefinite)} "
             "reanalyses: the change removes mass (docs/sclv-demo.md)")
+    if spurious:
+        say(f"{len(spurious)} reanalyses left out basis directions that gave the original "
+            "system a mode the package lacks: rounding (recla.reanalysis.spurious)")
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
     with atomic_folder(output) as folder:
