@@ -1,0 +1,196 @@
+"""What the reanalysis bases span, checked against the whole coupled system.
+
+Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/span_probe.py [--part ritz span]``
+(about a minute). It prints the figures of docs/accuracy.md, "The residual vectors' own
+basis":
+
+* ``ritz``: for the full SC-LV model and the real model at the case set's truncations, how
+  many of each basis's Ritz values of the *original* system fall below the system's own of
+  the same index (which a Galerkin projection never does), with the spurious-direction rule of
+  :mod:`recla.reanalysis.spurious` off and on. The figures depend on the machine's rounding
+  (the BLAS thread count among it): that is what they show.
+* ``span``: the real model's vendor-built packages at 6 + 10 and 6 + 24 modes (the README's
+  example and ``recla demo nastran``'s) with the 30 % stiffer outboard. The changed FE system
+  itself is projected on the raw columns ``[Phi, X]`` and ``[Phi, X, X_F]``, ``X`` being the
+  dropped modes' flexibility at the component from a dense eigensolution and ``X_F`` the same
+  at the loaded DOFs (a residual vector of each applied load). Each boundary-force error
+  (``ifl`` of ``toes_1``) is set beside ``auto``'s from the package, and the spectrum of
+  ``auto``'s error on its worst row.
+
+A probe, not a test: the whole-system projection needs the vendor's matrices.
+"""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+
+import numpy as np
+import scipy.linalg as la
+
+from recla.cla.coupling import couple, loaded_rows
+from recla.cla.package import ClaPackage, run_cla, truncated, without_residual_forces
+from recla.cms.component import CraigBampton
+from recla.cms.recovery import CaseResponse, case_response, rigid_part
+from recla.demos.accuracy_cases import ModelCases, real_cases, sclv_cases
+from recla.dynamics.integrate import solve_modal, static_response
+from recla.dynamics.modal import Modes, normal_modes
+from recla.dynamics.superposition import superpose
+from recla.reanalysis import solve
+from recla.reanalysis.methods import Method
+from recla.reanalysis.solve import (
+    independent_directions,
+    quasi_static_above,
+    reanalyze,
+    reduce_changed_system,
+)
+from recla.studies.accuracy import judged_deviations
+from recla.tolerances import QUASI_STATIC_FACTOR
+
+BASES: tuple[Method, ...] = ("residual-vectors", "enriched", "enriched-residual")
+GROUP = ("toes_1", "recovery/ifl")
+
+
+def below_exact(package: ClaPackage, component: CraigBampton, method: Method,
+                exact_hz: np.ndarray) -> tuple[int, float]:
+    """How many reduced frequencies of the original system fall below the exact ones of the
+    same index, and the lowest ratio."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        hz = reduce_changed_system(package, component, method).modes.frequency_hz
+    m = min(hz.size, exact_hz.size)
+    elastic = exact_hz[:m] > 1e-3
+    ratio = hz[:m][elastic] / exact_hz[:m][elastic]
+    bad = ratio < 1 - 1e-6
+    return int(bad.sum()), float(ratio[bad].min(initial=1.0))
+
+
+def ritz(cases: ModelCases) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        full = run_cla(cases.main, cases.original, residual=True)
+    rule = solve.SPURIOUS_CHECKED
+    for n in cases.n_modes:
+        package = truncated(full, n, residual=True)
+        for label, pkg in (("forced", package), ("unforced", without_residual_forces(package))):
+            cells = []
+            for method in BASES:
+                counts = []
+                for checked in ((), rule):
+                    solve.SPURIOUS_CHECKED = checked
+                    count, lowest = below_exact(pkg, cases.original, method, full.frequency_hz)
+                    counts.append(f"{count}" + (f" ({lowest:.3g})" if count else ""))
+                solve.SPURIOUS_CHECKED = rule
+                cells.append(f"{method} {counts[0]} -> {counts[1]}")
+            print(f"{cases.name} {n:3d} {label:8s} below the exact, rule off -> on: "
+                  + "; ".join(cells), flush=True)
+
+
+def dense(A: object) -> np.ndarray:
+    return np.asarray(A.todense()) if hasattr(A, "todense") else np.asarray(A)
+
+
+def whole_system(cases: ModelCases, changed: CraigBampton, B: np.ndarray,
+                 cutoff_hz: float) -> dict[str, CaseResponse]:
+    """The changed FE system projected on the columns ``B`` (every system DOF) and solved for
+    every load case, 2 % modal damping and the reanalysis' quasi-static rule above
+    ``cutoff_hz``."""
+    main = cases.main
+    system = couple(changed, main)
+    M, K = dense(system.M), dense(system.K)
+    M_r, K_r = B.T @ M @ B, B.T @ K @ B
+    T = independent_directions(M_r, K_r)
+    M_r, K_r = T.T @ M_r @ T, T.T @ K_r @ T
+    modes: Modes = quasi_static_above(normal_modes((M_r + M_r.T) / 2, (K_r + K_r.T) / 2),
+                                      cutoff_hz)
+    Phi, Psi = B @ T @ modes.Phi, B @ T @ modes.Psi
+    n_c, rows_o = system.n_c, system.main_to_system[main.outputs]
+    rigid = modes.omega == 0
+    out = {}
+    for name, case in main.loads.items():
+        rows = loaded_rows(system, case)
+        dt = float(case.time[1] - case.time[0])
+        Q = solve_modal(modes.omega, np.full(modes.omega.size, main.zeta),
+                        Phi[rows].T @ case.force, dt, initial=case.initial, rigid=rigid)
+        Q_s = static_response(Psi[rows].T @ case.force, dt)
+        out[name] = case_response(
+            changed, case.time, superpose(Q, Q_s, Phi[:n_c], Psi[:n_c]),
+            superpose(Q, Q_s, Phi[rows_o], Psi[rows_o]),
+            rigid_part(changed, Q.rows(rigid), Phi[:n_c][:, rigid], Phi[rows_o][:, rigid]))
+    return out
+
+
+def span(cases: ModelCases) -> None:
+    changed = cases.changes["stiffness"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        system = couple(cases.original, cases.main)
+        modes = normal_modes(system.M, system.K, rounding=system.rounding)
+        rerun = run_cla(cases.main, changed)
+    n_c = system.n_c
+    loaded = sorted({int(r) for c in cases.main.loads.values() for r in loaded_rows(system, c)})
+    for n in (16, 30):
+        dropped = np.arange(modes.omega.size) >= n
+        phi_d = modes.Phi[:, dropped]
+        G = (phi_d / modes.omega[dropped] ** 2) @ phi_d.T  # every DOF, no cancellation
+        if modes.Psi.shape[1]:
+            G += modes.Psi @ modes.Psi.T
+        X, X_F = G[:, :n_c], G[:, loaded]
+        g, U = la.eigh(X[:n_c])
+        keep = g > 1e-9 * np.abs(g).max()
+        X_cut = X @ U[:, keep]
+        cutoff = QUASI_STATIC_FACTOR * max(float(changed.frequency_hz.max()),
+                                           float(modes.frequency_hz[n - 1]))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            package = run_cla(cases.main, cases.original, n_modes=n, residual=True)
+            auto = reanalyze(package, changed, method="auto").responses
+        rows = {
+            "auto from the package": auto,
+            f"[Phi, X], all {X.shape[1]}": None,
+            f"[Phi, X], G above 1e-9 ({int(keep.sum())})": None,
+            "[Phi, X, X_F], all": None,
+            "[Phi, X, X_F], above 1e-9": None,
+        }
+        columns = [None, np.hstack([modes.Phi[:, :n], X]), np.hstack([modes.Phi[:, :n], X_cut]),
+                   np.hstack([modes.Phi[:, :n], X, X_F]),
+                   np.hstack([modes.Phi[:, :n], X_cut, X_F])]
+        print(f"6 + {n - 6} modes, {len(loaded)} loaded DOFs: ifl of toes_1 against the re-run")
+        for (label, responses), B in zip(rows.items(), columns, strict=True):
+            if B is not None:
+                responses = whole_system(cases, changed, B, cutoff)
+            error = judged_deviations(responses, rerun.responses)[GROUP]
+            print(f"  {label:34s} {100 * error:.3g} %", flush=True)
+        spectrum(auto, rerun.responses, float(package.frequency_hz.max()))
+
+
+def spectrum(result: dict[str, CaseResponse], reference: dict[str, CaseResponse],
+             f_max: float) -> None:
+    """Where in frequency ``result``'s error on its worst ``ifl`` row of ``toes_1`` lies."""
+    y = result["toes_1"].recovered["ifl"]
+    z = reference["toes_1"].recovered["ifl"]
+    e = y - z
+    peak = np.abs(z).max()
+    row = int(np.argmax(np.abs(e).max(axis=1)))
+    t = result["toes_1"].time
+    power = np.abs(np.fft.rfft(e[row])) ** 2
+    hz = np.fft.rfftfreq(e.shape[1], float(t[1] - t[0]))
+    below5, above = power[hz < 5].sum() / power.sum(), power[hz > f_max].sum() / power.sum()
+    print(f"  auto's error, row {row}: {100 * np.abs(e[row]).max() / peak:.3g} % of the peak "
+          f"at {t[np.argmax(np.abs(e[row]))]:.3g} s, {100 * e[row, -1] / peak:.3g} % at the "
+          f"last sample; energy below 5 Hz {below5:.3f}, above {f_max:.4g} Hz {above:.3f}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--part", nargs="+", choices=["ritz", "span"], default=["ritz", "span"])
+    args = parser.parse_args()
+    if "ritz" in args.part:
+        ritz(sclv_cases())
+        ritz(real_cases())
+    if "span" in args.part:
+        span(real_cases(load_cases=(0, 1)))
+
+
+if __name__ == "__main__":
+    main()
