@@ -7,6 +7,11 @@ same code and data give the same numbers. The real model needs pyyeti (``pip ins
 (:func:`recla.demos.accuracy_cases.real_cases`). The full set takes about 2 minutes on
 2 cores (the SC-LV model dominates).
 
+``--refine 10 --interpolation cubic`` runs the models on every load case sampled ten times
+finer through a cubic spline through its samples (:mod:`recla.studies.resample`); with
+``--interpolation linear`` the same force sampled finer. docs/accuracy.md, "The loads'
+kinks", gives the real model's counts both ways (about 80 s for it at ten times).
+
 Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
 178 x 178 ``eigh`` 30 times slower here.
 """
@@ -25,6 +30,7 @@ from recla.demos.accuracy_report import report
 from recla.io.atomic import write_json
 from recla.reanalysis.solve import IndefiniteMassWarning
 from recla.studies.accuracy import CaseRow, run_cases
+from recla.studies.resample import INTERPOLATIONS, with_loads_resampled
 
 MODELS = {"beam": beam_cases, "sclv": sclv_cases, "real": real_cases}
 
@@ -33,11 +39,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--models", nargs="+", choices=list(MODELS), default=list(MODELS))
     parser.add_argument("--json", type=Path, help="also write every row here")
+    parser.add_argument("--refine", type=int, default=1,
+                        help="sample every load case this many times finer (default 1)")
+    parser.add_argument("--interpolation", choices=INTERPOLATIONS, default="linear",
+                        help="between the original samples, with --refine (default linear)")
     args = parser.parse_args()
     start = time.perf_counter()
     everything: list[CaseRow] = []
     for name in args.models:
         model = MODELS[name]()
+        if args.refine > 1:
+            model = model.with_(main=with_loads_resampled(model.main, args.refine,
+                                                          args.interpolation))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", IndefiniteMassWarning)  # Eq. 8, expected
             rows = run_cases(model, progress=lambda m: print(
