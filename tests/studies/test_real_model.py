@@ -158,7 +158,9 @@ def test_auto_is_within_half_the_floor_on_element_forces(rows):
 
 def test_auto_is_never_above_the_floor_but_on_the_net_interface_loads(rows):
     """auto is below the floor in every group but ``ifl_net``, whose floor is the net loads'
-    4e-5 (they are the outboard's rigid-body inertia): there it errs 1-2 times that."""
+    4e-5 (they are the outboard's rigid-body inertia): there it errs up to 5 times that, the
+    piecewise-linear loads' kinks ringing modes far above their 250 Hz Nyquist frequency
+    differently in the re-run and in the reduced model (tests/studies/test_resample.py)."""
     for r in rows:
         if r.group == "recovery/ifl_net":
             assert r.error["enriched-residual"] < 1e-3  # the trust indicator's resolution
