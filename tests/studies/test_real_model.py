@@ -229,3 +229,39 @@ def test_a_package_without_the_residual_forces_keeps_the_enrichment_it_had(cases
     assert trust.rows
     for row in trust.rows:
         assert row.estimate >= true[(row.case, row.group)], row
+
+
+@pytest.mark.parametrize("n_modes", [16, 21, 30])
+def test_the_vendors_residual_vectors_are_the_dropped_modes_direction_by_direction(
+    cases, n_modes
+):
+    """The vendor's residual vectors (one static solve) against the sum over the dropped
+    modes of the dense eigensolution, in each direction of ``G`` the package keeps: at the
+    outputs each to 1e-5 of its own size (3e-6 at most, in the directions of the smallest
+    ``G``), and the loads' residual forces as the basis takes them to 1e-8 (2.5e-9 at most).
+    Formed as ``G_e E - sum_retained phi phi^T E / omega^2``, a difference of terms far
+    larger than ``G`` in those directions, they erred by up to 2.8e-4 and 2.3e-7, which cost
+    auto 0.18 % of the boundary forces' peak on the README's vendor package (16 modes). With
+    the retained modes projected out of the load and the answer
+    (:func:`recla.cla.residual.residual_vectors`), that case errs 7e-6 on smooth loads
+    (docs/accuracy.md, "The vendor's residual vectors")."""
+    main = cases.main.with_(loads={k: cases.main.loads[k] for k in ("toes_1", "toes_2")})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IndefinitePartWarning)
+        vendor = run_cla(main, cases.original, n_modes=n_modes, residual=True)
+        summed = truncated(run_cla(main, cases.original, residual=True), n_modes, residual=True)
+    assert vendor.residual is not None and summed.residual is not None
+    g, U = la.eigh(vendor.residual.flexibility)
+    kept = U[:, g > 1e-9 * g.max()]  # what the vendor kept: above its noise cut
+    assert kept.shape[1] >= 25
+    for name in ("flexibility", "outputs"):
+        a = getattr(vendor.residual, name) @ kept
+        b = getattr(summed.residual, name) @ kept
+        err = np.abs(a - b).max(axis=0) / np.abs(b).max(axis=0)
+        assert err.max() < 1e-5, (name, err.max())
+    # A residual force reaches the basis as V^T (X^T F), V = U / sqrt(g): judge it there
+    V = kept / np.sqrt(g[g > 1e-9 * g.max()])
+    for case, load in vendor.loads.items():
+        a, b = V.T @ load.residual_force, V.T @ summed.loads[case].residual_force
+        err = np.abs(a - b).max() / np.abs(b).max()
+        assert err < 1e-8, (case, err)

@@ -39,6 +39,24 @@ where ``G_s`` is the flexibility of the structure supported on a statically dete
 ``n_r`` DOFs (any set where ``Phi_r`` is non-singular: chosen by pivoted QR). ``G_s`` is one
 sparse LU of the supported stiffness. This is the classical inertia-relief flexibility
 (Nastran's SUPORT with inertia relief), and it equals the modal sum above exactly.
+
+Without the cancellation
+------------------------
+``G_e E - sum_retained phi phi^T E / omega^2`` subtracts from each static response the
+retained modes' share, which is most of it: in the directions of small ``G`` the two terms
+agree to many digits, and what is left is the static solve's rounding. On the real model
+(pyyeti's outboard on its inboard, 16 modes) the residual vectors so formed erred by up to
+2.8e-4 of themselves at the outputs, and ``auto`` lost 0.18 % of the boundary forces' peak to
+it. With ``P = I - Phi_j Phi_j^T M`` (``Phi_j`` the retained elastic modes, mass-normalised)
+and ``G_e M phi = phi / omega^2`` for an elastic mode::
+
+    P G_e P^T E = G_e E - Phi_j Omega_j^-2 Phi_j^T E
+
+exactly, so :func:`residual_vectors` forms the left side instead: the load less its
+retained-mode part is solved for, and the retained-mode part of the answer, where the
+rounding of the solve is largest, is removed. Then every direction kept agrees with the sum
+over the dropped modes to 3e-6 of itself (``tests/studies/test_real_model.py``). The retained
+static modes' part ``Psi Psi^T E`` (no mass to project with) is subtracted as before.
 """
 
 from __future__ import annotations
@@ -120,6 +138,30 @@ def elastic_flexibility(
     -------
     ndarray, shape (n, m)
         ``A G_s A^T E`` (module notes), mass-orthogonal to the rigid-body modes.
+    """
+    E = np.zeros((K.shape[0], columns.size))
+    E[columns, np.arange(columns.size)] = 1.0
+    return elastic_response(M, K, Phi_r, E)
+
+
+def elastic_response(
+    M: Matrix, K: Matrix, Phi_r: NDArray[np.float64], F: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The inertia-relief elastic response ``G_e F`` to the loads ``F`` (n, m).
+
+    Parameters
+    ----------
+    M, K : ndarray or csr_array, shape (n, n)
+        The system's mass and stiffness.
+    Phi_r : ndarray, shape (n, n_r)
+        Its mass-normalised rigid-body modes (``n_r`` may be 0).
+    F : ndarray, shape (n, m)
+        Load columns.
+
+    Returns
+    -------
+    ndarray, shape (n, m)
+        ``A G_s A^T F`` (module notes), mass-orthogonal to the rigid-body modes.
 
     Notes
     -----
@@ -133,9 +175,7 @@ def elastic_flexibility(
     supported solve takes by the Woodbury identity (one sparse LU of ``K_ff`` as before).
     """
     n = K.shape[0]
-    E = np.zeros((n, columns.size))
-    E[columns, np.arange(columns.size)] = 1.0
-    Y = E - M @ (Phi_r @ Phi_r[columns].T)
+    Y = F - M @ (Phi_r @ (Phi_r.T @ F))
     fixed = support_dofs(Phi_r) if Phi_r.shape[1] else np.zeros(0, dtype=np.int64)
     free = np.setdiff1d(np.arange(n), fixed)
     K_ff = sp.csc_array(sp.csr_array(K)[free][:, free])
@@ -146,7 +186,7 @@ def elastic_flexibility(
             "is singular beyond its rigid-body modes (a mechanism?)", model="system",
             dataset="/K",
         ) from None
-    X = np.zeros((n, columns.size))
+    X = np.zeros((n, F.shape[1]))
     X[free] = _deflated_solve(solve, K, M, Phi_r, free, Y[free])
     return X - Phi_r @ (Phi_r.T @ (M @ X))
 
@@ -191,23 +231,26 @@ def residual_vectors(
     Returns
     -------
     X : ndarray, shape (n, n_c)
-        ``X = (G_e - retained part) E_c`` (module notes), on the range of ``G = X[c]`` above
-        the noise of ``G_e`` (:data:`~recla.tolerances.NOISE_RTOL`).
+        ``X = (G_e - retained part) E_c``, formed as ``P G_e P^T E_c`` (module notes,
+        "Without the cancellation"), on the range of ``G = X[c]`` above the noise of
+        ``G_e`` (:data:`~recla.tolerances.NOISE_RTOL`).
     G : ndarray, shape (n_c, n_c)
         ``X[c]``, formed from its eigen-decomposition (exactly symmetric).
     """
     rigid = modes.omega == 0.0
-    Phi_r = modes.Phi[:, rigid]
-    X_e = elastic_flexibility(M, K, Phi_r, component_rows)
-    Phi_el, omega_el = modes.Phi[:, ~rigid], modes.omega[~rigid]
-    retained = (Phi_el / omega_el**2) @ Phi_el[component_rows].T
-    retained += modes.Psi @ modes.Psi[component_rows].T
-    X = X_e - retained
+    Phi_r, Phi_j = modes.Phi[:, rigid], modes.Phi[:, ~rigid]
+    n = K.shape[0]
+    E = np.zeros((n, component_rows.size))
+    E[component_rows, np.arange(component_rows.size)] = 1.0
+    # P G_e P^T E with P = I - Phi_j Phi_j^T M (module notes, "Without the cancellation")
+    X = elastic_response(M, K, Phi_r, E - M @ (Phi_j @ Phi_j[component_rows].T))
+    X = X - Phi_j @ (Phi_j.T @ (M @ X)) - modes.Psi @ modes.Psi[component_rows].T
     if not np.all(np.isfinite(X)):
         raise NumericalError("gives a non-finite flexibility", model="system", dataset="/K")
     G = X[component_rows]
     g, U = la.eigh((G + G.T) / 2)
-    G_e = X_e[component_rows]
+    c = component_rows
+    G_e = G + (Phi_j[c] / modes.omega[~rigid] ** 2) @ Phi_j[c].T + modes.Psi[c] @ modes.Psi[c].T
     scale = max(float(np.abs(la.eigvalsh((G_e + G_e.T) / 2)).max(initial=0.0)), 1e-300)
     keep = g > NOISE_RTOL * scale
     U_r = U[:, keep]
