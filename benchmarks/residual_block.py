@@ -93,18 +93,20 @@ class Watch:
         library_blocks, library_block = self.library
 
         def block(N: np.ndarray, T: np.ndarray, gram: np.ndarray, cols: np.ndarray,
-                  floor: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-            columns, mu = library_block(N, T, gram, cols, floor)
+                  floor: float = 0.0, rtol: float | None = None
+                  ) -> tuple[np.ndarray, np.ndarray]:
+            columns, mu = library_block(N, T, gram, cols, floor, rtol)
             k = columns.shape[1]
             self.blocks.append(Block(cols.size, k, max(0.0, -float(mu[0])),
                                      float(mu[-k]) if k else np.nan,
                                      float(mu[-k - 1]) if k < mu.size else np.nan))
             return columns, mu
 
-        def blocks(N: np.ndarray, raw: Sequence[np.ndarray]) -> Any:
+        def blocks(N: np.ndarray, raw: Sequence[np.ndarray],
+                   rtol: Sequence[float] | None = None) -> Any:
             self.blocks = []
             whole = scaled_noise(N)
-            result = library_blocks(N, raw, whole if self.floor else 0.0)
+            result = library_blocks(N, raw, whole if self.floor else 0.0, rtol)
             if len(raw) == 3:
                 self.calls.append(Call(whole, tuple(self.blocks)))
             return result
