@@ -139,9 +139,14 @@ def elastic_flexibility(
     ndarray, shape (n, m)
         ``A G_s A^T E`` (module notes), mass-orthogonal to the rigid-body modes.
     """
-    E = np.zeros((K.shape[0], columns.size))
-    E[columns, np.arange(columns.size)] = 1.0
-    return elastic_response(M, K, Phi_r, E)
+    return elastic_response(M, K, Phi_r, _unit_columns(K.shape[0], columns))
+
+
+def _unit_columns(n: int, rows: NDArray[np.int64]) -> NDArray[np.float64]:
+    """``E`` (n, m): a unit load on each of ``rows``."""
+    E = np.zeros((n, rows.size))
+    E[rows, np.arange(rows.size)] = 1.0
+    return E
 
 
 def elastic_response(
@@ -239,9 +244,7 @@ def residual_vectors(
     """
     rigid = modes.omega == 0.0
     Phi_r, Phi_j = modes.Phi[:, rigid], modes.Phi[:, ~rigid]
-    n = K.shape[0]
-    E = np.zeros((n, component_rows.size))
-    E[component_rows, np.arange(component_rows.size)] = 1.0
+    E = _unit_columns(K.shape[0], component_rows)
     # P G_e P^T E with P = I - Phi_j Phi_j^T M (module notes, "Without the cancellation")
     X = elastic_response(M, K, Phi_r, E - M @ (Phi_j @ Phi_j[component_rows].T))
     X = X - Phi_j @ (Phi_j.T @ (M @ X)) - modes.Psi @ modes.Psi[component_rows].T
