@@ -10,7 +10,7 @@ same code and data give the same numbers. The real model needs pyyeti (``pip ins
 ``--refine 10 --interpolation cubic`` runs the models on every load case sampled ten times
 finer through a cubic spline through its samples (:mod:`recla.studies.resample`); with
 ``--interpolation linear`` the same force sampled finer. docs/accuracy.md, "The loads'
-kinks", gives the real model's counts both ways (about 80 s for it at ten times).
+kinks", gives the real model's counts both ways (80-105 s for it at ten times).
 
 Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
 178 x 178 ``eigh`` 30 times slower here.

@@ -1,8 +1,8 @@
 """What the reanalysis bases span, checked against the whole coupled system.
 
-Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/span_probe.py [--part ritz span]``
-(about a minute). It prints the figures of docs/accuracy.md, "The residual vectors' own
-basis":
+Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/span_probe.py [--part ritz span kinks
+vendor]`` (about a minute). It prints the figures of docs/accuracy.md, "The residual vectors'
+own basis", "The loads' kinks" and "The vendor's residual vectors":
 
 * ``ritz``: for the full SC-LV model and the real model at the case set's truncations, how
   many of each basis's Ritz values of the *original* system fall below the system's own of
@@ -16,6 +16,14 @@ basis":
   at the loaded DOFs (a residual vector of each applied load). Each boundary-force error
   (``ifl`` of ``toes_1``) is set beside ``auto``'s from the package, and the spectrum of
   ``auto``'s error on its worst row.
+
+* ``kinks``: the roll moment ``Mx`` of ``ifl_net`` on ``toes_1`` (the original system, every
+  mode) split by mode, and the part of it the 21-mode CLA drops against that part's
+  quasi-static response: docs/accuracy.md, "The loads' kinks".
+* ``vendor``: ``auto`` from the vendor-built package (``run_cla --modes N
+  --residual-flexibility``) and from the package summed from the dropped modes, on the loads
+  as given and held on a cubic spline ten times finer, with the vendor's residual vectors
+  against the sum direction by direction: docs/accuracy.md, "The vendor's residual vectors".
 
 A probe, not a test: the whole-system projection needs the vendor's matrices.
 """
@@ -45,6 +53,7 @@ from recla.reanalysis.solve import (
     reduce_changed_system,
 )
 from recla.studies.accuracy import judged_deviations
+from recla.studies.resample import with_loads_resampled
 from recla.tolerances import QUASI_STATIC_FACTOR
 
 BASES: tuple[Method, ...] = ("residual-vectors", "enriched", "enriched-residual")
@@ -181,15 +190,75 @@ def spectrum(result: dict[str, CaseResponse], reference: dict[str, CaseResponse]
           f"last sample; energy below 5 Hz {below5:.3f}, above {f_max:.4g} Hz {above:.3f}")
 
 
+def kinks(cases: ModelCases) -> None:
+    system = couple(cases.original, cases.main)
+    modes = normal_modes(system.M, system.K, rounding=system.rounding)
+    case = cases.main.loads["toes_1"]
+    net = cases.original.recovery["ifl_net"]
+    assert net.matrix_a is not None and net.matrix_d is not None
+    f = modes.Phi[loaded_rows(system, case)].T @ case.force
+    Q = solve_modal(modes.omega, np.full(modes.omega.size, cases.main.zeta), f, case.dt,
+                    initial=case.initial, rigid=modes.omega == 0)
+    Phi_c = modes.Phi[: system.n_c]
+    a, d = (net.matrix_a @ Phi_c)[3], (net.matrix_d @ Phi_c)[3]  # Mx, per mode
+    Mx = a[:, None] * Q.a + d[:, None] * Q.d
+    share = np.abs(Mx).max(axis=1)
+    elastic = np.flatnonzero(modes.omega > 0)
+    top = elastic[np.argsort(-share[elastic])[:5]]
+    print(f"Mx of ifl_net, toes_1: peak {np.abs(Mx.sum(0)).max():.3g} N mm; rigid-body modes up "
+          f"to {share[modes.omega == 0].max():.3g} each; largest elastic: "
+          + ", ".join(f"{modes.frequency_hz[k]:.4g} Hz {share[k]:.3g}" for k in top))
+    dropped = np.arange(modes.omega.size) >= 21
+    h = case.dt
+    f_dd = np.gradient(np.gradient(f, h, axis=1), h, axis=1)
+    w2 = modes.omega[dropped, None] ** 2
+    quasi = (a[dropped, None] * f_dd[dropped] + d[dropped, None] * f[dropped]) / w2
+    print(f"  the modes a 21-mode CLA drops: {np.abs(Mx[dropped].sum(0)).max():.3g} N mm, their "
+          f"quasi-static part {np.abs(quasi.sum(0)).max():.3g}; the loads' Nyquist frequency "
+          f"{0.5 / h:.4g} Hz, the highest mode {modes.frequency_hz.max():.4g} Hz")
+
+
+def vendor(cases: ModelCases) -> None:
+    changed = cases.changes["stiffness"]
+    for label, main in (("as given", cases.main),
+                        ("cubic x10", with_loads_resampled(cases.main, 10, "cubic"))):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            rerun = run_cla(main, changed).responses
+            full = run_cla(main, cases.original, residual=True)
+            for n in (16, 21, 30, 57):
+                packages = {"vendor": run_cla(main, cases.original, n_modes=n, residual=True),
+                            "summed": truncated(full, n, residual=True)}
+                cells = []
+                for name, package in packages.items():
+                    error = judged_deviations(
+                        reanalyze(package, changed, method="auto").responses, rerun)
+                    cells.append(f"{name} {100 * error[GROUP]:.2g} %")
+                v, s = (p.residual for p in packages.values())
+                assert v is not None and s is not None
+                g, U = la.eigh(v.flexibility)
+                kept = U[:, g > 1e-9 * g.max()]
+                a, b = v.outputs @ kept, s.outputs @ kept
+                worst = float((np.abs(a - b).max(0) / np.abs(b).max(0)).max())
+                print(f"{label:9s} 6 + {n - 6}: auto's ifl of toes_1 from the "
+                      + ", ".join(cells) + f"; the vendor's residual vectors at the outputs "
+                      f"against the sum, worst kept direction {worst:.2g}", flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--part", nargs="+", choices=["ritz", "span"], default=["ritz", "span"])
+    parts = ["ritz", "span", "kinks", "vendor"]
+    parser.add_argument("--part", nargs="+", choices=parts, default=parts)
     args = parser.parse_args()
     if "ritz" in args.part:
         ritz(sclv_cases())
         ritz(real_cases())
     if "span" in args.part:
         span(real_cases(load_cases=(0, 1)))
+    if "kinks" in args.part:
+        kinks(real_cases(load_cases=(0, 1)))
+    if "vendor" in args.part:
+        vendor(real_cases(load_cases=(0, 1)))
 
 
 if __name__ == "__main__":

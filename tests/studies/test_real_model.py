@@ -240,7 +240,8 @@ def test_the_vendors_residual_vectors_are_the_dropped_modes_direction_by_directi
     outputs each to 1e-5 of its own size (3e-6 at most, in the directions of the smallest
     ``G``), and the loads' residual forces as the basis takes them to 1e-8 (2.5e-9 at most).
     Formed as ``G_e E - sum_retained phi phi^T E / omega^2``, a difference of terms far
-    larger than ``G`` in those directions, they erred by up to 2.8e-4 and 2.3e-7, which cost
+    larger than ``G`` in those directions, they erred by up to 6e-3 (at the component; 4.5e-5
+    at the outputs) and 2.3e-7, which cost
     auto 0.18 % of the boundary forces' peak on the README's vendor package (16 modes). With
     the retained modes projected out of the load and the answer
     (:func:`recla.cla.residual.residual_vectors`), that case errs 7e-6 on smooth loads

@@ -45,10 +45,11 @@ Without the cancellation
 ``G_e E - sum_retained phi phi^T E / omega^2`` subtracts from each static response the
 retained modes' share, which is most of it: in the directions of small ``G`` the two terms
 agree to many digits, and what is left is the static solve's rounding. On the real model
-(pyyeti's outboard on its inboard, 16 modes) the residual vectors so formed erred by up to
-2.8e-4 of themselves at the outputs, and ``auto`` lost 0.18 % of the boundary forces' peak to
-it. With ``P = I - Phi_j Phi_j^T M`` (``Phi_j`` the retained elastic modes, mass-normalised)
-and ``G_e M phi = phi / omega^2`` for an elastic mode::
+(pyyeti's outboard on its inboard, 16-30 modes) the residual vectors so formed erred, in
+their weakest kept direction, by up to 6e-3 of themselves at the component and 4.5e-5 at the
+outputs, and ``auto`` lost 0.18 % of the boundary forces' peak to it at 16 modes. With
+``P = I - Phi_j Phi_j^T M`` (``Phi_j`` the retained elastic modes, mass-normalised) and
+``G_e M phi = phi / omega^2`` for an elastic mode::
 
     P G_e P^T E = G_e E - Phi_j Omega_j^-2 Phi_j^T E
 
