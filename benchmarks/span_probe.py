@@ -1,7 +1,7 @@
 """What the reanalysis bases span, checked against the whole coupled system.
 
 Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/span_probe.py [--part ritz span kinks
-vendor]`` (about a minute). It prints the figures of docs/accuracy.md, "The residual vectors'
+vendor smooth]`` (about a minute). It prints the figures of docs/accuracy.md, "The residual vectors'
 own basis", "The loads' kinks" and "The vendor's residual vectors":
 
 * ``ritz``: for the full SC-LV model and the real model at the case set's truncations, how
@@ -25,6 +25,10 @@ own basis", "The loads' kinks" and "The vendor's residual vectors":
   as given and held on a cubic spline ten times finer, with the vendor's residual vectors
   against the sum direction by direction: docs/accuracy.md, "The vendor's residual vectors".
 
+* ``smooth``: every answer on the loads as given against the all-mode re-run on the loads held
+  on a cubic spline ten times finer (the smooth force the samples stand for), beside the
+  vendor's own all-mode re-run on the loads as given: docs/accuracy.md, "The loads' kinks".
+
 A probe, not a test: the whole-system projection needs the vendor's matrices.
 """
 
@@ -43,6 +47,7 @@ from recla.cms.recovery import CaseResponse, case_response, rigid_part
 from recla.demos.accuracy_cases import ModelCases, real_cases, sclv_cases
 from recla.dynamics.integrate import solve_modal, static_response
 from recla.dynamics.modal import Modes, normal_modes
+from recla.dynamics.response import Response
 from recla.dynamics.superposition import superpose
 from recla.reanalysis import solve
 from recla.reanalysis.methods import Method
@@ -52,7 +57,7 @@ from recla.reanalysis.solve import (
     reanalyze,
     reduce_changed_system,
 )
-from recla.studies.accuracy import judged_deviations
+from recla.studies.accuracy import judged_deviations, own_responses
 from recla.studies.resample import with_loads_resampled
 from recla.tolerances import QUASI_STATIC_FACTOR
 
@@ -245,9 +250,55 @@ def vendor(cases: ModelCases) -> None:
                       f"against the sum, worst kept direction {worst:.2g}", flush=True)
 
 
+def every(responses: dict[str, CaseResponse], r: int) -> dict[str, CaseResponse]:
+    """Every ``r``-th sample of each case's responses (the rigid-body share left out)."""
+    def rows(x: Response) -> Response:
+        return Response(d=x.d[..., ::r], v=x.v[..., ::r], a=x.a[..., ::r])
+    return {name: CaseResponse(time=c.time[::r], component=rows(c.component),
+                               outputs=rows(c.outputs),
+                               recovered={k: v[..., ::r] for k, v in c.recovered.items()},
+                               absent=c.absent)
+            for name, c in responses.items()}
+
+
+def smooth(cases: ModelCases, r: int = 10) -> None:
+    groups = ("recovery/ifl", "recovery/ifl_net", "recovery/atm", "recovery/ltm")
+    spline = with_loads_resampled(cases.main, r, "cubic")
+    quasi_static = solve.quasi_static_above
+
+    def line(label: str, result: dict[str, CaseResponse], truth: dict[str, CaseResponse]) -> None:
+        error = judged_deviations(result, truth)
+        print(f"  {label:46s} " + "  ".join(
+            f"{g.split('/')[-1]} {max(v for (_, h), v in error.items() if h == g):.2g}"
+            for g in groups), flush=True)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        full = run_cla(cases.main, cases.original, residual=True)
+        for change in ("stiffness", "mass"):
+            changed = cases.changes[change]
+            truth = every(dict(run_cla(spline, changed).responses), r)
+            rerun = run_cla(cases.main, changed)
+            print(f"{change}: against the all-mode re-run on the cubic spline, {r} x")
+            line("the all-mode re-run, loads as given", dict(rerun.responses), truth)
+            for n in (21, 57):
+                package = truncated(full, n, residual=True)
+                line(f"{n}: the same-truncation re-run",
+                     dict(own_responses(truncated(rerun, n))), truth)
+                for method in ("auto", "conversion"):
+                    line(f"{n}: {method}",
+                         dict(reanalyze(package, changed, method=method).responses), truth)
+                solve.quasi_static_above = lambda m, cutoff: quasi_static(m, min(cutoff, 250.0))
+                try:
+                    line(f"{n}: auto, Ritz modes above 250 Hz quasi-static",
+                         dict(reanalyze(package, changed, method="auto").responses), truth)
+                finally:
+                    solve.quasi_static_above = quasi_static
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parts = ["ritz", "span", "kinks", "vendor"]
+    parts = ["ritz", "span", "kinks", "vendor", "smooth"]
     parser.add_argument("--part", nargs="+", choices=parts, default=parts)
     args = parser.parse_args()
     if "ritz" in args.part:
@@ -259,6 +310,8 @@ def main() -> None:
         kinks(real_cases(load_cases=(0, 1)))
     if "vendor" in args.part:
         vendor(real_cases(load_cases=(0, 1)))
+    if "smooth" in args.part:
+        smooth(real_cases(load_cases=(0, 1)))
 
 
 if __name__ == "__main__":
