@@ -124,22 +124,8 @@ def support_dofs(Phi_r: NDArray[np.float64]) -> NDArray[np.int64]:
 def elastic_flexibility(
     M: Matrix, K: Matrix, Phi_r: NDArray[np.float64], columns: NDArray[np.int64]
 ) -> NDArray[np.float64]:
-    """Columns of the inertia-relief elastic flexibility, ``G_e[:, columns]``.
-
-    Parameters
-    ----------
-    M, K : ndarray or csr_array, shape (n, n)
-        The system's mass and stiffness.
-    Phi_r : ndarray, shape (n, n_r)
-        Its mass-normalised rigid-body modes (``n_r`` may be 0).
-    columns : ndarray of int, shape (m,)
-        Which columns.
-
-    Returns
-    -------
-    ndarray, shape (n, m)
-        ``A G_s A^T E`` (module notes), mass-orthogonal to the rigid-body modes.
-    """
+    """Columns of the inertia-relief elastic flexibility, ``G_e[:, columns]`` (n, m): the
+    :func:`elastic_response` to a unit load on each of ``columns`` (m,)."""
     return elastic_response(M, K, Phi_r, _unit_columns(K.shape[0], columns))
 
 
