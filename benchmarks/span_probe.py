@@ -1,8 +1,8 @@
 """What the reanalysis bases span, checked against the whole coupled system.
 
 Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/span_probe.py [--part ritz span kinks
-vendor smooth]`` (about a minute). It prints the figures of docs/accuracy.md, "The residual vectors'
-own basis", "The loads' kinks" and "The vendor's residual vectors":
+vendor smooth spectrum]`` (about a minute). It prints the figures of docs/accuracy.md, "The
+residual vectors' own basis", "The loads' kinks" and "The vendor's residual vectors":
 
 * ``ritz``: for the full SC-LV model and the real model at the case set's truncations, how
   many of each basis's Ritz values of the *original* system fall below the system's own of
@@ -29,6 +29,11 @@ own basis", "The loads' kinks" and "The vendor's residual vectors":
   on a cubic spline ten times finer (the smooth force the samples stand for), beside the
   vendor's own all-mode re-run on the loads as given: docs/accuracy.md, "The loads' kinks".
 
+* ``spectrum``: the trust indicator's load-spectrum share above the highest retained mode
+  (:func:`recla.reanalysis.convergence.load_above`) for the same piecewise-linear loads
+  sampled 1, 4 and 10 times finer, beside the share of the spectrum's energy: docs/trust.md,
+  "Load-spectrum check".
+
 A probe, not a test: the whole-system projection needs the vendor's matrices.
 """
 
@@ -50,6 +55,7 @@ from recla.dynamics.modal import Modes, normal_modes
 from recla.dynamics.response import Response
 from recla.dynamics.superposition import superpose
 from recla.reanalysis import solve
+from recla.reanalysis.convergence import load_above
 from recla.reanalysis.methods import Method
 from recla.reanalysis.solve import (
     independent_directions,
@@ -296,9 +302,35 @@ def smooth(cases: ModelCases, r: int = 10) -> None:
                     solve.quasi_static_above = quasi_static
 
 
+def energy_above(package: ClaPackage) -> float:
+    """The largest share, over load cases, of the load resultants' spectral energy above the
+    highest retained mode (:func:`load_above` sums amplitudes instead)."""
+    f_max, rigid = float(package.frequency_hz.max()), package.frequency_hz == 0
+    shares = []
+    for load in package.loads.values():
+        power = np.abs(np.fft.rfft(load.modal_force[rigid], axis=1)) ** 2
+        hz = np.fft.rfftfreq(load.modal_force.shape[1], load.dt)
+        shares.append(float(power[:, hz > f_max].sum() / power.sum()))
+    return max(shares)
+
+
+def load_shares(models: list[tuple[ModelCases, int]]) -> None:
+    for cases, n in models:
+        cells = []
+        for factor in (1, 4, 10):
+            main = with_loads_resampled(cases.main, factor, "linear")  # the same force
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                package = run_cla(main, cases.original, n_modes=n)
+            cells.append(f"{factor:2d} x: amplitude {load_above(package):.3f}, "
+                         f"energy {energy_above(package):.2e}")
+        print(f"{cases.name} {n} modes (to {package.frequency_hz.max():.3g} Hz), the same "
+              "loads sampled finer: " + "; ".join(cells), flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parts = ["ritz", "span", "kinks", "vendor", "smooth"]
+    parts = ["ritz", "span", "kinks", "vendor", "smooth", "spectrum"]
     parser.add_argument("--part", nargs="+", choices=parts, default=parts)
     args = parser.parse_args()
     if "ritz" in args.part:
@@ -312,6 +344,9 @@ def main() -> None:
         vendor(real_cases(load_cases=(0, 1)))
     if "smooth" in args.part:
         smooth(real_cases(load_cases=(0, 1)))
+    if "spectrum" in args.part:
+        sclv = sclv_cases()
+        load_shares([(real_cases(load_cases=(0, 1)), 16), (sclv, 13), (sclv, 25)])
 
 
 if __name__ == "__main__":
