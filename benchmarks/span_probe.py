@@ -31,8 +31,8 @@ residual vectors' own basis", "The loads' kinks" and "The vendor's residual vect
 
 * ``spectrum``: the trust indicator's load-spectrum share above the highest retained mode
   (:func:`recla.reanalysis.convergence.load_above`) for the same piecewise-linear loads
-  sampled 1, 4 and 10 times finer, beside the share of the spectrum's energy: docs/trust.md,
-  "Load-spectrum check".
+  sampled 1, 4 and 10 times finer, beside the same share without the record's end jump and
+  the share of the spectrum's energy: docs/trust.md, "Load-spectrum check".
 
 A probe, not a test: the whole-system projection needs the vendor's matrices.
 """
@@ -302,28 +302,35 @@ def smooth(cases: ModelCases, r: int = 10) -> None:
                     solve.quasi_static_above = quasi_static
 
 
-def energy_above(package: ClaPackage) -> float:
-    """The largest share, over load cases, of the load resultants' spectral energy above the
-    highest retained mode (:func:`load_above` sums amplitudes instead)."""
+def share_above(package: ClaPackage, power: int = 1, without_end_jump: bool = False) -> float:
+    """The largest share, over load cases, of the load resultants' amplitude spectrum
+    (``power`` 1, as :func:`load_above`) or energy (``power`` 2) above the highest retained
+    mode; with ``without_end_jump``, of the resultants less the straight line from their first
+    sample to their last (the jump the FFT's periodic extension sees at the record's end)."""
     f_max, rigid = float(package.frequency_hz.max()), package.frequency_hz == 0
     shares = []
     for load in package.loads.values():
-        power = np.abs(np.fft.rfft(load.modal_force[rigid], axis=1)) ** 2
-        hz = np.fft.rfftfreq(load.modal_force.shape[1], load.dt)
-        shares.append(float(power[:, hz > f_max].sum() / power.sum()))
+        f = load.modal_force[rigid]
+        if without_end_jump:
+            f = f - f[:, :1] - (f[:, -1:] - f[:, :1]) * np.linspace(0.0, 1.0, f.shape[1])
+        spectrum = (np.abs(np.fft.rfft(f, axis=1)) ** power).sum(axis=0)
+        hz = np.fft.rfftfreq(f.shape[1], load.dt)
+        shares.append(float(spectrum[hz > f_max].sum() / spectrum.sum()))
     return max(shares)
 
 
 def load_shares(models: list[tuple[ModelCases, int]]) -> None:
     for cases, n in models:
-        cells = []
+        cells: list[str] = []
         for factor in (1, 4, 10):
             main = with_loads_resampled(cases.main, factor, "linear")  # the same force
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 package = run_cla(main, cases.original, n_modes=n)
-            cells.append(f"{factor:2d} x: amplitude {load_above(package):.3f}, "
-                         f"energy {energy_above(package):.2e}")
+            assert abs(share_above(package) - load_above(package)) < 1e-12
+            cells.append(f"{factor:2d} x: amplitude {load_above(package):.3f}, without the end "
+                         f"jump {share_above(package, without_end_jump=True):.3f}, energy "
+                         f"{share_above(package, power=2):.2e}")
         print(f"{cases.name} {n} modes (to {package.frequency_hz.max():.3g} Hz), the same "
               "loads sampled finer: " + "; ".join(cells), flush=True)
 
