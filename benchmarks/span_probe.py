@@ -54,7 +54,7 @@ from recla.dynamics.integrate import solve_modal, static_response
 from recla.dynamics.modal import Modes, normal_modes
 from recla.dynamics.response import Response
 from recla.dynamics.superposition import superpose
-from recla.reanalysis import solve
+from recla.reanalysis import solve, trust
 from recla.reanalysis.convergence import load_above
 from recla.reanalysis.methods import Method
 from recla.reanalysis.solve import (
@@ -319,6 +319,19 @@ def share_above(package: ClaPackage, power: int = 1, without_end_jump: bool = Fa
     return max(shares)
 
 
+def without_end_jump(package: ClaPackage) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """:func:`recla.reanalysis.convergence.load_spectrum` of the load resultants less the
+    straight line from their first sample to their last."""
+    rigid = package.frequency_hz == 0
+    out = {}
+    for case, load in package.loads.items():
+        f = load.modal_force[rigid]
+        f = f - f[:, :1] - (f[:, -1:] - f[:, :1]) * np.linspace(0.0, 1.0, f.shape[1])
+        out[case] = (np.fft.rfftfreq(f.shape[1], load.dt),
+                     np.abs(np.fft.rfft(f, axis=1)).sum(axis=0))
+    return out
+
+
 def load_shares(models: list[tuple[ModelCases, int]]) -> None:
     for cases, n in models:
         cells: list[str] = []
@@ -333,6 +346,21 @@ def load_shares(models: list[tuple[ModelCases, int]]) -> None:
                          f"{share_above(package, power=2):.2e}")
         print(f"{cases.name} {n} modes (to {package.frequency_hz.max():.3g} Hz), the same "
               "loads sampled finer: " + "; ".join(cells), flush=True)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            package = truncated(run_cla(cases.main, cases.original, residual=True), n,
+                                residual=True)
+        today = trust.extrapolation(package)
+        spectrum = trust.load_spectrum
+        trust.load_spectrum = without_end_jump
+        try:
+            clean = trust.extrapolation(package)
+        finally:
+            trust.load_spectrum = spectrum
+        def span(rho: dict[tuple[str, str], float]) -> str:
+            return (f"{min(rho.values()):.3g}-{max(rho.values()):.3g} ({len(rho)} nonzero)"
+                    if rho else "none")
+        print(f"  the extrapolation's rho: {span(today)}; without the end jump {span(clean)}")
 
 
 def main() -> None:
