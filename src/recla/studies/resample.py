@@ -38,7 +38,7 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicSpline, make_interp_spline
 
 from recla.checks import fault
 from recla.cla.coupling import LoadCase, MainStructure
@@ -79,14 +79,14 @@ def resampled(case: LoadCase, factor: int, kind: Interpolation = "cubic") -> Loa
     t = np.asarray(case.time, dtype=float)
     if t.size < 2:
         raise fault("/time", "has one sample: nothing to resample")
-    fine = np.linspace(t[0], t[-1], (t.size - 1) * int(factor) + 1)
-    fine[:: int(factor)] = t  # the original samples themselves, not their rounding
+    r = int(factor)
+    fine = np.linspace(t[0], t[-1], (t.size - 1) * r + 1)
+    fine[::r] = t  # the original samples themselves, not their rounding
     force = np.asarray(case.force, dtype=float)
-    if kind == "linear":
-        values = np.array([np.interp(fine, t, row) for row in force]).reshape(-1, fine.size)
-    else:
-        values = CubicSpline(t, force, axis=1)(fine)
-    values[:, :: int(factor)] = force
+    spline = (make_interp_spline(t, force, k=1, axis=1) if kind == "linear"
+              else CubicSpline(t, force, axis=1))
+    values = spline(fine)
+    values[:, ::r] = force
     return case.with_(time=fine, force=values)
 
 
