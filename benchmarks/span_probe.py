@@ -30,9 +30,11 @@ residual vectors' own basis", "The loads' kinks" and "The vendor's residual vect
   vendor's own all-mode re-run on the loads as given: docs/accuracy.md, "The loads' kinks".
 
 * ``spectrum``: the trust indicator's load-spectrum share above the highest retained mode
-  (:func:`recla.reanalysis.convergence.load_above`) for the same piecewise-linear loads
-  sampled 1, 4 and 10 times finer, beside the same share without the record's end jump and
-  the share of the spectrum's energy: docs/trust.md, "Load-spectrum check".
+  (:func:`recla.reanalysis.convergence.load_above`, the loads' rate) for the same
+  piecewise-linear loads sampled 1, 4 and 10 times finer, beside the share of the loads' own
+  amplitude spectrum (the verdict's until 2026-12-24, the extrapolation's still), of it
+  without the record's end jump, and of the rate's energy; then the extrapolation's ``rho``
+  on each: docs/trust.md, "Load-spectrum check".
 
 A probe, not a test: the whole-system projection needs the vendor's matrices.
 """
@@ -55,7 +57,7 @@ from recla.dynamics.modal import Modes, normal_modes
 from recla.dynamics.response import Response
 from recla.dynamics.superposition import superpose
 from recla.reanalysis import solve, trust
-from recla.reanalysis.convergence import load_above
+from recla.reanalysis.convergence import load_above, rate_spectrum
 from recla.reanalysis.methods import Method
 from recla.reanalysis.solve import (
     independent_directions,
@@ -302,16 +304,20 @@ def smooth(cases: ModelCases, r: int = 10) -> None:
                     solve.quasi_static_above = quasi_static
 
 
-def share_above(package: ClaPackage, power: int = 1, without_end_jump: bool = False) -> float:
-    """The largest share, over load cases, of the load resultants' amplitude spectrum
-    (``power`` 1, as :func:`load_above`) or energy (``power`` 2) above the highest retained
-    mode; with ``without_end_jump``, of the resultants less the straight line from their first
-    sample to their last (the jump the FFT's periodic extension sees at the record's end)."""
+def share_above(package: ClaPackage, kind: str = "rate", power: int = 1) -> float:
+    """The largest share, over load cases, of a spectrum of the load resultants above the
+    highest retained mode: of their rate (``kind="rate"``, as :func:`load_above`), of the
+    resultants themselves (``"amplitude"``, the verdict's until 2026-12-24) or of them less
+    the straight line from their first sample to their last (``"detrended"``: the jump the
+    FFT's periodic extension sees at the record's end); amplitudes (``power`` 1) or energy
+    (``power`` 2)."""
     f_max, rigid = float(package.frequency_hz.max()), package.frequency_hz == 0
     shares = []
     for load in package.loads.values():
         f = load.modal_force[rigid]
-        if without_end_jump:
+        if kind == "rate":
+            f = np.diff(f, axis=1) / load.dt
+        elif kind == "detrended":
             f = f - f[:, :1] - (f[:, -1:] - f[:, :1]) * np.linspace(0.0, 1.0, f.shape[1])
         spectrum = (np.abs(np.fft.rfft(f, axis=1)) ** power).sum(axis=0)
         hz = np.fft.rfftfreq(f.shape[1], load.dt)
@@ -341,8 +347,9 @@ def load_shares(models: list[tuple[ModelCases, int]]) -> None:
                 warnings.simplefilter("ignore")
                 package = run_cla(main, cases.original, n_modes=n)
             assert abs(share_above(package) - load_above(package)) < 1e-12
-            cells.append(f"{factor:2d} x: amplitude {load_above(package):.3f}, without the end "
-                         f"jump {share_above(package, without_end_jump=True):.3f}, energy "
+            cells.append(f"{factor:2d} x: rate {load_above(package):.3f}, amplitude "
+                         f"{share_above(package, 'amplitude'):.3f}, without the end jump "
+                         f"{share_above(package, 'detrended'):.3f}, rate energy "
                          f"{share_above(package, power=2):.2e}")
         print(f"{cases.name} {n} modes (to {package.frequency_hz.max():.3g} Hz), the same "
               "loads sampled finer: " + "; ".join(cells), flush=True)
@@ -350,17 +357,20 @@ def load_shares(models: list[tuple[ModelCases, int]]) -> None:
             warnings.simplefilter("ignore")
             package = truncated(run_cla(cases.main, cases.original, residual=True), n,
                                 residual=True)
-        today = trust.extrapolation(package)
+        amplitude = trust.extrapolation(package)  # the indicator's
         spectrum = trust.load_spectrum
-        trust.load_spectrum = without_end_jump
         try:
+            trust.load_spectrum = rate_spectrum
+            rate = trust.extrapolation(package)
+            trust.load_spectrum = without_end_jump
             clean = trust.extrapolation(package)
         finally:
             trust.load_spectrum = spectrum
         def span(rho: dict[tuple[str, str], float]) -> str:
             return (f"{min(rho.values()):.3g}-{max(rho.values()):.3g} ({len(rho)} nonzero)"
                     if rho else "none")
-        print(f"  the extrapolation's rho: {span(today)}; without the end jump {span(clean)}")
+        print(f"  the extrapolation's rho: on the amplitude (the indicator's) {span(amplitude)}; "
+              f"on the rate {span(rate)}; on the amplitude without the end jump {span(clean)}")
 
 
 def main() -> None:

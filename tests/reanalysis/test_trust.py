@@ -137,13 +137,57 @@ def test_a_quarter_of_the_load_above_the_modes_makes_the_verdict_poor():
     assert fine.verdict == "good"
     above = fine.with_(load_above=0.3)
     assert above.verdict == "poor" and above.estimate == fine.estimate
-    assert "30 % of the load spectrum lies above the highest retained mode (9.8 Hz)" in (
+    assert "30 % of the loads' rate spectrum lies above the highest retained mode (9.8 Hz)" in (
         above.explain())
     # The estimate is then what the package resolves, not a bound, and the line says so.
     assert above.explain().startswith(
         "poor: estimated error 1.1 % of the peak (recovery/atm of case 'c') from what the "
         "package resolves, but 30 % ")
     assert "the error can be larger; do not use these loads" in above.explain()
+
+
+def test_the_load_spectrum_is_the_rate_s_and_a_held_load_leaks_none_of_its_end(beams):
+    """A thrust ramped up over ``m`` steps and held: its rate is a pulse of ``m`` steps, whose
+    discrete spectrum is the Dirichlet kernel ``|sin(pi j m / N) / sin(pi j / N)| / tau``
+    (``N`` rate samples), the same share above the highest mode however long the thrust is
+    held. A smooth rise held to the record's end has next to nothing up there (under 1 % of
+    its rate), where the amplitude spectrum of the load itself puts 15 % or more: the jump
+    of the periodic record at its end, which the structure never sees (docs/accuracy.md,
+    "The load spectrum of the rate")."""
+    from recla.cla.package import ModalLoad
+    from recla.reanalysis.convergence import band, load_spectrum, rate_spectrum
+
+    complete, _, _ = beams
+    package = truncated(complete, 13)
+    rigid = package.frequency_hz == 0
+    phi = package.phi_outputs[0]
+    f_max = float(package.frequency_hz.max())
+    m, tau = 50, 50 * DT
+
+    def applied(g: np.ndarray):
+        time = np.arange(g.size) * DT
+        load = ModalLoad(time=time, modal_force=phi[:, None] * g,
+                         static_force=np.zeros((0, time.size)))
+        return package.with_(loads={"thrust": load})
+
+    shares = []
+    for n in (2000, 8000):
+        thrust = applied(np.clip(np.arange(n + 1) / m, 0.0, 1.0))
+        hz, spectrum = rate_spectrum(thrust)["thrust"]
+        j = np.arange(hz.size)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            dirichlet = np.abs(np.sin(np.pi * j * m / n) / np.sin(np.pi * j / n)) / tau
+        dirichlet[0] = m / tau
+        np.testing.assert_allclose(hz, j / (n * DT), rtol=1e-12)
+        np.testing.assert_allclose(spectrum, np.abs(phi[rigid]).sum() * dirichlet,
+                                   rtol=1e-8, atol=1e-9 * spectrum.max())
+        shares.append(load_above(thrust))
+    assert shares[1] == pytest.approx(shares[0], rel=0.02)
+
+    time = np.arange(4001) * DT
+    rise = np.where(time < 0.5, (1 - np.cos(np.pi * time / 0.5)) / 2, 1.0)
+    assert load_above(applied(rise)) < 0.01
+    assert band(load_spectrum(applied(rise))["thrust"], f_max) > 0.15
 
 
 def test_the_octave_tail_of_a_slow_load_is_a_third_of_the_top_octave(beams):

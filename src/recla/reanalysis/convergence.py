@@ -11,13 +11,15 @@ the trust indicator (:mod:`recla.reanalysis.trust`):
   to the Nyquist frequency of the load's sampling. The sum over octaves of their largest
   contribution to each response group, over the group's peak in the package's own (truncated
   CLA) response, is the estimate: a fraction of the response, like ``max_dev``.
-* :func:`load_above`: the share of the load resultants' amplitude spectrum above ``f_max``.
-  The rigid-body modal forces are the resultants of the applied loads; what they hold above
-  ``f_max`` drives modes the package does not have. It is not added as such: on the
-  demonstrations it is as large for loads whose truncation error is small (booster ignition)
-  as for those whose error is large (engine cutoff). The trust indicator uses it to carry
-  its truncation term on above ``f_max`` (:func:`recla.reanalysis.trust.extrapolation`, with
-  :func:`load_spectrum` and :func:`band`).
+* :func:`load_above`: the share of the load resultants' rate spectrum above ``f_max``
+  (:func:`rate_spectrum`). The rigid-body modal forces are the resultants of the applied
+  loads; what their rate holds above ``f_max`` drives modes the package does not have. It is
+  not added as such: on the demonstrations it is as large for loads whose truncation error is
+  small (booster ignition) as for those whose error is large (engine cutoff); the verdict
+  reads it (:data:`recla.reanalysis.verdict.LOAD_ABOVE_POOR`). The trust indicator's
+  extrapolation carries its truncation term on above ``f_max`` by the loads' own amplitude
+  spectrum (:func:`recla.reanalysis.trust.extrapolation`, with :func:`load_spectrum` and
+  :func:`band`).
 """
 
 from __future__ import annotations
@@ -145,7 +147,17 @@ def load_spectrum(package: ClaPackage) -> dict[str, tuple[NDArray[np.float64],
                                                             NDArray[np.float64]]]:
     """Per load case ``(hz, amplitude)``: the amplitude spectrum of the load resultants (the
     rigid-body modal forces), summed over the rigid-body modes. Empty without rigid-body
-    modes or elastic modes."""
+    modes or elastic modes.
+
+    Notes
+    -----
+    This is the spectrum the trust indicator's extrapolation reads
+    (:func:`recla.reanalysis.trust.extrapolation`). For a load that ends away from its start
+    it is mostly the record's end jump (:func:`rate_spectrum`, Notes), an empirical margin
+    rather than the load's content; the verdict's check reads the rate instead
+    (:func:`load_above`). The extrapolation on the rate errs on the unsafe side once
+    (docs/accuracy.md, "The load spectrum of the rate"), so it stays on this one.
+    """
     rigid = package.frequency_hz == 0
     if not rigid.any() or rigid.all():
         return {}
@@ -156,17 +168,54 @@ def load_spectrum(package: ClaPackage) -> dict[str, tuple[NDArray[np.float64],
     }
 
 
+def rate_spectrum(package: ClaPackage) -> dict[str, tuple[NDArray[np.float64],
+                                                            NDArray[np.float64]]]:
+    """Per load case ``(hz, amplitude)``: the amplitude spectrum of the load resultants' rate
+    (the time derivative of the rigid-body modal forces), summed over the rigid-body modes.
+    Empty without rigid-body modes or elastic modes.
+
+    Notes
+    -----
+    A mode ``q'' + omega^2 q = f(t)`` that a transient load leaves ringing (the Duhamel
+    integral ``q = int f(tau) sin(omega (t - tau)) / omega dtau`` once the load has settled)
+    rings in acceleration with the amplitude ``omega |F(omega)| = |R(omega)|``, ``F`` and ``R``
+    the Fourier transforms of the load and of its rate: the rate's spectrum says how hard each
+    frequency is driven, at any frequency. The rate is that of the straight lines between the
+    samples (the first-order hold the CLA integrates), ``np.diff(f) / dt``, so its spectrum
+    holds the loads' kinks.
+
+    The discrete Fourier transform treats a record as periodic. A load that ends away from
+    its start (a thrust held, a liftoff force left on) then jumps at the record's end, a jump
+    the structure never sees, and the amplitude spectrum of the load itself
+    (:func:`load_spectrum`) carries it as ``1/f`` content at every frequency. The rate of a
+    load that starts at rest and ends steady starts and ends near zero, and carries none of
+    it. On the TOES liftoff forces of the real model that jump was nearly all of the load's
+    spectrum above 14.3 Hz: 25 % of the amplitude spectrum lay above it, 0.2-0.6 % without
+    the jump, 2-7 % of the rate spectrum (docs/accuracy.md, "The load spectrum of the rate").
+    """
+    rigid = package.frequency_hz == 0
+    if not rigid.any() or rigid.all():
+        return {}
+    out = {}
+    for case, load in package.loads.items():
+        rate = np.diff(load.modal_force[rigid], axis=1) / load.dt
+        out[case] = (np.fft.rfftfreq(rate.shape[1], load.dt).astype(np.float64),
+                     np.abs(np.fft.rfft(rate, axis=1)).sum(axis=0))
+    return out
+
+
 def band(spectrum: tuple[NDArray[np.float64], NDArray[np.float64]], lo: float,
          hi: float = np.inf) -> float:
-    """The share of a load spectrum (:func:`load_spectrum`) in ``(lo, hi]`` Hz (0 if it is
-    zero)."""
+    """The share of a load spectrum (:func:`load_spectrum`, :func:`rate_spectrum`) in
+    ``(lo, hi]`` Hz (0 if it is zero)."""
     hz, amplitude = spectrum
     total = float(amplitude.sum())
     return float(amplitude[(hz > lo) & (hz <= hi)].sum()) / total if total > 0 else 0.0
 
 
 def load_above(package: ClaPackage) -> float:
-    """The largest share, over load cases, of the load resultants' amplitude spectrum above
-    the highest retained mode (0 without rigid-body modes or elastic modes)."""
+    """The largest share, over load cases, of the load resultants' rate spectrum
+    (:func:`rate_spectrum`) above the highest retained mode (0 without rigid-body modes or
+    elastic modes)."""
     f_max = float(package.frequency_hz.max(initial=0.0))
-    return max((band(s, f_max) for s in load_spectrum(package).values()), default=0.0)
+    return max((band(s, f_max) for s in rate_spectrum(package).values()), default=0.0)

@@ -35,11 +35,17 @@ companion whose own error it does not know below this either (with the residual 
 beam's companion is exact, and a method's spread from it equalled its true error to 3e-8)."""
 
 LOAD_ABOVE_POOR = 0.25
-"""When more than this share of the load resultants' amplitude spectrum lies above the highest
-retained mode, the verdict is "poor" whatever the estimate: the response up there is invisible
-to every spacecraft-side quantity. On the SC-LV model at 5 + 8 and 5 + 20 modes (26-37 % above)
-the estimate fell to a quarter of the true error for the engine-cutoff shock; the real model at
-6 + 15 modes has 19 % above and errs by under 2 %."""
+"""When more than this share of the spectrum of the load resultants' rate
+(:func:`recla.reanalysis.convergence.rate_spectrum`) lies above the highest retained mode, the
+verdict is "poor" whatever the estimate: the response up there is invisible to every
+spacecraft-side quantity. On the SC-LV model at 5 + 8 and 5 + 20 modes (52-66 % and 44-52 %
+above) the estimate fell to a quarter of the true error for the engine-cutoff shock; the real
+model's TOES liftoff forces have 2-7 % above 14.3 Hz (6 + 10 modes) and 0.4-0.8 % above
+28.7 Hz (6 + 15), and its truncated CLAs err by under 2 % on the element forces. With the
+amplitude spectrum of the load itself, as until 2026-12-24, the real model read 25.0-25.1 %
+at 6 + 10 modes, on this threshold, nearly all of it the record's end jump
+(docs/accuracy.md, "The load spectrum of the rate"). The extrapolation compares the same
+threshold with the loads' own amplitude spectrum (:func:`recla.reanalysis.trust.extrapolation`)."""
 
 MIN_ELASTIC = 4
 """Fewer elastic modes than this are too few to judge convergence: the verdict is "unknown".
@@ -79,7 +85,7 @@ class Trust(Value):
         Why the indicator could not be formed (a companion reanalysis failed); the verdict is
         then "unknown".
     load_above : float
-        The largest share of the load resultants' amplitude spectrum above ``highest_hz``
+        The largest share of the load resultants' rate spectrum above ``highest_hz``
         (:func:`recla.reanalysis.convergence.load_above`).
     highest_hz : float
         The package's highest retained mode (Hz).
@@ -142,8 +148,8 @@ class Trust(Value):
         if self.load_above > LOAD_ABOVE_POOR:
             return (
                 f"poor: estimated error {pct} of the peak ({where}) from what the package "
-                f"resolves, but {100 * self.load_above:.0f} % of the load spectrum lies above "
-                f"the highest retained mode ({self.highest_hz:.4g} Hz), where no "
+                f"resolves, but {100 * self.load_above:.0f} % of the loads' rate spectrum lies "
+                f"above the highest retained mode ({self.highest_hz:.4g} Hz), where no "
                 f"spacecraft-side quantity can see the response and the error can be larger; "
                 f"{advice}"
             )
