@@ -34,7 +34,8 @@ residual vectors' own basis", "The loads' kinks" and "The vendor's residual vect
   piecewise-linear loads sampled 1, 4 and 10 times finer, beside the share of the loads' own
   amplitude spectrum (the verdict's until 2026-12-24, the extrapolation's still), of it
   without the record's end jump, and of the rate's energy; then the extrapolation's ``rho``
-  on each: docs/trust.md, "Load-spectrum check".
+  on each, and ``auto``'s SC-LV estimates at 5 + 8 on the vendor-built package with the
+  extrapolation on either spectrum: docs/trust.md, "Load-spectrum check".
 
 A probe, not a test: the whole-system projection needs the vendor's matrices.
 """
@@ -373,6 +374,31 @@ def load_shares(models: list[tuple[ModelCases, int]]) -> None:
               f"on the rate {span(rate)}; on the amplitude without the end jump {span(clean)}")
 
 
+def vendor_estimates(cases: ModelCases, change: str, n: int) -> None:
+    """``auto``'s trust estimates against their true errors on the vendor-built package (the
+    CLA run with ``n`` modes and residual flexibility, as ``recla demo sclv`` builds it), with
+    the extrapolation on the loads' amplitude spectrum (the indicator's) and on their rate."""
+    changed = cases.changes[change]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        package = run_cla(cases.main, cases.original, n_modes=n, residual=True)
+        result = reanalyze(package, changed, method="auto")
+        true = judged_deviations(result.responses, run_cla(cases.main, changed).responses)
+        spectrum = trust.load_spectrum
+        rows = {}
+        try:
+            for name, spectrum_of in (("amplitude", spectrum), ("rate", rate_spectrum)):
+                trust.load_spectrum = spectrum_of
+                rows[name] = trust.assess(package, changed, result).verdict_rows
+        finally:
+            trust.load_spectrum = spectrum
+    for name, verdict_rows in rows.items():
+        print(f"  {cases.name} {change}, vendor-built {n} modes, extrapolation on the {name}: "
+              + "; ".join(f"{r.case} {r.group} estimate {r.estimate:.3f} (extrapolation "
+                          f"{r.extrapolation:.3f}), true {true[(r.case, r.group)]:.3f}"
+                          for r in verdict_rows if r.group.endswith("atm")), flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parts = ["ritz", "span", "kinks", "vendor", "smooth", "spectrum"]
@@ -392,6 +418,7 @@ def main() -> None:
     if "spectrum" in args.part:
         sclv = sclv_cases()
         load_shares([(real_cases(load_cases=(0, 1)), 16), (sclv, 13), (sclv, 25)])
+        vendor_estimates(sclv, "paper", 13)
 
 
 if __name__ == "__main__":
