@@ -29,7 +29,7 @@ from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
 from recla.demos.accuracy_report import report
 from recla.io.atomic import write_json
 from recla.reanalysis.solve import IndefiniteMassWarning
-from recla.studies.accuracy import CaseRow, run_cases
+from recla.studies.accuracy import PACKAGE_SOURCES, CaseRow, run_cases
 from recla.studies.resample import INTERPOLATIONS, with_loads_resampled
 
 MODELS = {"beam": beam_cases, "sclv": sclv_cases, "real": real_cases}
@@ -43,11 +43,14 @@ def main() -> None:
                         help="sample every load case this many times finer (default 1)")
     parser.add_argument("--interpolation", choices=INTERPOLATIONS, default="linear",
                         help="between the original samples, with --refine (default linear)")
+    parser.add_argument("--packages", choices=PACKAGE_SOURCES, default="summed",
+                        help="each truncation's package cut from the all-mode CLA (summed, the "
+                             "default) or run by the vendor with that many modes (vendor)")
     args = parser.parse_args()
     start = time.perf_counter()
     everything: list[CaseRow] = []
     for name in args.models:
-        model = MODELS[name]()
+        model = MODELS[name]().with_(packages=args.packages)
         if args.refine > 1:
             model = model.with_(main=with_loads_resampled(model.main, args.refine,
                                                           args.interpolation))

@@ -15,17 +15,25 @@ outputs, :func:`recla.reanalysis.trust.judged_groups`):
 
 Only two CLAs per change are solved in full: the original (once per model, with residual
 flexibility, so that :func:`recla.cla.package.truncated` gives every truncation's exact
-package) and the changed system's. A truncated CLA's own response is the projection
-reanalysis of its package with its own component, which reproduces it to roundoff.
+package) and the changed system's. With ``packages="vendor"`` each truncation's package is
+instead the one the vendor's own truncated run hands back (``run_cla(..., n_modes=n,
+residual=True)``: its modes solved to ``n`` only, its residual vectors from the main
+structure's flexibility, :mod:`recla.cla.residual`); the floor is still measured against the
+all-mode CLA. The two agree in exact arithmetic and differ at the rounding level, which the
+enriched bases are not robust to (docs/accuracy.md, "Vendor-built packages"). A truncated
+CLA's own response is the projection reanalysis of its package with its own component, which
+reproduces it to roundoff.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 
+from recla.checks import fault
 from recla.cla.coupling import MainStructure
 from recla.cla.package import ClaPackage, run_cla, truncated
 from recla.cms.component import CraigBampton
@@ -50,6 +58,12 @@ Progress = Callable[[str], None]
 Key = tuple[str, str]
 """``(load case, response group)``."""
 
+PackageSource = Literal["summed", "vendor"]
+"""How each truncation's package is built: cut from the all-mode CLA, the dropped modes summed
+into its residual (``"summed"``), or run by the vendor with that many modes (``"vendor"``)."""
+
+PACKAGE_SOURCES: tuple[PackageSource, ...] = ("summed", "vendor")
+
 
 @dataclass(frozen=True, eq=False, kw_only=True)
 class ModelCases(Value):
@@ -66,6 +80,8 @@ class ModelCases(Value):
         Retained system modes of each truncation, rigid ones included (whole clusters).
     methods : tuple of Method
         By default every method but ``auto`` (``enriched-residual`` is what it runs here).
+    packages : {"summed", "vendor"}
+        How each truncation's package is built (:data:`PackageSource`).
     """
 
     name: str
@@ -74,6 +90,12 @@ class ModelCases(Value):
     changes: Mapping[str, CraigBampton]
     n_modes: tuple[int, ...]
     methods: tuple[Method, ...] = STUDY_METHODS
+    packages: PackageSource = "summed"
+
+    def __post_init__(self) -> None:
+        if self.packages not in PACKAGE_SOURCES:
+            raise fault("packages", f"is {self.packages!r}; choose from "
+                        f"{', '.join(PACKAGE_SOURCES)}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -138,7 +160,8 @@ def _case(
     rerun: ClaPackage,
     n: int,
 ) -> list[CaseRow]:
-    package = truncated(full, n, residual=True)
+    package = (truncated(full, n, residual=True) if model.packages == "summed"
+               else run_cla(model.main, model.original, n_modes=n, residual=True))
     floor = judged_deviations(own_responses(package), full.responses)
     same_package = truncated(rerun, n)
     same = judged_deviations(own_responses(same_package), rerun.responses)
