@@ -170,9 +170,19 @@ RESIDUAL_RTOL = 1e-12
 """Residual-flexibility eigenvalues below this fraction of the largest are dropped from a
 reanalysis basis."""
 
-NOISE_RTOL = 1e-9
+NOISE_RTOL = 1e-12
 """Residual-flexibility eigenvalues below this fraction of the largest eigenvalue of the
-inertia-relief flexibility ``G_e`` are rounding noise and are set to zero (vendor side)."""
+inertia-relief flexibility ``G_e`` are rounding noise and are set to zero (vendor side).
+
+Formed without the cancellation (:func:`recla.cla.residual.residual_vectors`), ``G`` agrees
+with the sum over the dropped modes far below the 1e-9 this was until 2026-12-24: the beam's
+at 5 + 4 modes keeps a pair at 1.1e-9 of ``G``'s largest, the SC-LV model's at 5 + 20
+directions down to 4.8e-13, all to three digits and more, and a package that keeps every mode
+still has ``G = 0`` (its eigenvalues are 1e-16 of ``G_e``). Cut at 1e-9, the beam's pair was
+lost, the enriched basis then left out one of the package's own 20.7 Hz modes as spurious,
+and auto erred 33 times the floor; on the SC-LV model 27 trust estimates fell below the true
+error (docs/accuracy.md, "Vendor-built packages"). The reanalysis makes its own cut
+(:data:`RESIDUAL_RTOL`, of ``G``)."""
 
 DEPENDENT_RTOL = 1e-10
 """Basis directions whose Jacobi-scaled ``M + K`` eigenvalue is below this fraction of the

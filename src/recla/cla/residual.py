@@ -55,9 +55,11 @@ outputs, and ``auto`` lost 0.18 % of the boundary forces' peak to it at 16 modes
 
 exactly, so :func:`residual_vectors` forms the left side instead: the load less its
 retained-mode part is solved for, and the retained-mode part of the answer, where the
-rounding of the solve is largest, is removed. Then every direction kept agrees with the sum
-over the dropped modes to 3e-6 of itself (``tests/studies/test_real_model.py``). The retained
-static modes' part ``Psi Psi^T E`` (no mass to project with) is subtracted as before.
+rounding of the solve is largest, is removed. Then, on the real model, every direction above
+1e-9 of ``G``'s largest agrees with the sum over the dropped modes to 1.3e-4 of itself at the
+component and 6.7e-6 at the outputs, and the weaker ones kept (down to :data:`NOISE_RTOL` of
+``G_e``) to 1.3e-3 and 6.7e-6 (``tests/studies/test_real_model.py``). The retained static
+modes' part ``Psi Psi^T E`` (no mass to project with) is subtracted as before.
 """
 
 from __future__ import annotations
