@@ -155,8 +155,9 @@ def load_spectrum(package: ClaPackage) -> dict[str, tuple[NDArray[np.float64],
     (:func:`recla.reanalysis.trust.extrapolation`). For a load that ends away from its start
     it is mostly the record's end jump (:func:`rate_spectrum`, Notes), an empirical margin
     rather than the load's content; the verdict's check reads the rate instead
-    (:func:`load_above`). The extrapolation on the rate errs on the unsafe side once
-    (docs/accuracy.md, "The load spectrum of the rate"), so it stays on this one.
+    (:func:`load_above`). On the rate the extrapolation puts 19 more SC-LV estimates beyond 3
+    times their true error, none below it (docs/accuracy.md, "The load spectrum of the
+    rate"), so it stays on this one for now.
     """
     rigid = package.frequency_hz == 0
     if not rigid.any() or rigid.all():

@@ -41,9 +41,9 @@ the extrapolation ``rho T`` of :func:`extrapolation`, per load case, with
 
 * ``rho = s_above / s_1`` (all of the load above ``f_max``) where ``s_above`` exceeds
   :data:`LOAD_ABOVE_POOR` (of this amplitude spectrum; the verdict's check reads the rate's,
-  :func:`recla.reanalysis.convergence.rate_spectrum`, whose extrapolation made the SC-LV
-  demonstration's 5 + 8 engine-cutoff estimate 0.89 of its true error: docs/accuracy.md,
-  "The load spectrum of the rate"): the package's modes then do not span the excitation, and the
+  :func:`recla.reanalysis.convergence.rate_spectrum`, on which this factor puts 19 more
+  SC-LV estimates beyond 3 times their true error: docs/accuracy.md, "The load spectrum of
+  the rate"): the package's modes then do not span the excitation, and the
   octave tail, built from the top octave's modes, does not see what they miss (the SC-LV
   engine cutoff at 5 + 8 modes: tail 0.004, true errors 0.63-0.81, ``T`` 0.16-0.29);
 * ``rho = s_next / s_1`` (the load of the next band, ``(f_max, f_max^2 / f_c]``, the same
