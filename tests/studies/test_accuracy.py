@@ -83,26 +83,28 @@ def test_sclv_trust_is_never_optimistic_at_forty_elastic_modes(sclv_rows):
     assert checks.optimistic_verdicts == []
 
 
-def test_vendor_built_packages_at_5_plus_8_give_the_summed_packages_answers(beam_rows):
-    """The vendor's own 13-mode run (its residual vectors from the main structure's
-    flexibility) and the all-mode CLA cut to 13 modes are the same package to 1e-13 on the
-    beam. The floor agrees to 1e-9, every method's error to 1e-4 (Eq. 8's residual
-    coordinates carry only the change's mass and move most, 1e-5 on the mass change) or 1e-9
-    of the peak, and the trust estimates to 1e-5 of the peak, 1 % of the indicator's
-    resolution (they read the companion cut to 5 + 4 modes, whose basis the rounding decides:
-    up to 4e-7 apart). At 5 + 4 modes the packages' answers do not agree (docs/accuracy.md,
+def test_vendor_built_packages_give_the_summed_packages_answers(beam_rows):
+    """The vendor's own truncated runs (their residual vectors from the main structure's
+    flexibility) and the all-mode CLA cut to 9 and 13 modes are the same packages to rounding.
+    The floor agrees to 1e-9; every method's error and trust estimate to 1e-4 (Eq. 8's
+    residual coordinates carry only the change's mass and move most, 1e-5 on the mass change)
+    or 1e-5 of the peak, 1 % of the indicator's resolution (the enriched bases' errors are
+    rounding there, up to 2e-6 of the peak). And auto is exact on both: below 1e-4 of the
+    floor (1.1e-5 at most, at 5 + 4). Until the vendor
+    kept its residual flexibility's directions below 1e-9 of the whole flexibility, the 5 + 4
+    package lost a pair of them, and auto erred 33 times the floor on it (docs/accuracy.md,
     "Vendor-built packages")."""
-    model = beam_cases(dt=1e-3, n_modes=(13,))
+    model = beam_cases(dt=1e-3, n_modes=(9, 13))
     vendor = _run(model.with_(packages="vendor"))
-    summed = [r for r in beam_rows if r.n_modes == 13]
+    summed = beam_rows
     assert [(r.change, r.load_case, r.group) for r in vendor] == [
         (r.change, r.load_case, r.group) for r in summed]
     for v, s in zip(vendor, summed, strict=True):
         assert v.floor == pytest.approx(s.floor, rel=1e-9)
         for method, error in s.error.items():
-            assert v.error[method] == pytest.approx(error, rel=1e-4, abs=1e-9)
-            assert v.estimate[method] == pytest.approx(s.estimate[method], rel=1e-5, abs=1e-5)
-        assert v.error[AUTO] < 1e-5 * v.floor
+            assert v.error[method] == pytest.approx(error, rel=1e-4, abs=1e-5)
+            assert v.estimate[method] == pytest.approx(s.estimate[method], rel=1e-4, abs=1e-5)
+        assert v.error[AUTO] < 1e-4 * v.floor
 
 
 def test_a_package_source_is_named():
