@@ -170,19 +170,24 @@ RESIDUAL_RTOL = 1e-12
 """Residual-flexibility eigenvalues below this fraction of the largest are dropped from a
 reanalysis basis."""
 
-NOISE_RTOL = 1e-12
-"""Residual-flexibility eigenvalues below this fraction of the largest eigenvalue of the
-inertia-relief flexibility ``G_e`` are rounding noise and are set to zero (vendor side).
+NOISE_RTOL = 1e-14
+"""The vendor side's rounding level of the residual flexibility ``G``
+(:func:`recla.cla.residual.residual_vectors`): directions below this fraction of ``G``'s own
+largest eigenvalue are set to zero, and all of ``G`` is when its largest is below this
+fraction of the inertia-relief flexibility ``G_e``'s (a package that keeps every mode: ``G``
+then measured at most 5e-16 of ``G_e``, on the beam).
 
-Formed without the cancellation (:func:`recla.cla.residual.residual_vectors`), ``G`` agrees
-with the sum over the dropped modes far below the 1e-9 this was until 2026-12-24: the beam's
-at 5 + 4 modes keeps a pair at 1.1e-9 of ``G``'s largest, the SC-LV model's at 5 + 20
-directions down to 4.8e-13, all to three digits and more, and a package that keeps every mode
-still has ``G = 0`` (its eigenvalues are 1e-16 of ``G_e``). Cut at 1e-9, the beam's pair was
-lost, the enriched basis then left out one of the package's own 20.7 Hz modes as spurious,
-and auto erred 33 times the floor; on the SC-LV model 27 trust estimates fell below the true
-error (docs/accuracy.md, "Vendor-built packages"). The reanalysis makes its own cut
-(:data:`RESIDUAL_RTOL`, of ``G``)."""
+Formed without the cancellation, ``G`` agrees with the sum over the dropped modes to the
+rounding of ``G`` itself, not of ``G_e``: its eigenvalues down to 7e-15 of ``G``'s largest
+(6e-18 of ``G_e``) on the real model at 25 modes agree to 0.5 %, and down to 4e-17 on the
+SC-LV model at 5 + 40 to 0.6 %; below 1e-16 of ``G``'s largest they are noise.
+Until 2026-12-24 this was 1e-9 of ``G_e``, a level from the cancelling formula, and it threw
+real directions away: the beam's package at 5 + 4 modes lost a pair at 1.1e-9 of ``G``'s
+largest, the enriched basis then left out one of the package's own 20.7 Hz modes as
+spurious, and auto erred 33 times the floor; on the SC-LV model 27 trust estimates fell below
+the true error. Now the vendor's packages give the case set's counts of the packages summed
+from the all-mode CLA (docs/accuracy.md, "Vendor-built packages"). A reanalysis makes its own
+cut, :data:`RESIDUAL_RTOL` of ``G``'s largest."""
 
 DEPENDENT_RTOL = 1e-10
 """Basis directions whose Jacobi-scaled ``M + K`` eigenvalue is below this fraction of the

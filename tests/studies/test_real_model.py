@@ -30,6 +30,7 @@ from recla.reanalysis.solve import reanalyze
 from recla.results.compare import compare
 from recla.studies import changes
 from recla.studies.accuracy import check, own_responses, run_cases
+from recla.tolerances import RESIDUAL_RTOL
 
 TOES_DOFS = [[8, 1], [8, 2], [24, 1], [24, 3]]
 """pyyeti's CLA tutorial's liftoff forces: grids 8 and 24 of the inboard."""
@@ -236,22 +237,20 @@ def test_the_vendors_residual_vectors_are_the_dropped_modes_direction_by_directi
     cases, n_modes
 ):
     """The vendor's residual vectors (one static solve) against the sum over the dropped
-    modes of the dense eigensolution, in each direction of ``G`` the package keeps. Above
-    1e-9 of the largest: at the component to 3e-4 of its own size (1.3e-4 at 16 modes,
-    1.5e-5 at 21, 7.5e-7 at 30), at the outputs to 1e-5 (6.7e-6). Below it, down to the
-    vendor's noise cut (1e-12 of ``G_e``): to 1e-2 at the component (1.3e-3, the pair at
-    3.7e-10 of the largest that 16 modes leave) and 1e-5 at the outputs. The loads' residual
-    forces as the basis takes them: to 1e-7 (2.5e-8). Formed as ``G_e E - sum_retained phi
-    phi^T E / omega^2``, a difference of terms far larger than ``G`` in those directions, they
-    erred by up to 6e-3 (at the component; 4.5e-5 at the outputs) and 2.3e-7, which cost auto
-    0.18 % of the boundary forces' peak on the README's vendor package (16 modes). With the
-    retained modes projected out of the load and the answer
-    (:func:`recla.cla.residual.residual_vectors`), that case errs 7e-6 on smooth loads
-    (docs/accuracy.md, "The vendor's residual vectors"). Until 2026-12-24 the vendor also cut
-    every direction below 1e-9 of ``G_e`` as noise, which these errors show it is not: the
-    directions above 1e-9 of ``G``'s largest then agreed to 1e-5 and 1e-8, and the beam's
-    package at 5 + 4 modes lost a pair its enriched basis needed (docs/accuracy.md,
-    "Vendor-built packages")."""
+    modes of the dense eigensolution, in each direction of ``G`` a reanalysis takes (above
+    RESIDUAL_RTOL of the largest). Above 1e-9 of the largest: at the component to 3e-4 of its
+    own size (1.3e-4 at 16 modes, 1.5e-5 at 21, 2.3e-6 at 30), at the outputs to 1e-5
+    (6.7e-6). Below it: to 2e-2 at the component (8.8e-3, the weakest direction at 16 modes)
+    and 1e-5 at the outputs. The loads' residual forces as the basis takes them: to 1e-7
+    (3.5e-8). Formed as ``G_e E - sum_retained phi phi^T E / omega^2``, a difference of terms
+    far larger than ``G`` in those directions, they erred by up to 6e-3 (at the component;
+    4.5e-5 at the outputs) and 2.3e-7, which cost auto 0.18 % of the boundary forces' peak on
+    the README's vendor package (16 modes). With the retained modes projected out of the load
+    and the answer (:func:`recla.cla.residual.residual_vectors`), that case errs 7e-6 on
+    smooth loads (docs/accuracy.md, "The vendor's residual vectors"). Until 2026-12-24 the
+    vendor also cut every direction below 1e-9 of ``G_e`` as noise, which these errors show it
+    is not: the beam's package at 5 + 4 modes then lost a pair its enriched basis needed
+    (docs/accuracy.md, "Vendor-built packages")."""
     main = cases.main.with_(loads={k: cases.main.loads[k] for k in ("toes_1", "toes_2")})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", IndefinitePartWarning)
@@ -259,10 +258,10 @@ def test_the_vendors_residual_vectors_are_the_dropped_modes_direction_by_directi
         summed = truncated(run_cla(main, cases.original, residual=True), n_modes, residual=True)
     assert vendor.residual is not None and summed.residual is not None
     g, U = la.eigh(vendor.residual.flexibility)
-    kept = g > 1e-12 * g.max()  # what the vendor kept: above its noise cut (NOISE_RTOL of G_e)
-    strong = g > 1e-9 * g.max()  # its cut until 2026-12-24 (of G_e; see the docstring)
+    kept = g > RESIDUAL_RTOL * g.max()  # the directions a reanalysis takes
+    strong = g > 1e-9 * g.max()
     assert strong.sum() >= 25
-    bounds = {"flexibility": (3e-4, 1e-2), "outputs": (1e-5, 1e-5)}
+    bounds = {"flexibility": (3e-4, 2e-2), "outputs": (1e-5, 1e-5)}
     for name, (strong_bound, weak_bound) in bounds.items():
         a = getattr(vendor.residual, name) @ U[:, kept]
         b = getattr(summed.residual, name) @ U[:, kept]

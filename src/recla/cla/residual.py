@@ -26,7 +26,8 @@ truncation dropped, as seen from the component (:func:`with_dropped_load`).
 
 ``Z``, the paper's residual stiffness (Eq. 8 and 34), is the inverse of ``flexibility`` on
 its range; recla never forms it. Directions in which ``G`` is rounding noise (below
-:data:`NOISE_RTOL` of ``G_e``) are removed, so a package that keeps every mode has ``G = 0``.
+:data:`NOISE_RTOL` of its own largest) are removed, and so is all of ``G`` when it is below
+that fraction of ``G_e``, so a package that keeps every mode has ``G = 0``.
 
 How ``G_e`` is computed without every mode
 ------------------------------------------
@@ -57,8 +58,9 @@ exactly, so :func:`residual_vectors` forms the left side instead: the load less 
 retained-mode part is solved for, and the retained-mode part of the answer, where the
 rounding of the solve is largest, is removed. Then, on the real model, every direction above
 1e-9 of ``G``'s largest agrees with the sum over the dropped modes to 1.3e-4 of itself at the
-component and 6.7e-6 at the outputs, and the weaker ones kept (down to :data:`NOISE_RTOL` of
-``G_e``) to 1.3e-3 and 6.7e-6 (``tests/studies/test_real_model.py``). The retained static
+component and 6.7e-6 at the outputs, and the weaker ones a reanalysis takes (down to 1e-12
+of it) to 8.8e-3 and 6.7e-6 (``tests/studies/test_real_model.py``); ``G``'s eigenvalues agree
+with the sum's down to about 1e-14 of its largest (:data:`NOISE_RTOL`). The retained static
 modes' part ``Psi Psi^T E`` (no mass to project with) is subtracted as before.
 """
 
@@ -226,8 +228,8 @@ def residual_vectors(
     -------
     X : ndarray, shape (n, n_c)
         ``X = (G_e - retained part) E_c``, formed as ``P G_e P^T E_c`` (module notes,
-        "Without the cancellation"), on the range of ``G = X[c]`` above the noise of
-        ``G_e`` (:data:`~recla.tolerances.NOISE_RTOL`).
+        "Without the cancellation"), on the range of ``G = X[c]`` above its own rounding
+        (:data:`~recla.tolerances.NOISE_RTOL`).
     G : ndarray, shape (n_c, n_c)
         ``X[c]``, formed from its eigen-decomposition (exactly symmetric).
     """
@@ -244,7 +246,10 @@ def residual_vectors(
     c = component_rows
     G_e = G + (Phi_j[c] / modes.omega[~rigid] ** 2) @ Phi_j[c].T + modes.Psi[c] @ modes.Psi[c].T
     scale = max(float(np.abs(la.eigvalsh((G_e + G_e.T) / 2)).max(initial=0.0)), 1e-300)
-    keep = g > NOISE_RTOL * scale
+    top = float(g.max(initial=0.0))
+    # G as a whole is the solve's rounding below NOISE_RTOL of G_e (every mode kept); above
+    # it, each direction is resolved to the rounding of G itself (tolerances notes).
+    keep = g > NOISE_RTOL * top if top > NOISE_RTOL * scale else np.zeros(g.size, dtype=bool)
     U_r = U[:, keep]
     return X @ U_r @ U_r.T, U_r @ np.diag(g[keep]) @ U_r.T
 
