@@ -19,8 +19,8 @@ package) and the changed system's. With ``packages="vendor"`` each truncation's 
 instead the one the vendor's own truncated run hands back (``run_cla(..., n_modes=n,
 residual=True)``: its modes solved to ``n`` only, its residual vectors from the main
 structure's flexibility, :mod:`recla.cla.residual`); the floor is still measured against the
-all-mode CLA. The two agree in exact arithmetic and differ at the rounding level, which the
-enriched bases are not robust to (docs/accuracy.md, "Vendor-built packages"). A truncated
+all-mode CLA. The two agree in exact arithmetic, differ at the rounding level, and give the
+case set's same counts (docs/accuracy.md, "Vendor-built packages"). A truncated
 CLA's own response is the projection reanalysis of its package with its own component, which
 reproduces it to roundoff.
 """
