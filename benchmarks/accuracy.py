@@ -12,6 +12,10 @@ finer through a cubic spline through its samples (:mod:`recla.studies.resample`)
 ``--interpolation linear`` the same force sampled finer. docs/accuracy.md, "The loads'
 kinks", gives the real model's counts both ways (80-105 s for it at ten times).
 
+``--digits 8`` rounds each truncation's package as a punch file holds it
+(:func:`recla.studies.precision.rounded_package`); the re-runs and the floor's all-mode CLA
+stay exact (docs/accuracy.md, "A package at eight significant digits").
+
 Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
 178 x 178 ``eigh`` 30 times slower here.
 """
@@ -46,11 +50,14 @@ def main() -> None:
     parser.add_argument("--packages", choices=PACKAGE_SOURCES, default="summed",
                         help="each truncation's package cut from the all-mode CLA (summed, the "
                              "default) or run by the vendor with that many modes (vendor)")
+    parser.add_argument("--digits", type=int, default=None,
+                        help="round each truncation's package to this many significant digits, "
+                             "as Nastran files hold it (default: full precision)")
     args = parser.parse_args()
     start = time.perf_counter()
     everything: list[CaseRow] = []
     for name in args.models:
-        model = MODELS[name]().with_(packages=args.packages)
+        model = MODELS[name]().with_(packages=args.packages, digits=args.digits)
         if args.refine > 1:
             model = model.with_(main=with_loads_resampled(model.main, args.refine,
                                                           args.interpolation))

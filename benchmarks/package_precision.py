@@ -1,9 +1,11 @@
 """The case set's answers from a package rounded as Nastran files hold it.
 
 Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/package_precision.py [--models beam
-sclv real] [--digits 8] [--rtol R] [--plot PNG]``. It prints the figures of
-docs/accuracy.md, "A package at eight significant digits" (about a minute on 2026-12-24's
-machine).
+sclv real] [--digits 8] [--rtol R] [--packages summed|vendor] [--plot PNG]``. It prints the
+figures of docs/accuracy.md, "A package at eight significant digits" (about a minute on
+2026-12-24's machine). ``--packages vendor`` rounds the vendor's own truncated runs
+(:data:`recla.studies.accuracy.PackageSource`) instead of the packages cut from the all-mode
+CLA.
 
 A vendor's package arrives at about eight significant digits (a punch file's fields) or in
 float32 (single-precision op4). This benchmark runs the accuracy case set
@@ -25,7 +27,6 @@ of an enrichment direction, in :mod:`recla.reanalysis.orthogonal` and
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -33,13 +34,11 @@ from typing import Any
 
 import numpy as np
 
-from recla.cla.package import ClaPackage
+from recla.cla.package import run_cla
 from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
 from recla.reanalysis import methods, orthogonal
 from recla.reanalysis.solve import reanalyze
-from recla.studies import accuracy
-from recla.studies.accuracy import CaseRow, run_cases
-from recla.studies.precision import rounded_package
+from recla.studies.accuracy import PACKAGE_SOURCES, CaseRow, ModelCases, case_package, run_cases
 
 MODELS: dict[str, Callable[[], Any]] = {"beam": beam_cases, "sclv": sclv_cases,
                                         "real": real_cases}
@@ -48,38 +47,13 @@ COMPARED = ("conversion", "residual-vectors", "enriched", "enriched-residual")
 """The methods whose errors are compared (``enriched-residual`` is ``auto`` here)."""
 
 
-class Rounding:
-    """While the block lasts, the case set's truncated packages with residual flexibility
-    (those the methods reanalyse) come rounded."""
-
-    def __init__(self, digits: int) -> None:
-        self.digits = digits
-
-    def __enter__(self) -> Rounding:
-        self.library = accuracy.truncated
-
-        def truncated(package: ClaPackage, n: int, residual: bool = False) -> ClaPackage:
-            out = self.library(package, n, residual=residual)
-            if not residual:
-                return out
-            return rounded_package(out, self.digits)
-
-        accuracy.truncated = truncated
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        accuracy.truncated = self.library
-
-
-def failures(model: Any, digits: int) -> list[str]:
-    """Every method of the case set reanalysed on each rounded truncated package, for every
-    change: the ones that raise, with their error."""
-    from recla.cla.package import run_cla, truncated
-
+def failures(model: ModelCases) -> list[str]:
+    """Every method of the case set reanalysed on each of ``model``'s packages (rounded as it
+    says), for every change: the ones that raise, with their error."""
     full = run_cla(model.main, model.original, residual=True)
     out = []
     for n in model.n_modes:
-        package = rounded_package(truncated(full, n, residual=True), digits)
+        package = case_package(model, full, n)
         for change, changed in model.changes.items():
             for method in model.methods:
                 try:
@@ -136,22 +110,24 @@ def main() -> None:
     parser.add_argument("--digits", type=int, default=8)
     parser.add_argument("--rtol", type=float, default=None,
                         help="the least energy norm of an enrichment direction (1e-12)")
+    parser.add_argument("--packages", choices=PACKAGE_SOURCES, default="summed",
+                        help="each truncation's package cut from the all-mode CLA (summed, the "
+                             "default) or run by the vendor with that many modes (vendor)")
     parser.add_argument("--plot", type=Path, help="also draw every model's rows here (PNG)")
     args = parser.parse_args()
     if args.rtol is not None:
         orthogonal.ENRICH_RTOL = methods.ENRICH_RTOL = args.rtol
-    print(f"packages rounded to {args.digits} significant digits; ENRICH_RTOL "
+    print(f"{args.packages} packages rounded to {args.digits} significant digits; ENRICH_RTOL "
           f"{orthogonal.ENRICH_RTOL:g}", flush=True)
     runs = []
     for name in args.models:
-        model = MODELS[name]()
-        compared = dataclasses.replace(model, methods=COMPARED)
+        model = MODELS[name]().with_(packages=args.packages)
+        compared = model.with_(methods=COMPARED)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             exact = run_cases(compared)
-            with Rounding(args.digits):
-                rows = run_cases(compared)
-            failed = failures(model, args.digits)
+            rows = run_cases(compared.with_(digits=args.digits))
+            failed = failures(model.with_(digits=args.digits))
         print(f"{name}: " + "; ".join(moves(exact, rows, m) for m in COMPARED), flush=True)
         for line in failed or ["no method fails on the rounded packages"]:
             print(f"  {name}: {line}", flush=True)

@@ -3,12 +3,13 @@ their unseen part (:mod:`recla.studies.unseen`), against the trust estimate, whi
 change.
 
 Run with ``OMP_NUM_THREADS=1 nice -n 10 .venv/bin/python benchmarks/unseen_loads.py
-[--models sclv beam real] [--scales 0 0.5 1 2 4] [--json rows.json] [--plot PNG]``. It
-prints the Markdown tables of docs/accuracy.md, "What the package cannot see": the trust
-estimates against the true errors at each scale, and ``auto`` against the floor with the
-rows where no answer from the package can be within (half) the floor for two scales
-(:func:`no_answer`); ``--plot`` draws the first model's rows (:func:`figure`).
-Deterministic. The CLA is linear
+[--models sclv beam real] [--scales 0 0.5 1 2 4] [--packages summed|vendor] [--json rows.json]
+[--plot PNG]``. It prints the Markdown tables of docs/accuracy.md, "What the package cannot
+see": the trust estimates against the true errors at each scale, and ``auto`` against the
+floor with the rows where no answer from the package can be within (half) the floor for two
+scales (:func:`no_answer`); ``--plot`` draws the first model's rows (:func:`figure`);
+``--packages vendor`` takes each truncation's package from the vendor's own truncated run
+(:data:`recla.studies.accuracy.PackageSource`). Deterministic. The CLA is linear
 in its load, so each change is re-run twice per truncation (the case itself, and its seen
 part alone) and every scale is their combination (checked against a direct re-run once per
 truncation).
@@ -35,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from recla.cla.package import run_cla, truncated, without_residual_forces
+from recla.cla.package import run_cla, without_residual_forces
 from recla.cms.recovery import CaseResponse
 from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
 from recla.dynamics.integrate import Response
@@ -44,7 +45,13 @@ from recla.reanalysis.solve import IndefiniteMassWarning, reanalyze
 from recla.reanalysis.trust import assess, companion_results
 from recla.report.figures import save_figure
 from recla.results.compare import compare, response_groups
-from recla.studies.accuracy import ModelCases, judged_deviations, own_responses
+from recla.studies.accuracy import (
+    PACKAGE_SOURCES,
+    ModelCases,
+    case_package,
+    judged_deviations,
+    own_responses,
+)
 from recla.studies.unseen import unseen_loads, unseen_share
 
 AUTO = "enriched-residual"
@@ -81,12 +88,12 @@ def _group_peaks(y: Mapping[str, CaseResponse]) -> dict[Key, float]:
 
 def run(model: ModelCases, scales: Sequence[float], log: Callable[[str], None]) -> list[dict]:
     """One row per change, truncation, method, case and judged group: the estimate and the
-    true error at each scale."""
+    true error at each scale (the package built as ``model.packages`` says)."""
     full = run_cla(model.main, model.original, residual=True)
     own = {change: run_cla(model.main, changed) for change, changed in model.changes.items()}
     rows: list[dict] = []
     for n in model.n_modes:
-        package = without_residual_forces(truncated(full, n, residual=True))
+        package = without_residual_forces(case_package(model, full, n))
         seen_main = unseen_loads(model.main, model.original, n, 0.0)
         share = unseen_share(model.main, model.original, n)
         log(f"{model.name}: {n} modes: unseen share {share}")
@@ -222,6 +229,9 @@ def main() -> None:
     parser.add_argument("--scales", nargs="+", type=float, default=[0.0, 0.5, 1.0, 2.0, 4.0])
     parser.add_argument("--json", type=Path, help="also write every row here")
     parser.add_argument("--plot", type=Path, help="also draw the first model's rows here (PNG)")
+    parser.add_argument("--packages", choices=PACKAGE_SOURCES, default="summed",
+                        help="each truncation's package cut from the all-mode CLA (summed, the "
+                             "default) or run by the vendor with that many modes (vendor)")
     args = parser.parse_args()
     start = time.perf_counter()
 
@@ -232,7 +242,7 @@ def main() -> None:
     for name in args.models:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", IndefiniteMassWarning)  # Eq. 8, expected
-            rows = run(MODELS[name](), args.scales, log)
+            rows = run(MODELS[name]().with_(packages=args.packages), args.scales, log)
         everything.extend(rows)
         print(f"## {name}\n\nestimates below the true error / beyond 3 x a true error "
               f"above 1 %, at each scale of the unseen part\n\n{tables(rows, args.scales)}\n",

@@ -11,7 +11,14 @@ from recla.cla.package import run_cla, truncated
 from recla.demos.accuracy_cases import beam_cases, sclv_cases
 from recla.reanalysis.solve import IndefiniteMassWarning
 from recla.results.compare import compare
-from recla.studies.accuracy import check, own_responses, run_cases
+from recla.studies.accuracy import (
+    BEST_METHOD,
+    SAME_TRUNCATION,
+    check,
+    own_responses,
+    reach,
+    run_cases,
+)
 
 AUTO = "enriched-residual"  # what auto runs on these packages (they have residual flexibility)
 
@@ -83,6 +90,28 @@ def test_sclv_trust_is_never_optimistic_at_forty_elastic_modes(sclv_rows):
     assert checks.optimistic_verdicts == []
 
 
+def test_the_best_method_per_row_bounds_every_choice(sclv_rows):
+    """The reach counts agree with the criteria's own for auto; the best method per row
+    (chosen knowing the re-run) leaves no more rows above the floor, or half of it, than any
+    one method; and each row it leaves above has every method above."""
+    counts = reach(sclv_rows)
+    checks = check(sclv_rows, AUTO)
+    assert counts.rows == checks.rows == len(sclv_rows)
+    assert counts.above_floor[AUTO] == len(checks.above_floor)
+    assert counts.above_half_floor[AUTO] == len(checks.above_half_floor)
+    methods = set(sclv_rows[0].error)
+    assert set(counts.above_floor) == methods | {SAME_TRUNCATION, BEST_METHOD}
+    for m in methods:
+        assert counts.above_floor[BEST_METHOD] <= counts.above_floor[m]
+        assert counts.above_half_floor[BEST_METHOD] <= counts.above_half_floor[m]
+    for answer, above in counts.above_floor.items():
+        assert above <= counts.above_half_floor[answer]
+    unreachable = [r for r in sclv_rows if all(e > r.floor for e in r.error.values())]
+    assert counts.above_floor[BEST_METHOD] == len(unreachable)
+    same = sum(r.same_truncation > r.floor for r in sclv_rows)
+    assert counts.above_floor[SAME_TRUNCATION] == same
+
+
 def test_vendor_built_packages_give_the_summed_packages_answers(beam_rows):
     """The vendor's own truncated runs (their residual vectors from the main structure's
     flexibility) and the all-mode CLA cut to 9 and 13 modes are the same packages to rounding.
@@ -110,3 +139,8 @@ def test_vendor_built_packages_give_the_summed_packages_answers(beam_rows):
 def test_a_package_source_is_named():
     with pytest.raises(Exception, match=r"packages.*choose from summed, vendor"):
         beam_cases().with_(packages="nastran")
+
+
+def test_a_package_precision_is_a_number_of_digits():
+    with pytest.raises(Exception, match=r"digits.*1 to 17 significant digits"):
+        beam_cases().with_(digits=0)

@@ -10,7 +10,17 @@ import numpy as np
 
 from recla.report.loads import number
 from recla.report.tables import table
-from recla.studies.accuracy import CaseRow, Checks, ModelCases, Progress, check, run_cases
+from recla.studies.accuracy import (
+    BEST_METHOD,
+    SAME_TRUNCATION,
+    CaseRow,
+    Checks,
+    ModelCases,
+    Progress,
+    check,
+    reach,
+    run_cases,
+)
 
 SHORT = {
     "projection": "MP",
@@ -99,6 +109,24 @@ def trust_table(rows: Sequence[CaseRow], methods: Sequence[str]) -> str:
     return table(headers, body, ".3g")
 
 
+def reach_table(rows: Sequence[CaseRow], methods: Sequence[str]) -> str:
+    """Per response group and over all: the rows each method, the same-truncation re-run and
+    the best method per row (chosen knowing the re-run, :func:`recla.studies.accuracy.reach`)
+    leave above the floor, and after the slash above half of it."""
+    by_group: dict[str, list[CaseRow]] = defaultdict(list)
+    for r in rows:
+        by_group[r.group.removeprefix("recovery/")].append(r)
+    answers = [*methods, SAME_TRUNCATION, BEST_METHOD]
+    body = []
+    for group, rs in [*sorted(by_group.items()), ("all", list(rows))]:
+        counts = reach(rs)
+        body.append([group, counts.rows,
+                     *(f"{counts.above_floor.get(a, 0)} / {counts.above_half_floor.get(a, 0)}"
+                       for a in answers)])
+    headers = ["group", "rows", *(SHORT.get(a, a) for a in answers)]
+    return table(headers, body, ".3g")
+
+
 def checks_text(checks: Checks) -> str:
     """The criteria, counted."""
     lines = [
@@ -121,6 +149,7 @@ def checks_text(checks: Checks) -> str:
 def report(rows: Sequence[CaseRow], methods: Sequence[str]) -> str:
     """Both tables and the criteria, for one model."""
     return (f"### Errors (max_dev against the all-mode re-run)\n\n{error_table(rows, methods)}\n"
+            f"### Rows above the floor / above half of it\n\n{reach_table(rows, methods)}\n"
             f"### Trust estimate / true error\n\n{trust_table(rows, methods)}\n"
             f"### Criteria\n\n{checks_text(check(rows, methods[-1]))}")
 

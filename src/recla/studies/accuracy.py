@@ -50,6 +50,7 @@ from recla.reanalysis.trust import (
 )
 from recla.reanalysis.verdict import FAIR, GOOD, judged_groups
 from recla.results.compare import compare
+from recla.studies.precision import rounded_package
 from recla.studies.study import STUDY_METHODS
 from recla.values import Value
 
@@ -82,6 +83,9 @@ class ModelCases(Value):
         By default every method but ``auto`` (``enriched-residual`` is what it runs here).
     packages : {"summed", "vendor"}
         How each truncation's package is built (:data:`PackageSource`).
+    digits : int, optional
+        Each truncation's package as files of this many significant digits hold it
+        (:func:`recla.studies.precision.rounded_package`); by default in full precision.
     """
 
     name: str
@@ -91,11 +95,15 @@ class ModelCases(Value):
     n_modes: tuple[int, ...]
     methods: tuple[Method, ...] = STUDY_METHODS
     packages: PackageSource = "summed"
+    digits: int | None = None
 
     def __post_init__(self) -> None:
         if self.packages not in PACKAGE_SOURCES:
             raise fault("packages", f"is {self.packages!r}; choose from "
                         f"{', '.join(PACKAGE_SOURCES)}")
+        if self.digits is not None and not 1 <= self.digits <= 17:
+            raise fault("digits", f"is {self.digits!r}; a package holds 1 to 17 "
+                        "significant digits")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -152,6 +160,15 @@ def run_cases(model: ModelCases, progress: Progress | None = None) -> list[CaseR
     return rows
 
 
+def case_package(model: ModelCases, full: ClaPackage, n: int) -> ClaPackage:
+    """The package of ``n`` modes the methods of ``model`` reanalyse: cut from ``full`` (the
+    original all-mode CLA with residual flexibility) or run by the vendor
+    (:data:`PackageSource`), then rounded to ``model.digits`` if given."""
+    package = (truncated(full, n, residual=True) if model.packages == "summed"
+               else run_cla(model.main, model.original, n_modes=n, residual=True))
+    return package if model.digits is None else rounded_package(package, model.digits)
+
+
 def _case(
     model: ModelCases,
     change: str,
@@ -160,8 +177,7 @@ def _case(
     rerun: ClaPackage,
     n: int,
 ) -> list[CaseRow]:
-    package = (truncated(full, n, residual=True) if model.packages == "summed"
-               else run_cla(model.main, model.original, n_modes=n, residual=True))
+    package = case_package(model, full, n)
     floor = judged_deviations(own_responses(package), full.responses)
     same_package = truncated(rerun, n)
     same = judged_deviations(own_responses(same_package), rerun.responses)
@@ -267,3 +283,52 @@ def check(rows: Sequence[CaseRow], method: str = "enriched-residual") -> Checks:
     return Checks(method=method, rows=len(rows), judged=judged, above_floor=above,
                   above_half_floor=half, optimistic=optimistic, beyond_three=beyond,
                   optimistic_verdicts=verdicts)
+
+
+SAME_TRUNCATION = "same-truncation re-run"
+"""The changed system's CLA truncated like the package, in :func:`reach`."""
+
+BEST_METHOD = "best method per row"
+"""The smallest error of the methods on each row, chosen knowing the re-run, in :func:`reach`."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Reach(Value):
+    """Rows each answer leaves above the floor and above half of it.
+
+    Attributes
+    ----------
+    rows : int
+        Case rows judged.
+    above_floor, above_half_floor : mapping of str to int
+        By answer: every method of the rows, the changed system's same-truncation re-run
+        (:data:`SAME_TRUNCATION`) and the best of the methods on each row
+        (:data:`BEST_METHOD`).
+
+    Notes
+    -----
+    The best method per row is chosen knowing the true error, which no automatic choice can
+    know: its counts bound from below what ``auto``, or any choice among these methods made
+    from the package and the component alone, can reach on the case set. A row it leaves
+    above the floor needs a method that none of these is.
+    """
+
+    rows: int
+    above_floor: Mapping[str, int]
+    above_half_floor: Mapping[str, int]
+
+
+def reach(rows: Sequence[CaseRow]) -> Reach:
+    """Count, for each answer of :class:`Reach`, the rows above the floor and half of it."""
+    methods = list(dict.fromkeys(m for r in rows for m in r.error))
+    answers: dict[str, Callable[[CaseRow], float]] = {
+        **{m: (lambda r, m=m: r.error.get(m, np.inf)) for m in methods},
+        SAME_TRUNCATION: lambda r: r.same_truncation,
+        BEST_METHOD: lambda r: min(r.error.values(), default=np.inf),
+    }
+    return Reach(
+        rows=len(rows),
+        above_floor={a: sum(error(r) > r.floor for r in rows) for a, error in answers.items()},
+        above_half_floor={a: sum(error(r) > r.floor / 2 for r in rows)
+                          for a, error in answers.items()},
+    )
