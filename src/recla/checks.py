@@ -155,16 +155,20 @@ def require_semidefinite(
         raise fault(where, f"is indefinite: it has an eigenvalue {lam:.3g} < 0")
 
 
-class IndefinitePartWarning(UserWarning):
-    """A part of the model is indefinite on its own; the coupled system is what is judged.
+class ModelWarning(UserWarning):
+    """A warning about one dataset of one model.
 
-    ``model`` and ``dataset`` say which part (``"main"``, ``"/M"``), ``problem`` what is
-    wrong, so that the command line can name the user's file instead of the model.
+    ``model`` and ``dataset`` say which (``"main"``, ``"/M"``), ``problem`` what is wrong, so
+    that the command line can name the user's file instead of the model.
     """
 
     def __init__(self, problem: str, model: str = "", dataset: str = "") -> None:
         self.problem, self.model, self.dataset = problem, model, dataset
         super().__init__(f"{model} {dataset}: {problem}" if model or dataset else problem)
+
+
+class IndefinitePartWarning(ModelWarning):
+    """A part of the model is indefinite on its own; the coupled system is what is judged."""
 
 
 def warn_if_indefinite(A: Matrix, where: str, part: str) -> bool:

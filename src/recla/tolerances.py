@@ -110,6 +110,12 @@ leaves noise of about this size; ``recla.dynamics.rigid``)."""
 STRAIN_RTOL = 1e-6
 """Largest ``max|K u_rb| / (max|K| max|u_rb|)`` of a rigid-body motion of the FE model."""
 
+RIGID_SHAPE_RTOL = 1e-6
+"""A package's rigid-body modes further than this from rigid at the component (relative to
+their largest entry, ``recla.cla.rigid_shapes``) and beyond what their rounding explains are
+reported: the component is likely not the one the CLA coupled. Float64 packages from the
+library's CLA are rigid to 1.9e-10 (pyyeti's outboard), rounded ones to their rounding."""
+
 # --------------------------------------------------------------------------- damping
 
 MAX_DAMPING_RATIO = 1.0

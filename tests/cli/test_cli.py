@@ -255,6 +255,29 @@ def test_a_package_without_residual_forces_says_its_residual_vectors_are_unforce
         assert not bool(f.attrs["residual_forced"])
 
 
+def test_rigid_shapes_no_rounding_explains_are_named_in_one_line(flow, tmp_path):
+    """A package whose rigid-body modes move the component's modal coordinates (1e-3 of their
+    largest entry) is used as given, with one warning naming the file and the dataset."""
+    d = flow["dir"]
+
+    def off_rigid(phi: np.ndarray) -> np.ndarray:
+        with h5py.File(d / "cla7.h5", "r") as f:
+            rigid = f["/modes/frequency_hz"][()] == 0
+        phi = phi.copy()
+        phi[0, rigid] += 1e-3 * np.abs(phi[:, rigid]).max()
+        return phi
+
+    bad = _edit(d / "cla7.h5", tmp_path / "off.h5", _set("/modes/phi_component", off_rigid))
+    status, out, err = run(["reanalyze", bad, d / "sc_stiff.h5", "-o", tmp_path / "r.h5",
+                            "--method", "conversion"])
+    assert status == 0 and (tmp_path / "r.h5").exists() and "conversion" in out
+    assert err.splitlines() == [
+        f"recla: warning: {bad}:/modes/phi_component: its 5 rigid-body modes are 0.001 from "
+        "rigid at the component, where the data's rounding explains 1.1e-14: the component "
+        "may not be the one the CLA coupled (another model or other units); the shapes are "
+        "used as they are"]
+
+
 def test_reanalyze_prints_and_stores_the_trust_indicator(flow):
     d: Path = flow["dir"]
     out = flow["stdout"]["cla13r_conversion.h5"]

@@ -21,15 +21,18 @@ pytest.importorskip("pyyeti")
 from recla.checks import IndefinitePartWarning
 from recla.cla.coupling import couple
 from recla.cla.package import run_cla, truncated
+from recla.cla.rigid_shapes import rigid_shapes
 from recla.cms.interface import with_interface_refreshed
 from recla.demos import nastran
 from recla.demos.accuracy_cases import TOES_CASES, real_cases
 from recla.nastran.system import read_nas2cam
+from recla.reanalysis import methods
 from recla.reanalysis.methods import METHODS
 from recla.reanalysis.solve import reanalyze
 from recla.results.compare import compare
 from recla.studies import changes
 from recla.studies.accuracy import check, own_responses, run_cases
+from recla.studies.precision import rounded_package
 from recla.tolerances import RESIDUAL_RTOL
 
 TOES_DOFS = [[8, 1], [8, 2], [24, 1], [24, 3]]
@@ -275,3 +278,32 @@ def test_the_vendors_residual_vectors_are_the_dropped_modes_direction_by_directi
             a, b = V.T @ load.residual_force, V.T @ summed.loads[case].residual_force
             err = np.abs(a - b).max() / np.abs(b).max()
             assert err < bound, (case, err)
+
+
+@pytest.mark.filterwarnings("ignore::recla.checks.IndefinitePartWarning")  # the real main
+def test_rounded_rigid_shapes_are_held_rigid_and_the_forces_follow_the_data(cases, monkeypatch):
+    """A 21-mode package rounded to seven digits: its six rigid-body modes are off rigid at the
+    outboard's four interface grids by the rounding (5e-8 of their largest entry), and the
+    boundary stiffness turns that into boundary forces 12 % of their peak away from the exact
+    package's answer (conversion; element forces 0.15 %). Held rigid, they move by 2.8e-4 and
+    3.5e-6 of the peak, what the rounding of the other data leaves (docs/accuracy.md,
+    "Rigid-body shapes held rigid")."""
+    full = run_cla(cases.main, cases.original, residual=True)
+    exact = truncated(full, 21, residual=True)
+    rounded = rounded_package(exact, 7)
+    found = rigid_shapes(rounded)
+    assert found.n_rigid == 6 and found.held
+    assert rigid_shapes(exact).deviation < 1e-9 < found.deviation
+    changed = cases.changes["stiffness"]
+    reference = reanalyze(exact, changed, method="conversion").responses
+
+    def moved() -> dict[str, float]:
+        rows = compare(reanalyze(rounded, changed, method="conversion").responses, reference)
+        return {g: max(r.max_dev for r in rows if r.group == f"recovery/{g}")
+                for g in ("ifl", "ltm")}
+
+    held = moved()
+    monkeypatch.setattr(methods, "with_rigid_shapes", lambda package: package)
+    given = moved()
+    assert held["ifl"] < 1e-3 and held["ltm"] < 1e-5
+    assert given["ifl"] > 50 * held["ifl"] and given["ltm"] > 50 * held["ltm"]

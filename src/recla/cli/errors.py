@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
-from recla.checks import IndefinitePartWarning
+from recla.checks import ModelWarning
 from recla.errors import ReclaError
 from recla.reanalysis.predict import ReorderedModesWarning
 
@@ -68,11 +68,11 @@ def describe_warning(
 ) -> str:
     """The one line a command prints for a warning, with advice where there is some.
 
-    A warning about a part of a model (:class:`recla.checks.IndefinitePartWarning`) names the
-    file that holds the model, where ``files`` (model name to path) knows it.
+    A warning about a dataset of a model (:class:`recla.checks.ModelWarning`) names the file
+    that holds the model, where ``files`` (model name to path) knows it.
     """
     text = f"{message}"
-    if isinstance(message, IndefinitePartWarning) and message.model in (files or {}):
+    if isinstance(message, ModelWarning) and message.model in (files or {}):
         text = f"{(files or {})[message.model]}:{message.dataset}: {message.problem}"
     advice = WARNING_ADVICE.get(category)
     return f"{text}; {advice}" if advice else text

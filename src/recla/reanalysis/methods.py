@@ -43,6 +43,7 @@ import scipy.linalg as la
 from numpy.typing import NDArray
 
 from recla.cla.package import ClaPackage
+from recla.cla.rigid_shapes import with_rigid_shapes
 from recla.cms.component import CraigBampton
 from recla.errors import InputError
 from recla.reanalysis.orthogonal import orthogonal_blocks
@@ -167,9 +168,11 @@ class Galerkin(Value):
 
 
 def _package_basis(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
-    """The package's modes ``[phi, Psi]`` at c and o, and the original system in them."""
+    """The package's modes ``[phi, Psi]`` at c and o, and the original system in them; the
+    rigid-body modes held rigid at the component where the data's rounding explains their
+    deviation (:func:`recla.cla.rigid_shapes.with_rigid_shapes`)."""
     n_s = package.n_static
-    B = np.hstack([package.phi_component, package.static_component])
+    B = np.hstack([with_rigid_shapes(package).phi_component, package.static_component])
     O = np.hstack([package.phi_outputs, package.static_outputs])
     n_j = package.frequency_hz.size
     M0 = la.block_diag(np.eye(n_j), np.zeros((n_s, n_s)))
