@@ -60,3 +60,16 @@ def test_quasi_static_modes_respond_to_their_force():
     exact = solve_modal(omega[1:], np.array([0.02]), f[None, :], h)
     # the quasi-static answer differs from the exact one by the (tiny) dynamic overshoot
     assert np.abs((modes.Psi @ q.d)[1] - exact.d[0]).max() < 1e-3 * np.abs(exact.d).max()
+
+
+def test_a_column_of_no_positive_norm_spans_nothing_and_costs_the_block_nothing():
+    """A raw column whose own norm is negative rounding (a residual vector of a rounded
+    package whose mass came out negative) used to be scaled by 1e-150 to unit diagonal: its
+    eigenvalue of -1e282 made the whole block noise, and the block kept nothing (on pyyeti's
+    outboard at 13 modes and eight digits, every residual vector, and auto's boundary forces
+    moved 97 % of their peak from the exact package's answer; now 11 %)."""
+    N = np.diag([1.0, 1.0, -1e-18])
+    T, sizes = orthogonal_blocks(N, [np.array([0]), np.array([1, 2])])
+    assert sizes == [1, 1]
+    np.testing.assert_allclose(T.T @ N @ T, np.eye(2), atol=1e-15)
+    np.testing.assert_array_equal(T[2], 0.0)

@@ -61,7 +61,8 @@ def orthogonal_blocks(
     -----
     Block ``b`` is orthogonalised against everything before it, ``Y_perp = Y - T c`` with
     ``c = (T^T N T)^-1 T^T N Y``; its own Gram matrix ``G = Y^T N Y - (T^T N Y)^T c`` is
-    scaled to unit diagonal and decomposed, ``G = W diag(mu) W^T``. Directions with ``mu``
+    scaled to unit diagonal and decomposed, ``G = W diag(mu) W^T``; a raw column whose own
+    norm ``Y^T N Y`` is not positive spans nothing and gets ``mu = 0``. Directions with ``mu``
     below :data:`~recla.tolerances.ENRICH_RTOL`, or below
     :data:`~recla.tolerances.ENRICH_NOISE_FACTOR` times the most negative ``mu`` (a Gram
     matrix cannot be indefinite, so that is the rounding level of the data), are already in
@@ -103,8 +104,15 @@ def orthogonal_block(
     coef = la.solve(gram, cross, assume_a="sym") if T.shape[1] else cross
     own = N[np.ix_(cols, cols)]
     G = own - cross.T @ coef
-    d = np.sqrt(np.maximum(np.diag(own), 1e-300))
-    mu, W = la.eigh((G + G.T) / 2 / np.outer(d, d))
+    # A column of no positive norm in a semidefinite metric is rounding (a residual vector
+    # of a rounded package whose mass came out negative): it spans nothing, and scaling it
+    # to unit diagonal would blow its rounding up to the whole block's noise.
+    positive = np.diag(own) > 0
+    d = np.where(positive, np.sqrt(np.abs(np.diag(own))), 1.0)
+    S = (G + G.T) / 2 / np.outer(d, d)
+    S[~positive] = 0.0
+    S[:, ~positive] = 0.0
+    mu, W = la.eigh(S)
     noise = max(-float(mu.min(initial=0.0)), 0.0, floor)
     keep = mu > max(ENRICH_RTOL if rtol is None else rtol, ENRICH_NOISE_FACTOR * noise)
     W = (W[:, keep] / np.sqrt(mu[keep])) / d[:, None]
