@@ -12,7 +12,8 @@ finer through a cubic spline through its samples (:mod:`recla.studies.resample`)
 ``--interpolation linear`` the same force sampled finer. docs/accuracy.md, "The loads'
 kinks", gives the real model's counts both ways (80-105 s for it at ten times).
 
-``--digits 8`` rounds each truncation's package as a punch file holds it
+``--digits 8`` rounds each truncation's package as a punch file holds it (``--digits
+float32`` as a single-precision op4)
 (:func:`recla.studies.precision.rounded_package`); the re-runs and the floor's all-mode CLA
 stay exact (docs/accuracy.md, "A package at eight significant digits").
 
@@ -34,9 +35,15 @@ from recla.demos.accuracy_report import report
 from recla.io.atomic import write_json
 from recla.reanalysis.solve import IndefiniteMassWarning
 from recla.studies.accuracy import PACKAGE_SOURCES, CaseRow, run_cases
+from recla.studies.precision import Precision
 from recla.studies.resample import INTERPOLATIONS, with_loads_resampled
 
 MODELS = {"beam": beam_cases, "sclv": sclv_cases, "real": real_cases}
+
+
+def precision(text: str) -> Precision:
+    """``--digits``: a number of significant digits, or ``float32``."""
+    return "float32" if text == "float32" else int(text)
 
 
 def main() -> None:
@@ -50,9 +57,10 @@ def main() -> None:
     parser.add_argument("--packages", choices=PACKAGE_SOURCES, default="summed",
                         help="each truncation's package cut from the all-mode CLA (summed, the "
                              "default) or run by the vendor with that many modes (vendor)")
-    parser.add_argument("--digits", type=int, default=None,
+    parser.add_argument("--digits", type=precision, default=None,
                         help="round each truncation's package to this many significant digits, "
-                             "as Nastran files hold it (default: full precision)")
+                             "or to float32, as Nastran files hold it (default: full "
+                             "precision)")
     args = parser.parse_args()
     start = time.perf_counter()
     everything: list[CaseRow] = []

@@ -107,7 +107,8 @@ def figure(runs: Sequence[tuple[str, Sequence[CaseRow], Sequence[CaseRow]]],
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--models", nargs="+", choices=list(MODELS), default=list(MODELS))
-    parser.add_argument("--digits", type=int, default=8)
+    parser.add_argument("--digits", type=lambda t: "float32" if t == "float32" else int(t),
+                        default=8, help="significant digits, or float32 (default 8)")
     parser.add_argument("--rtol", type=float, default=None,
                         help="the least energy norm of an enrichment direction (1e-12)")
     parser.add_argument("--packages", choices=PACKAGE_SOURCES, default="summed",

@@ -2,9 +2,9 @@
 package's rigid-body modes held rigid at the component and as the rounding left them.
 
 Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/rigid_shapes.py [--modes 21 57]
-[--digits 10 8 7 6]``. It prints the table of docs/accuracy.md, "Rigid-body shapes held rigid"
-(about 10 s): for pyyeti's outboard on its inboard with the stiffness change, each truncation's
-package cut from the all-mode CLA and rounded to each number of significant digits, how far
+[--digits 10 8 7 6 float32]``. It prints the table of docs/accuracy.md, "Rigid-body shapes
+held rigid" (about 10 s): for pyyeti's outboard on its inboard with the stiffness change,
+each truncation's package cut from the all-mode CLA and rounded to each precision, how far
 the rounded package's rigid-body modes are from rigid at the outboard
 (:func:`recla.cla.rigid_shapes.rigid_shapes`) and how far ``conversion``'s and ``auto``'s
 answers move from the exact package's (``max_dev`` per group, the largest over the seven
@@ -28,7 +28,7 @@ from recla.demos.accuracy_cases import real_cases
 from recla.reanalysis import methods
 from recla.reanalysis.solve import reanalyze
 from recla.results.compare import compare
-from recla.studies.precision import rounded_package
+from recla.studies.precision import Precision, rounded_package
 
 GROUPS = ("ifl", "ltm", "atm")
 METHODS = ("conversion", "auto")
@@ -55,7 +55,8 @@ def answers(package: ClaPackage, changed, method: str,
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--modes", nargs="+", type=int, default=[21, 57])
-    parser.add_argument("--digits", nargs="+", type=int, default=[10, 8, 7, 6])
+    parser.add_argument("--digits", nargs="+", default=["10", "8", "7", "6", "float32"],
+                        help="significant digits, or float32 (default 10 8 7 6 float32)")
     args = parser.parse_args()
     start = time.perf_counter()
     warnings.simplefilter("ignore")  # the imported main's indefinite mass, expected
@@ -68,7 +69,8 @@ def main() -> None:
     print("|" + " --- |" * (5 + len(GROUPS)))
     for n in args.modes:
         exact = truncated(full, n, residual=True)
-        for digits in args.digits:
+        for text in args.digits:
+            digits: Precision = "float32" if text == "float32" else int(text)
             package = rounded_package(exact, digits)
             found = rigid_shapes(package)
             for method in METHODS:

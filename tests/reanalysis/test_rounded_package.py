@@ -16,6 +16,7 @@ import pytest
 
 from recla.cla.package import run_cla, truncated
 from recla.demos.accuracy_cases import sclv_cases
+from recla.dynamics.rigid import unit_roundoff
 from recla.errors import NumericalError
 from recla.reanalysis.methods import package_basis
 from recla.reanalysis.solve import reanalyze, reduce_changed_system
@@ -27,6 +28,16 @@ def test_rounding_keeps_the_digits_a_punch_file_holds():
     values = np.array([[1.23456789012, -9.87654321987e-20], [0.0, 2.0 / 3.0]])
     assert rounded(values, 8).tolist() == [[1.2345679, -9.8765432e-20], [0.0, 0.66666667]]
     assert rounded(values, 3).tolist() == [[1.23, -9.88e-20], [0.0, 0.667]]
+
+
+def test_rounding_to_float32_is_what_a_single_precision_op4_holds():
+    """Each entry is the nearest float32 (relative error at most 2^-24), and recla's precision
+    inference reads such data back as float32."""
+    values = np.random.default_rng(0).normal(size=(40, 40))
+    single = rounded(values, "float32")
+    np.testing.assert_array_equal(single, values.astype(np.float32).astype(np.float64))
+    assert np.abs(single / values - 1).max() <= 2.0**-24
+    assert unit_roundoff(single) == 2.0**-24
 
 
 @pytest.fixture(scope="module")

@@ -141,6 +141,8 @@ def test_a_package_source_is_named():
         beam_cases().with_(packages="nastran")
 
 
-def test_a_package_precision_is_a_number_of_digits():
-    with pytest.raises(Exception, match=r"digits.*1 to 17 significant digits"):
-        beam_cases().with_(digits=0)
+def test_a_package_precision_is_a_number_of_digits_or_float32():
+    assert beam_cases().with_(digits="float32").digits == "float32"
+    for bad in (0, 18, "float16"):
+        with pytest.raises(Exception, match=r"digits.*1 to 17 significant digits, or float32"):
+            beam_cases().with_(digits=bad)

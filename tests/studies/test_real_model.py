@@ -281,16 +281,19 @@ def test_the_vendors_residual_vectors_are_the_dropped_modes_direction_by_directi
 
 
 @pytest.mark.filterwarnings("ignore::recla.checks.IndefinitePartWarning")  # the real main
-def test_rounded_rigid_shapes_are_held_rigid_and_the_forces_follow_the_data(cases, monkeypatch):
-    """A 21-mode package rounded to seven digits: its six rigid-body modes are off rigid at the
-    outboard's four interface grids by the rounding (5e-8 of their largest entry), and the
-    boundary stiffness turns that into boundary forces 12 % of their peak away from the exact
-    package's answer (conversion; element forces 0.15 %). Held rigid, they move by 2.8e-4 and
-    3.5e-6 of the peak, what the rounding of the other data leaves (docs/accuracy.md,
-    "Rigid-body shapes held rigid")."""
+@pytest.mark.parametrize("digits", [7, "float32"])
+def test_rounded_rigid_shapes_are_held_rigid_and_the_forces_follow_the_data(
+    cases, monkeypatch, digits
+):
+    """A 21-mode package rounded to seven digits (or float32): its six rigid-body modes are off
+    rigid at the outboard's four interface grids by the rounding (5e-8 of their largest entry;
+    1.8e-8), and the boundary stiffness turns that into boundary forces 12 % (1.5 %) of their
+    peak away from the exact package's answer (conversion; element forces 0.15 %, 0.016 %).
+    Held rigid, they move by 2.8e-4 and 3.5e-6 of the peak (6.7e-5, 8.7e-7), what the
+    rounding of the other data leaves (docs/accuracy.md, "Rigid-body shapes held rigid")."""
     full = run_cla(cases.main, cases.original, residual=True)
     exact = truncated(full, 21, residual=True)
-    rounded = rounded_package(exact, 7)
+    rounded = rounded_package(exact, digits)
     found = rigid_shapes(rounded)
     assert found.n_rigid == 6 and found.held
     assert rigid_shapes(exact).deviation < 1e-9 < found.deviation

@@ -50,7 +50,7 @@ from recla.reanalysis.trust import (
 )
 from recla.reanalysis.verdict import FAIR, GOOD, judged_groups
 from recla.results.compare import compare
-from recla.studies.precision import rounded_package
+from recla.studies.precision import Precision, rounded_package
 from recla.studies.study import STUDY_METHODS
 from recla.values import Value
 
@@ -83,9 +83,10 @@ class ModelCases(Value):
         By default every method but ``auto`` (``enriched-residual`` is what it runs here).
     packages : {"summed", "vendor"}
         How each truncation's package is built (:data:`PackageSource`).
-    digits : int, optional
-        Each truncation's package as files of this many significant digits hold it
-        (:func:`recla.studies.precision.rounded_package`); by default in full precision.
+    digits : int or "float32", optional
+        Each truncation's package as files of this many significant digits, or of single
+        precision, hold it (:func:`recla.studies.precision.rounded_package`); by default in
+        full precision.
     """
 
     name: str
@@ -95,15 +96,16 @@ class ModelCases(Value):
     n_modes: tuple[int, ...]
     methods: tuple[Method, ...] = STUDY_METHODS
     packages: PackageSource = "summed"
-    digits: int | None = None
+    digits: Precision | None = None
 
     def __post_init__(self) -> None:
         if self.packages not in PACKAGE_SOURCES:
             raise fault("packages", f"is {self.packages!r}; choose from "
                         f"{', '.join(PACKAGE_SOURCES)}")
-        if self.digits is not None and not 1 <= self.digits <= 17:
+        if self.digits not in (None, "float32") and not (
+                isinstance(self.digits, int) and 1 <= self.digits <= 17):
             raise fault("digits", f"is {self.digits!r}; a package holds 1 to 17 "
-                        "significant digits")
+                        "significant digits, or float32")
 
 
 @dataclass(frozen=True, kw_only=True)

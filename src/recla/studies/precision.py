@@ -11,29 +11,41 @@ significant digits").
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 from numpy.typing import NDArray
 
 from recla.cla.package import ClaPackage
 
+Precision = int | Literal["float32"]
+"""How a file holds its numbers: that many significant decimal digits (a punch file: 8), or
+IEEE single precision (a single-precision op4)."""
 
-def rounded(a: NDArray[np.float64], digits: int) -> NDArray[np.float64]:
-    """``a`` with every entry rounded to ``digits`` significant decimal digits.
+
+def rounded(a: NDArray[np.float64], digits: Precision) -> NDArray[np.float64]:
+    """``a`` with every entry rounded to ``digits`` significant decimal digits, or to the
+    nearest float32 with ``"float32"``.
 
     Notes
     -----
     Each entry goes through its decimal text (``f"{v:.{digits - 1}e}"``) and back, so the
     result is the double nearest to the decimal a file would hold, as a reader parsing that
-    file gets it.
+    file gets it; a float32 entry is widened back exactly, as a reader of a single-precision
+    op4 gets it.
     """
-    flat = [float(f"{v:.{digits - 1}e}") for v in np.asarray(a, dtype=np.float64).ravel()]
+    values = np.asarray(a, dtype=np.float64)
+    if digits == "float32":
+        return values.astype(np.float32).astype(np.float64)
+    flat = [float(f"{v:.{digits - 1}e}") for v in values.ravel()]
     return np.array(flat).reshape(np.shape(a))
 
 
-def rounded_package(package: ClaPackage, digits: int = 8) -> ClaPackage:
+def rounded_package(package: ClaPackage, digits: Precision = 8) -> ClaPackage:
     """The package with its mode shapes (``phi_component``, ``phi_outputs``), residual
     flexibility (``flexibility``, ``mass``, ``outputs``) and its loads' residual forces at
-    ``digits`` significant digits; everything else as it is."""
+    ``digits`` significant digits (or in float32, :func:`rounded`); everything else as it
+    is."""
     r = package.residual
     loads = {name: load.with_(residual_force=None if load.residual_force is None
                               else rounded(load.residual_force, digits))
