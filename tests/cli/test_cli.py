@@ -10,6 +10,7 @@ import contextlib
 import io
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -31,6 +32,7 @@ from recla.io.models import read_component, read_fe_component, write_fe_componen
 from recla.io.results import read_method
 from recla.reanalysis.methods import METHODS
 from recla.reanalysis.verdict import RESOLUTION
+from recla.studies.precision import rounded
 
 DT = 1e-2
 INPUTS = ("beam_b.h5", "beam_a.fe.h5", "beam_a_stiff.fe.h5", "beam_a.h5", "beam_a_stiff.h5")
@@ -276,6 +278,25 @@ def test_rigid_shapes_no_rounding_explains_are_named_in_one_line(flow, tmp_path)
         "rigid at the component, where the data's rounding explains 1.1e-14: the component "
         "may not be the one the CLA coupled (another model or other units); the shapes are "
         "used as they are"]
+
+
+def test_a_rounded_package_says_its_rigid_shapes_are_held_and_records_it(flow, tmp_path):
+    """A package whose mode shapes at the component are at eight digits: the result says the
+    precision and how far the rigid-body modes were from rigid, and stores the latter; a
+    float64 package says nothing of it."""
+    d = flow["dir"]
+    rounded8 = _edit(d / "cla7.h5", tmp_path / "r8.h5",
+                     _set("/modes/phi_component", lambda phi: rounded(phi, 8)))
+    out = run_ok(["reanalyze", rounded8, d / "sc_stiff.h5", "-o", tmp_path / "r.h5",
+                  "--method", "conversion"])
+    line = next(x for x in out.splitlines() if x.startswith("package: "))
+    assert re.fullmatch(r"package: 8 significant digits; its rigid-body modes were \S+ from "
+                        r"rigid at the component and are held rigid", line)
+    with h5py.File(tmp_path / "r.h5") as f:
+        assert 0 < f.attrs["rigid_shapes_held"] <= 100 * 5e-8
+    assert "package: " not in flow["stdout"]["cla7_conversion.h5"]
+    with h5py.File(d / "cla7_conversion.h5") as f:
+        assert "rigid_shapes_held" not in f.attrs
 
 
 def test_reanalyze_prints_and_stores_the_trust_indicator(flow):

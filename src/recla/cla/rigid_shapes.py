@@ -57,9 +57,8 @@ class RigidShapes(Value):
         ``max |phi_r - P phi_r| / max |phi_r|`` over the rigid columns ``phi_r`` of
         ``phi_component``, ``P`` the projection on the component's rigid motions (``q = 0``,
         ``u_b`` in the null space of ``K_bb``); 0 without rigid-body modes.
-    allowed : float
-        What the rounding of the shapes explains:
-        :data:`~recla.tolerances.ENRICH_NOISE_FACTOR` times their unit roundoff
+    unit_roundoff : float
+        The unit roundoff of the numbers ``phi_component`` was stored with
         (:func:`recla.dynamics.rigid.unit_roundoff`).
     shapes : ndarray, shape (n_c, n_rigid)
         The rigid columns projected, ``P phi_r``.
@@ -67,8 +66,14 @@ class RigidShapes(Value):
 
     n_rigid: int
     deviation: float
-    allowed: float
+    unit_roundoff: float
     shapes: NDArray[np.float64]
+
+    @property
+    def allowed(self) -> float:
+        """What the rounding of the shapes explains:
+        :data:`~recla.tolerances.ENRICH_NOISE_FACTOR` times their unit roundoff."""
+        return ENRICH_NOISE_FACTOR * self.unit_roundoff
 
     @property
     def held(self) -> bool:
@@ -104,15 +109,13 @@ def rigid_shapes(package: ClaPackage) -> RigidShapes:
     n_r = int(np.count_nonzero(rigid))
     u = unit_roundoff(package.phi_component)
     if n_r == 0 or not np.any(phi):
-        return RigidShapes(n_rigid=n_r, deviation=0.0, allowed=ENRICH_NOISE_FACTOR * u,
-                           shapes=phi)
+        return RigidShapes(n_rigid=n_r, deviation=0.0, unit_roundoff=u, shapes=phi)
     R = rigid_body_modes(c.K[c.n_modes:, c.n_modes:], float(np.abs(c.K).max()),
                          c.stiffness_roundoff)
     shapes = np.zeros_like(phi)
     shapes[c.n_modes:] = R @ (R.T @ phi[c.n_modes:])
     deviation = float(np.abs(phi - shapes).max() / np.abs(phi).max())
-    return RigidShapes(n_rigid=n_r, deviation=deviation, allowed=ENRICH_NOISE_FACTOR * u,
-                       shapes=shapes)
+    return RigidShapes(n_rigid=n_r, deviation=deviation, unit_roundoff=u, shapes=shapes)
 
 
 def with_rigid_shapes(package: ClaPackage) -> ClaPackage:

@@ -447,6 +447,8 @@ def write_result(
             f.attrs["chosen_method"] = result.chosen_method
         if result.basis == "enriched-residual":
             f.attrs["residual_forced"] = result.residual_forced
+        if result.rigid_shapes_held:
+            f.attrs["rigid_shapes_held"] = result.rigid_shapes_held
         f.attrs["damping"] = result.damping
         _write_labels(f, component, outputs, output_labels)
         if trust is not None:
