@@ -146,6 +146,23 @@ def test_a_quarter_of_the_load_above_the_modes_makes_the_verdict_poor():
     assert "the error can be larger; do not use these loads" in above.explain()
 
 
+def test_a_poor_verdict_on_a_rounded_package_asks_for_double_precision():
+    """On a package read at eight digits or in float32 the enriched bases' answers depend on
+    the rounding (docs/accuracy.md), so a poor verdict asks for the package in double
+    precision first; a good one, or a float64 package, reads as before."""
+    rows = (TrustRow(case="c", group="recovery/ifl", spread=0.5, truncation=0.0),)
+    exact = Trust(method="auto", coarser_modes=7, rows=rows)
+    assert exact.verdict == "poor" and "double precision" not in exact.explain()
+    single = exact.with_(unit_roundoff=2.0**-24)
+    assert single.explain() == (
+        "poor: estimated error up to 50.1 % of the peak (recovery/ifl of case 'c'); do not use "
+        "these loads; ask the vendor for the package in double precision (this one holds "
+        "float32), more modes, residual flexibility or a re-run CLA")
+    assert "8 significant digits" in exact.with_(unit_roundoff=5e-8).explain()
+    good = single.with_(rows=(rows[0].with_(spread=0.001),))
+    assert good.verdict == "good" and "double precision" not in good.explain()
+
+
 def test_the_load_spectrum_is_the_rate_s_and_a_held_load_leaks_none_of_its_end(beams):
     """A thrust ramped up over ``m`` steps and held: its rate is a pulse of ``m`` steps, whose
     discrete spectrum is the Dirichlet kernel ``|sin(pi j m / N) / sin(pi j / N)| / tau``

@@ -38,6 +38,7 @@ from recla.cms.recovery import CaseResponse, case_response, rigid_part
 from recla.dynamics.integrate import solve_modal, static_response
 from recla.dynamics.modal import Modes, normal_modes, require_rigid_kept, warn_if_cluster_split
 from recla.dynamics.response import Initial, require_initial
+from recla.dynamics.rigid import unit_roundoff
 from recla.dynamics.superposition import superpose
 from recla.errors import InputError
 from recla.values import Value
@@ -159,6 +160,16 @@ class ClaPackage(Value):
         """Whether the loads carry their residual forces (:attr:`ModalLoad.residual_force`)."""
         return bool(self.loads) and all(
             load.residual_force is not None for load in self.loads.values())
+
+    @property
+    def unit_roundoff(self) -> float:
+        """The unit roundoff of the numbers the package's mode shapes at the component and
+        its residual flexibility were stored with, the coarser of the two
+        (:func:`recla.dynamics.rigid.unit_roundoff`): ``eps / 2`` for float64 data."""
+        arrays = [self.phi_component]
+        if self.residual is not None:
+            arrays.append(self.residual.flexibility)
+        return max(unit_roundoff(a) for a in arrays)
 
     @property
     def omega(self) -> NDArray[np.float64]:

@@ -33,11 +33,10 @@ def _cla(args: argparse.Namespace) -> None:
 
 
 def _reanalyze(args: argparse.Namespace) -> None:
-    from recla.cla.rigid_shapes import rigid_shapes
+    from recla.dynamics.rigid import precision_text
     from recla.io.models import read_component
     from recla.io.results import read_package, read_response_labels, write_result
     from recla.reanalysis.predict import predict
-    from recla.report.model_check import precision_text
     from recla.results.labels import dof_labels
 
     not_an_input(args.output, args.package, args.changed)
@@ -69,7 +68,7 @@ def _reanalyze(args: argparse.Namespace) -> None:
     print(f"{args.output}: {method}, damping {args.damping}, "
           f"{result.frequency_hz.size} reduced modes{forcing}")
     if result.rigid_shapes_held:
-        print(f"package: {precision_text(rigid_shapes(package).unit_roundoff)}; its rigid-body "
+        print(f"package: {precision_text(package.unit_roundoff)}; its rigid-body "
               f"modes were {result.rigid_shapes_held:.2g} from rigid at the component and are "
               "held rigid")
     if prediction.trust is not None:

@@ -134,6 +134,17 @@ def unit_roundoff(A: Matrix) -> float:
     return found
 
 
+def precision_text(u: float) -> str:
+    """``float64``, ``float32`` or ``8 significant digits`` for a unit roundoff
+    (:func:`unit_roundoff`)."""
+    if u <= 2 * DOUBLE:
+        return "float64"
+    if u == FLOAT32:
+        return "float32"
+    digits = round(1 - float(np.log10(2 * u)))
+    return f"{digits} significant digits"
+
+
 def _infer(x: NDArray[np.float64]) -> float:
     if _rounded_at(_significant_bits(x, 24), _significant_bits(x, 20)):
         return FLOAT32

@@ -493,4 +493,5 @@ def assess(
         rows=tuple(trust_rows),
         load_above=reference.load_above if reference else load_above(package),
         highest_hz=float(f.max(initial=0.0)),
+        unit_roundoff=package.unit_roundoff,
     )

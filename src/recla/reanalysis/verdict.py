@@ -15,6 +15,7 @@ from typing import Literal
 
 import numpy as np
 
+from recla.dynamics.rigid import DOUBLE, precision_text
 from recla.reanalysis.methods import Method
 from recla.values import Value
 
@@ -89,6 +90,10 @@ class Trust(Value):
         (:func:`recla.reanalysis.convergence.load_above`).
     highest_hz : float
         The package's highest retained mode (Hz).
+    unit_roundoff : float
+        The package's :attr:`~recla.cla.package.ClaPackage.unit_roundoff`: above float64's,
+        a "poor" verdict also asks for the package in double precision, on which the enriched
+        bases' answers depend (docs/accuracy.md, "The case set on packages at eight digits").
     """
 
     method: Method
@@ -97,6 +102,7 @@ class Trust(Value):
     failure: str | None = None
     load_above: float = 0.0
     highest_hz: float = 0.0
+    unit_roundoff: float = DOUBLE
 
     @classmethod
     def unavailable(cls, method: Method, reason: str) -> Trust:
@@ -145,6 +151,10 @@ class Trust(Value):
         pct = f"{100 * self.estimate:.3g} %"
         advice = "do not use these loads; ask the vendor for more modes, residual flexibility "\
             "or a re-run CLA"
+        if self.unit_roundoff > 2 * DOUBLE:
+            advice = (f"do not use these loads; ask the vendor for the package in double "
+                      f"precision (this one holds {precision_text(self.unit_roundoff)}), more "
+                      "modes, residual flexibility or a re-run CLA")
         if self.load_above > LOAD_ABOVE_POOR:
             return (
                 f"poor: estimated error {pct} of the peak ({where}) from what the package "

@@ -5,20 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from recla.cms.checks import ModelCheck
-from recla.dynamics.rigid import DOUBLE, FLOAT32
+from recla.dynamics.rigid import precision_text
 from recla.report.tables import table
 
 DIRECTIONS = ("T1", "T2", "T3", "R1", "R2", "R3")
-
-
-def precision_text(u: float) -> str:
-    """``float64``, ``float32`` or ``8 significant digits`` for a unit roundoff."""
-    if u <= 2 * DOUBLE:
-        return "float64"
-    if u == FLOAT32:
-        return "float32"
-    digits = round(1 - float(np.log10(2 * u)))
-    return f"{digits} significant digits"
 
 
 def _matrix(A: np.ndarray) -> str:
