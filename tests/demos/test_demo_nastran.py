@@ -131,6 +131,15 @@ def test_auto_is_at_or_below_the_floor_but_on_the_net_interface_loads(rows):
             assert error <= r.floor / 2, r
 
 
+def test_no_choice_among_the_methods_would_do_better_on_half_the_floor(rows):
+    """The rows auto leaves above half the floor are above it for every method (the best
+    method per row, chosen knowing the re-run: docs/accuracy.md, "What no choice among the
+    methods reaches"); above the floor itself the bound is lower (the net interface loads)."""
+    counts = criteria(rows, AUTO)
+    assert counts["above_half_floor"] == counts["best_method_above_half_floor"]
+    assert counts["best_method_above_floor"] < counts["above_floor"]
+
+
 def test_trust_is_never_optimistic(rows):
     """docs/accuracy.md: every trust estimate is at least the true error (the boundary forces
     of the enriched bases too, since the extrapolation term), and no verdict is better than

@@ -176,13 +176,18 @@ def csv_rows(rows: Sequence[CaseRow]) -> list[list[str]]:
 def criteria(rows: Sequence[CaseRow], method: str) -> dict[str, Any]:
     """The criteria of docs/accuracy.md counted (``summary.json``): rows, ``method``'s rows
     above the floor and half of it, its largest ratio to the floor, trust estimates formed,
-    below the true error and beyond 3 times one above 1 %, and optimistic verdicts."""
+    below the true error and beyond 3 times one above 1 %, and optimistic verdicts; and the
+    rows the best method per row leaves above the floor and half of it, the bound on any
+    choice among the methods (:func:`recla.studies.accuracy.reach`)."""
     checks = check(rows, method)
+    bound = reach(rows)
     return {
         "method": method,
         "rows": checks.rows,
         "above_floor": len(checks.above_floor),
         "above_half_floor": len(checks.above_half_floor),
+        "best_method_above_floor": bound.above_floor[BEST_METHOD],
+        "best_method_above_half_floor": bound.above_half_floor[BEST_METHOD],
         "worst_to_floor": _worst(rows, _to_floor(method)),
         "estimates": checks.judged,
         "optimistic_estimates": len(checks.optimistic),
@@ -195,6 +200,8 @@ def criteria_line(counts: dict[str, Any]) -> str:
     """:func:`criteria` in one line."""
     return (f"{counts['rows']} rows; {counts['method']} above the floor in "
             f"{counts['above_floor']} (at most {counts['worst_to_floor']:.3g} x), above half "
-            f"of it in {counts['above_half_floor']}; trust estimates below the true error in "
+            f"of it in {counts['above_half_floor']} (the best method per row: "
+            f"{counts['best_method_above_floor']} and "
+            f"{counts['best_method_above_half_floor']}); trust estimates below the true error in "
             f"{counts['optimistic_estimates']} of {counts['estimates']}; optimistic verdicts "
             f"{counts['optimistic_verdicts']}")
