@@ -299,6 +299,20 @@ def test_a_rounded_package_says_its_rigid_shapes_are_held_and_records_it(flow, t
         assert "rigid_shapes_held" not in f.attrs
 
 
+def test_check_reads_a_package_too(flow):
+    """``recla check CLA.h5``: the package's modes, precision, rigid-body modes, residual
+    flexibility and the loads' rate spectrum above its highest mode."""
+    out = run_ok(["check", flow["dir"] / "cla13r.h5"])
+    lines = out.splitlines()
+    assert lines[0] == f"# Package check: {flow['dir'] / 'cla13r.h5'}"
+    assert lines[2].startswith("13 system modes (5 rigid) up to ")
+    assert lines[2].endswith("residual flexibility with the loads' residual forces")
+    assert lines[3] == ("data precision: /modes/phi_component float64, /modes/phi_outputs "
+                        "float64, /residual/flexibility float64, /residual/mass float64")
+    assert "## Rigid-body modes at the component" in lines
+    assert "## Load cases" in lines and "double precision" not in out
+
+
 def test_reanalyze_prints_and_stores_the_trust_indicator(flow):
     d: Path = flow["dir"]
     out = flow["stdout"]["cla13r_conversion.h5"]

@@ -39,9 +39,18 @@ def _reduce(args: argparse.Namespace) -> None:
 
 def _check(args: argparse.Namespace) -> None:
     from recla.cms.checks import check_model
-    from recla.io.models import read_component
-    from recla.report.model_check import model_check_text
+    from recla.io.hdf5 import open_input
+    from recla.io.models import file_kind, read_component
+    from recla.io.results import read_package
+    from recla.reanalysis.package_check import check_package
+    from recla.report.model_check import model_check_text, package_check_text
 
+    with open_input(args.component) as f:
+        kind = file_kind(f)
+    if kind == "package":
+        print(package_check_text(check_package(read_package(args.component)),
+                                 str(args.component)))
+        return
     cb = read_component(args.component)
     check = check_model(cb, reference=args.reference, n_free=args.free_modes)
     print(model_check_text(check, str(args.component)))
@@ -51,19 +60,23 @@ def register(sub: Any) -> None:
     """Add ``reduce`` and ``check`` to the subcommands."""
     p = command(
         sub, "check",
-        help="the model-check report of a component file, as read before a CLA",
+        help="the model-check report of a component file, as read before a CLA, or of a "
+        "CLA package, as read before a reanalysis",
         description="Print the checks an analyst reads before a CLA (as pyyeti's "
         "cb.cbcheck): the data's precision; the 6x6 rigid-body mass about a reference point "
         "with the mass, CG and inertia (from /boundary_xyz and /boundary_frames, basic "
         "frame); the fixed-interface frequencies with modal effective mass per direction, in "
         "per cent; the free-free frequencies; the K_bb grounding and rigid-body check. Any "
-        "subset of a grid's six components may be on the boundary.",
-        examples="  recla check outboard.h5 --reference 600 150 150",
+        "subset of a grid's six components may be on the boundary. Given a CLA package "
+        "instead, what it supports: the precision of its arrays, its rigid-body modes at the "
+        "component, its residual flexibility's rounding level, and per load case the share "
+        "of the loads' rate spectrum above the highest retained mode.",
+        examples="  recla check outboard.h5 --reference 600 150 150\n  recla check cla.h5",
         run=_check,
         files={"component": "component"},
     )
     p.add_argument("component", type=Path, metavar="COMPONENT.h5",
-                   help="the component (Craig-Bampton) file to check")
+                   help="the component (Craig-Bampton) file, or the CLA package, to check")
     p.add_argument("--reference", type=float, nargs=3, metavar=("X", "Y", "Z"),
                    default=(0.0, 0.0, 0.0),
                    help="the reference point of the rigid-body mass, basic frame (default "

@@ -5,8 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from recla.cms.checks import ModelCheck
-from recla.dynamics.rigid import precision_text
+from recla.dynamics.rigid import DOUBLE, precision_text
+from recla.reanalysis.package_check import PackageCheck, residual_noise, worst_rate_above
+from recla.reanalysis.verdict import LOAD_ABOVE_POOR
 from recla.report.tables import table
+from recla.tolerances import RIGID_SHAPE_RTOL
 
 DIRECTIONS = ("T1", "T2", "T3", "R1", "R2", "R3")
 
@@ -66,3 +69,55 @@ def model_check_text(check: ModelCheck, name: str = "component") -> str:
                      else "(statically determinate interface: K_bb is rounding noise)"),
                   ""]
     return "\n".join(lines)
+
+
+def package_check_text(check: PackageCheck, name: str = "package") -> str:
+    """The report (Markdown-flavoured plain text) of
+    :func:`recla.reanalysis.package_check.check_package`."""
+    p = check.package
+    f_max = float(p.frequency_hz.max(initial=0.0))
+    residual = ("no residual flexibility" if p.residual is None else
+                "residual flexibility" + (" with the loads' residual forces"
+                                          if p.has_residual_forces else
+                                          " without the loads' residual forces"))
+    lines = [f"# Package check: {name}", "",
+             f"{p.n_modes} system modes ({p.n_rigid} rigid) up to {f_max:.4g} Hz, "
+             f"{p.n_static} static; {len(p.loads)} load case(s); {residual}",
+             "data precision: " + ", ".join(f"{k} {precision_text(u)}"
+                                            for k, u in check.precision.items()), ""]
+    r = check.rigid
+    lines += ["## Rigid-body modes at the component", ""]
+    if r.n_rigid == 0:
+        lines.append("no rigid-body modes")
+    else:
+        where = (f"{r.n_rigid} rigid-body modes, {r.deviation:.2g} from rigid at the component "
+                 f"(the data's rounding explains {r.allowed:.2g}): ")
+        if r.held:
+            lines.append(where + "the reanalysis holds them rigid")
+        elif r.deviation <= max(r.allowed, RIGID_SHAPE_RTOL):
+            lines.append(where + "rigid, used as given")
+        else:
+            lines.append(where + "NOT rigid: the component may not be the one the CLA coupled "
+                         "(another model or other units)")
+    lines.append("")
+    if check.residual_eigenvalues is not None:
+        noise = residual_noise(check)
+        level = (f"the most negative is {noise:.2g} of the largest, the data's rounding level "
+                 "(a flexibility is semidefinite)" if noise else "none is negative")
+        lines += ["## Residual flexibility", "",
+                  f"eigenvalues up to {check.residual_eigenvalues[1]:.4g}; {level}", ""]
+    rows = [[case, load.time.size, load.dt, check.nyquist_hz[case],
+             100 * check.rate_above[case] if case in check.rate_above else float("nan")]
+            for case, load in p.loads.items()]
+    lines += ["## Load cases", "",
+              table(["case", "samples", "dt (s)", "Nyquist (Hz)",
+                     f"% of the rate spectrum above {f_max:.4g} Hz"], rows, ".4g").rstrip(), ""]
+    if worst_rate_above(check) > LOAD_ABOVE_POOR:
+        lines.append(f"More than {100 * LOAD_ABOVE_POOR:.0f} % of a load case's rate spectrum "
+                     "lies above the highest retained mode: every trust verdict on this "
+                     "package will be poor; ask the vendor for more modes.")
+    if max(check.precision.values(), default=0.0) > 2 * DOUBLE:
+        lines.append("The package holds fewer digits than float64: the enriched bases' "
+                     "answers (auto's) depend on its rounding; ask for it in double precision "
+                     "where the boundary forces matter (docs/nastran.md).")
+    return "\n".join(lines).rstrip() + "\n"

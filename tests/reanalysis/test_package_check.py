@@ -1,0 +1,61 @@
+"""What a package supports (recla.reanalysis.package_check), on the paper's beam: the data's
+precision, the rigid-body modes, the residual flexibility's rounding level, and the share of
+each load's rate spectrum above the highest retained mode, in closed form for a sinusoid."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from recla.cla.package import run_cla, truncated
+from recla.demos.accuracy_cases import beam_cases
+from recla.dynamics.rigid import DOUBLE
+from recla.reanalysis.convergence import load_above
+from recla.reanalysis.package_check import check_package, residual_noise, worst_rate_above
+from recla.report.model_check import package_check_text
+from recla.studies.precision import rounded_package
+
+
+@pytest.fixture(scope="module")
+def package():
+    model = beam_cases(dt=1e-3)
+    return truncated(run_cla(model.main, model.original, residual=True), 13, residual=True)
+
+
+def test_a_float64_package_and_its_eight_digit_copy(package):
+    exact, rounded = check_package(package), check_package(rounded_package(package, 8))
+    assert set(exact.precision) == {"/modes/phi_component", "/modes/phi_outputs",
+                                    "/residual/flexibility", "/residual/mass"}
+    assert all(u == DOUBLE for u in exact.precision.values())
+    assert all(u == pytest.approx(5e-8) for u in rounded.precision.values())
+    assert exact.rigid.n_rigid == 5 and rounded.rigid.held
+    assert residual_noise(exact) < 1e-14 < 1e-10 < residual_noise(rounded) < 1e-7
+    # The share the verdict reads is the largest of the per-case shares.
+    assert worst_rate_above(exact) == load_above(package)
+    text = package_check_text(rounded, "r8.h5")
+    assert text.startswith("# Package check: r8.h5\n\n13 system modes (5 rigid)")
+    assert "the reanalysis holds them rigid" in text
+    assert "ask for it in double precision" in text
+    assert "double precision" not in package_check_text(exact)
+
+
+@pytest.mark.parametrize(("ratio", "share"), [(3.0, 1.0), (0.3, 0.0)])
+def test_a_sinusoid_puts_its_whole_rate_above_the_modes_or_none(package, ratio, share):
+    """Resultants ``sin(2 pi f t)`` over whole periods: the rate is a cosine at ``f``, all of
+    its spectrum at one frequency, above the highest mode for ``f`` three times it and below
+    for three tenths (to the leakage of sampling the cosine, 1e-12)."""
+    f_max = float(package.frequency_hz.max())
+    load = next(iter(package.loads.values()))
+    dt = 1e-3
+    periods = 40
+    n = round(periods / (ratio * f_max) / dt)
+    f = periods / (n * dt)  # a whole number of periods over the record
+    time = dt * np.arange(n + 1)
+    force = np.zeros((package.n_modes, time.size))
+    force[package.frequency_hz == 0] = np.sin(2 * np.pi * f * time)
+    sine = load.with_(time=time, modal_force=force,
+                      static_force=np.zeros((package.n_static, time.size)),
+                      residual_force=None)
+    check = check_package(package.with_(loads={"sine": sine}))
+    assert check.rate_above["sine"] == pytest.approx(share, abs=1e-10)
+    assert check.nyquist_hz["sine"] == pytest.approx(500.0)
