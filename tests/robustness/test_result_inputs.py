@@ -16,7 +16,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-from workspace import answered, edit, refused, replace, shared
+from workspace import answered, edit, refused, replace, shared, snapshot
 
 from recla.report import build, loads
 
@@ -89,9 +89,18 @@ def test_check_refuses_what_would_make_its_numbers_wrong(d, change, expected):
     refused(d, ["check", d / "ob.h5"], f"{{d}}/{expected}")
 
 
-@pytest.mark.parametrize("wrong", ["lv.h5", "result.h5", "cla.h5"])
+@pytest.mark.parametrize("wrong", ["lv.h5", "result.h5"])
 def test_check_of_another_kind_of_file_says_what_it_is(d, wrong):
     refused(d, ["check", d / wrong], f"{{d}}/{wrong}: is a ")
+
+
+def test_check_of_a_package_reports_it_and_leaves_it_as_it_was(d):
+    """A CLA package is the other file ``recla check`` reads (what it supports, before a
+    reanalysis); like every command it leaves its input unchanged."""
+    before = snapshot(d)
+    answer = answered(["check", d / "cla.h5"])
+    assert answer.stdout.startswith(f"# Package check: {d / 'cla.h5'}\n")
+    assert snapshot(d) == before
 
 
 def _rounded(a: np.ndarray, digits: int) -> np.ndarray:
