@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from recla.cla.package import run_cla, truncated
+from recla.cla.package import run_cla, truncated, without_residual_forces
 from recla.demos.accuracy_cases import beam_cases
 from recla.dynamics.rigid import DOUBLE
 from recla.reanalysis.convergence import load_above
@@ -37,6 +37,13 @@ def test_a_float64_package_and_its_eight_digit_copy(package):
     assert "the reanalysis holds them rigid" in text
     assert "ask for it in double precision" in text
     assert "double precision" not in package_check_text(exact)
+    assert "No residual" not in package_check_text(exact)
+    bare = package_check_text(check_package(package.with_(residual=None, loads={
+        name: load.with_(residual_force=None) for name, load in package.loads.items()})))
+    assert "No residual flexibility: the residual methods cannot run and auto runs enriched" \
+        in bare
+    unforced = package_check_text(check_package(without_residual_forces(package)))
+    assert "No residual forces (/loads/<case>/residual_force)" in unforced
 
 
 @pytest.mark.parametrize(("ratio", "share"), [(3.0, 1.0), (0.3, 0.0)])

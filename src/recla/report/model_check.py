@@ -112,6 +112,12 @@ def package_check_text(check: PackageCheck, name: str = "package") -> str:
     lines += ["## Load cases", "",
               table(["case", "samples", "dt (s)", "Nyquist (Hz)",
                      f"% of the rate spectrum above {f_max:.4g} Hz"], rows, ".4g").rstrip(), ""]
+    if p.residual is None:
+        lines.append("No residual flexibility: the residual methods cannot run and auto runs "
+                     "enriched; ask the vendor for it (`recla cla --residual-flexibility`).")
+    elif not p.has_residual_forces:
+        lines.append("No residual forces (/loads/<case>/residual_force): auto's residual "
+                     "vectors go unforced; `recla cla --residual-flexibility` writes them.")
     if worst_rate_above(check) > LOAD_ABOVE_POOR:
         lines.append(f"More than {100 * LOAD_ABOVE_POOR:.0f} % of a load case's rate spectrum "
                      "lies above the highest retained mode: every trust verdict on this "
