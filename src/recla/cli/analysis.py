@@ -33,6 +33,7 @@ def _cla(args: argparse.Namespace) -> None:
 
 
 def _reanalyze(args: argparse.Namespace) -> None:
+    from recla.cla.rigid_shapes import rigid_shapes
     from recla.dynamics.rigid import precision_text
     from recla.io.models import read_component
     from recla.io.results import read_package, read_response_labels, write_result
@@ -48,9 +49,12 @@ def _reanalyze(args: argparse.Namespace) -> None:
     labels = read_response_labels(args.package).of("outputs/d", package.outputs.size)
     if labels == dof_labels(None, package.outputs):  # only what the package knows
         labels = ()
+    shapes = rigid_shapes(package)  # what the methods held rigid, for the record
+    held = shapes.deviation if shapes.held else 0.0
     write_result(args.output, result, {"package": args.package, "changed": args.changed},
                  trust=prediction.trust, pairing=pairing, component=changed,
-                 outputs=package.outputs, storage=args.store, output_labels=labels)
+                 outputs=package.outputs, storage=args.store, output_labels=labels,
+                 rigid_shapes_held=held)
     if pairing is not None:
         moved = [k for k in range(pairing.n_modes)
                  if pairing.order[k] != k or pairing.sign[k] < 0]
@@ -67,10 +71,9 @@ def _reanalyze(args: argparse.Namespace) -> None:
                    "residual_force: `recla cla --residual-flexibility` writes them)")
     print(f"{args.output}: {method}, damping {args.damping}, "
           f"{result.frequency_hz.size} reduced modes{forcing}")
-    if result.rigid_shapes_held:
+    if held:
         print(f"package: {precision_text(package.unit_roundoff)}; its rigid-body "
-              f"modes were {result.rigid_shapes_held:.2g} from rigid at the component and are "
-              "held rigid")
+              f"modes were {held:.2g} from rigid at the component and are held rigid")
     if prediction.trust is not None:
         print(f"trust: {prediction.trust.explain()}")
 

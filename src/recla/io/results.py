@@ -423,6 +423,7 @@ def write_result(
     component: CraigBampton | None = None,
     outputs: NDArray[np.int64] | None = None,
     output_labels: Sequence[str] = (),
+    rigid_shapes_held: float = 0.0,
 ) -> None:
     """Write a reanalysis result: reduced frequencies, responses, method and provenance.
 
@@ -436,7 +437,10 @@ def write_result(
     (``labels``, ``"case/group"``) the datasets ``spread``, ``truncation``,
     ``extrapolation``, ``tail`` and ``estimate``. With
     ``pairing``, ``/pairing`` holds ``order``, ``sign`` and ``mac`` (slot k holds the changed
-    mode ``order[k]`` times ``sign[k]``) and the attribute ``threshold``.
+    mode ``order[k]`` times ``sign[k]``) and the attribute ``threshold``. A non-zero
+    ``rigid_shapes_held`` (how far the package's rigid-body modes were from rigid where the
+    methods held them rigid, :func:`recla.cla.rigid_shapes.rigid_shapes`) is recorded as
+    ``/@rigid_shapes_held``.
     """
     with atomic_output(path) as f:
         write_array(f, "modes/frequency_hz", result.frequency_hz)
@@ -447,8 +451,8 @@ def write_result(
             f.attrs["chosen_method"] = result.chosen_method
         if result.basis == "enriched-residual":
             f.attrs["residual_forced"] = result.residual_forced
-        if result.rigid_shapes_held:
-            f.attrs["rigid_shapes_held"] = result.rigid_shapes_held
+        if rigid_shapes_held:
+            f.attrs["rigid_shapes_held"] = rigid_shapes_held
         f.attrs["damping"] = result.damping
         _write_labels(f, component, outputs, output_labels)
         if trust is not None:

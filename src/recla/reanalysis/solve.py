@@ -32,7 +32,6 @@ from numpy.typing import NDArray
 
 from recla.checks import fault
 from recla.cla.package import ClaPackage, ModalLoad
-from recla.cla.rigid_shapes import rigid_shapes
 from recla.cms.component import CraigBampton, check_craig_bampton
 from recla.cms.recovery import CaseResponse, case_response, rigid_part
 from recla.dynamics.integrate import (
@@ -175,10 +174,6 @@ class Reanalysis(Value):
     residual_forced: bool = False
     """Whether the basis's residual vectors got the loads' residual forces (``enriched-residual``
     on a package that carries them: :attr:`recla.cla.package.ModalLoad.residual_force`)."""
-    rigid_shapes_held: float = 0.0
-    """How far the package's rigid-body modes were from rigid at the component where the basis
-    held them rigid (a rounded package, :func:`recla.cla.rigid_shapes.with_rigid_shapes`), a
-    fraction of their largest entry; 0 where they were used as given."""
 
     @property
     def basis(self) -> Method:
@@ -486,5 +481,4 @@ def reanalyze(
         method=method, damping=damping, frequency_hz=reduced.frequency_hz, responses=responses,
         chosen_method=chosen_method(package) if method == "auto" else None,
         residual_forced=reduced.residual_force is not None,
-        rigid_shapes_held=held.deviation if (held := rigid_shapes(package)).held else 0.0,
     )
