@@ -81,6 +81,12 @@ class RigidShapes(Value):
         rounding explains."""
         return 0.0 < self.deviation <= self.allowed
 
+    @property
+    def suspect(self) -> bool:
+        """True where the shapes are further from rigid than the rounding explains and than
+        :data:`~recla.tolerances.RIGID_SHAPE_RTOL`: used as given, and reported."""
+        return self.deviation > max(self.allowed, RIGID_SHAPE_RTOL)
+
 
 def rigid_shapes(package: ClaPackage) -> RigidShapes:
     """Measure the package's rigid-body modes against the component's rigid motions.
@@ -132,7 +138,7 @@ def with_rigid_shapes(package: ClaPackage) -> ClaPackage:
         phi = package.phi_component.copy()
         phi[:, package.frequency_hz == 0] = found.shapes
         return package.with_(phi_component=phi)
-    if found.deviation > max(found.allowed, RIGID_SHAPE_RTOL):
+    if found.suspect:
         warnings.warn(RigidShapeWarning(
             f"its {found.n_rigid} rigid-body modes are {found.deviation:.2g} from rigid at the "
             f"component, where the data's rounding explains {found.allowed:.2g}: the "

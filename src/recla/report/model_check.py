@@ -9,7 +9,6 @@ from recla.dynamics.rigid import DOUBLE, precision_text
 from recla.reanalysis.package_check import PackageCheck, residual_noise, worst_rate_above
 from recla.reanalysis.verdict import LOAD_ABOVE_POOR
 from recla.report.tables import table
-from recla.tolerances import RIGID_SHAPE_RTOL
 
 DIRECTIONS = ("T1", "T2", "T3", "R1", "R2", "R3")
 
@@ -94,11 +93,11 @@ def package_check_text(check: PackageCheck, name: str = "package") -> str:
                  f"(the data's rounding explains {r.allowed:.2g}): ")
         if r.held:
             lines.append(where + "the reanalysis holds them rigid")
-        elif r.deviation <= max(r.allowed, RIGID_SHAPE_RTOL):
-            lines.append(where + "rigid, used as given")
-        else:
+        elif r.suspect:
             lines.append(where + "NOT rigid: the component may not be the one the CLA coupled "
                          "(another model or other units)")
+        else:
+            lines.append(where + "rigid, used as given")
     lines.append("")
     if check.residual_eigenvalues is not None:
         noise = residual_noise(check)
