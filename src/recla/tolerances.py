@@ -234,6 +234,21 @@ data (the most negative eigenvalue of a Gram matrix that must be semidefinite). 
 vector must exceed it too, on the residual flexibility's eigenvalues
 (:func:`recla.reanalysis.methods._residual_vectors`)."""
 
+CARRIED_NOISE_FACTOR = 100.0
+"""A block of a Ritz basis that later blocks are orthogonalised against keeps a direction only
+above this multiple of :data:`ENRICH_NOISE_FACTOR` times its rounding level
+(:func:`recla.reanalysis.orthogonal.orthogonal_block`, Notes): its rounding, divided by the
+direction's norm, is what the later blocks would see as theirs. On the outboard's 21-mode
+package in float32, the trust indicator's 13-mode companion kept an enrichment direction at
+``1.2e-5`` over a rounding level of ``8e-8``; the residual block after it then read a most
+negative eigenvalue of ``-5.9e-3`` and kept 17 of its 39 vectors, and the companion's boundary
+forces moved 1.2 times their peak from the exact package's. Cut at ``1e4`` times the rounding
+level, the block keeps 16 of its 22 directions, the residual block reads ``-4.6e-7`` and
+keeps 23, and the forces move ``8.3e-4`` of their peak. On the case set the factor
+changes nothing from 10 to 1e5 on packages at eight digits and in float32 (at 1e4 two more
+real-model rows come above half the floor), and nothing at all on exact packages, whose
+enrichment blocks show no rounding (docs/accuracy.md, "Rounding a block hands on")."""
+
 QUASI_STATIC_FACTOR = 10.0
 """Modes of a reduced changed system above this multiple of the highest frequency the data
 describe (the changed component's highest fixed-interface mode, the package's highest mode)

@@ -73,3 +73,19 @@ def test_a_column_of_no_positive_norm_spans_nothing_and_costs_the_block_nothing(
     assert sizes == [1, 1]
     np.testing.assert_allclose(T.T @ N @ T, np.eye(2), atol=1e-15)
     np.testing.assert_array_equal(T[2], 0.0)
+
+
+def test_a_block_that_others_follow_hands_them_little_of_its_rounding():
+    """A middle block whose Gram matrix reads -1e-8 (two columns nearly equal, their
+    rounding level) and holds a direction of norm 1e-5 (a column nearly the first block's):
+    the last block would inherit that rounding amplified to about 1e-3, so the middle block
+    keeps only what stands 1e4 times above its rounding. As the last block, nothing follows
+    it, and it keeps every direction above 100 times (``orthogonal_block``'s notes)."""
+    N = np.eye(5)
+    N[1, 2] = N[2, 1] = 1.0 + 1e-8  # indefinite: [[1, 1 + e], [1 + e, 1]] has -e
+    N[0, 3] = N[3, 0] = 1.0
+    N[3, 3] = 1.0 + 1e-5  # column 3 is column 0 and 1e-5 of its own
+    _, sizes = orthogonal_blocks(N, [np.array([0]), np.array([1, 2, 3]), np.array([4])])
+    assert sizes == [1, 1, 1]
+    _, sizes = orthogonal_blocks(N, [np.array([0]), np.array([4]), np.array([1, 2, 3])])
+    assert sizes == [1, 1, 2]

@@ -26,9 +26,10 @@ from recla.cms.interface import with_interface_refreshed
 from recla.demos import nastran
 from recla.demos.accuracy_cases import TOES_CASES, real_cases
 from recla.nastran.system import read_nas2cam
-from recla.reanalysis import methods
+from recla.reanalysis import methods, orthogonal
 from recla.reanalysis.methods import METHODS
 from recla.reanalysis.solve import reanalyze
+from recla.reanalysis.trust import coarser_truncation
 from recla.results.compare import compare
 from recla.studies import changes
 from recla.studies.accuracy import check, own_responses, run_cases
@@ -310,3 +311,29 @@ def test_rounded_rigid_shapes_are_held_rigid_and_the_forces_follow_the_data(
     given = moved()
     assert held["ifl"] < 1e-3 and held["ltm"] < 1e-5
     assert given["ifl"] > 50 * held["ifl"] and given["ltm"] > 50 * held["ltm"]
+
+
+def test_a_float32_packages_coarse_companion_keeps_its_boundary_forces(cases, monkeypatch):
+    """The trust indicator's companion cuts a 21-mode float32 package to 13 modes. Its
+    enrichment block has directions down to 1.2e-5 (Jacobi-scaled) over a rounding level of
+    8e-8: kept, they hand the residual block a rounding level of -5.9e-3, its noise rule keeps
+    17 of 39 residual vectors, and auto's boundary forces move 1.2 times their peak from the
+    exact package's. A block that others follow is cut at 1e4 times its rounding level
+    (:data:`~recla.tolerances.CARRIED_NOISE_FACTOR`): 8.3e-4 (docs/accuracy.md, "Rounding a
+    block hands on")."""
+    full = run_cla(cases.main, cases.original, residual=True)
+    exact = truncated(full, 21, residual=True)
+    n_coarse = coarser_truncation(exact)
+    assert n_coarse == 13
+    changed = cases.changes["stiffness"]
+    reference = reanalyze(truncated(exact, n_coarse, residual=True), changed,
+                          method="auto").responses
+    coarse = truncated(rounded_package(exact, "float32"), n_coarse, residual=True)
+
+    def moved() -> float:
+        rows = compare(reanalyze(coarse, changed, method="auto").responses, reference)
+        return max(r.max_dev for r in rows if r.group == "recovery/ifl")
+
+    cut = moved()
+    monkeypatch.setattr(orthogonal, "CARRIED_NOISE_FACTOR", 1.0)
+    assert cut < 1e-2 < 0.5 < moved()

@@ -24,7 +24,7 @@ import numpy as np
 import scipy.linalg as la
 from numpy.typing import NDArray
 
-from recla.tolerances import ENRICH_NOISE_FACTOR, ENRICH_RTOL
+from recla.tolerances import CARRIED_NOISE_FACTOR, ENRICH_NOISE_FACTOR, ENRICH_RTOL
 
 
 def orthogonal_blocks(
@@ -74,9 +74,10 @@ def orthogonal_blocks(
     gram = N[np.ix_(first, first)]
     sizes = [first.size]
     rtols = [ENRICH_RTOL] * (len(blocks) - 1) if rtol is None else list(rtol)
-    for block, least in zip(blocks[1:], rtols, strict=True):
+    last = len(blocks) - 1
+    for b, (block, least) in enumerate(zip(blocks[1:], rtols, strict=True), start=1):
         columns, _ = orthogonal_block(N, T, gram, np.asarray(block, dtype=np.int64), floor,
-                                      least)
+                                      least, carried=b < last)
         T = np.hstack([T, columns])
         gram = la.block_diag(gram, np.eye(columns.shape[1]))
         sizes.append(int(columns.shape[1]))
@@ -86,9 +87,13 @@ def orthogonal_blocks(
 def orthogonal_block(
     N: NDArray[np.float64], T: NDArray[np.float64], gram: NDArray[np.float64],
     cols: NDArray[np.int64], floor: float = 0.0, rtol: float | None = None,
+    carried: bool = False,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """One block of :func:`orthogonal_blocks`: the raw columns ``cols`` made ``N``-orthonormal
     and orthogonal to the basis ``T`` so far (``gram = T^T N T``).
+
+    ``carried`` says that later blocks will be orthogonalised against this one: its noise
+    then counts :data:`~recla.tolerances.CARRIED_NOISE_FACTOR` times more (Notes).
 
     Returns
     -------
@@ -98,7 +103,17 @@ def orthogonal_block(
         Its Gram matrix's Jacobi-scaled eigenvalues, ascending; the ``k`` kept are those
         above ``rtol`` (by default :data:`~recla.tolerances.ENRICH_RTOL`) and above
         :data:`~recla.tolerances.ENRICH_NOISE_FACTOR` times the larger of ``-mu[0]`` and
-        ``floor`` (a least noise; 0 in the library's methods).
+        ``floor`` (a least noise; 0 in the library's methods), times
+        :data:`~recla.tolerances.CARRIED_NOISE_FACTOR` where ``carried``.
+
+    Notes
+    -----
+    A kept direction of Jacobi-scaled norm ``mu`` is scaled by ``1 / sqrt(mu)``, so the
+    block's rounding ``nu = -mu[0]`` reaches its Gram entries with later blocks amplified to
+    about ``nu / mu``: a later block takes that for its own rounding level, and its noise rule
+    then drops the very directions it was built for. Kept only above
+    ``ENRICH_NOISE_FACTOR * CARRIED_NOISE_FACTOR * nu``, a direction hands the later blocks at
+    most ``1e-4`` of noise. An exact package has ``nu = 0`` here, and loses nothing.
     """
     cross = T.T @ N[:, cols]
     coef = la.solve(gram, cross, assume_a="sym") if T.shape[1] else cross
@@ -114,7 +129,8 @@ def orthogonal_block(
     S[:, ~positive] = 0.0
     mu, W = la.eigh(S)
     noise = max(-float(mu.min(initial=0.0)), 0.0, floor)
-    keep = mu > max(ENRICH_RTOL if rtol is None else rtol, ENRICH_NOISE_FACTOR * noise)
+    factor = ENRICH_NOISE_FACTOR * (CARRIED_NOISE_FACTOR if carried else 1.0)
+    keep = mu > max(ENRICH_RTOL if rtol is None else rtol, factor * noise)
     W = (W[:, keep] / np.sqrt(mu[keep])) / d[:, None]
     E = np.zeros((N.shape[0], cols.size))
     E[cols, np.arange(cols.size)] = 1.0
