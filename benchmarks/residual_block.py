@@ -93,9 +93,9 @@ class Watch:
         library_blocks, library_block = self.library
 
         def block(N: np.ndarray, T: np.ndarray, gram: np.ndarray, cols: np.ndarray,
-                  floor: float = 0.0, rtol: float | None = None
+                  floor: float = 0.0, rtol: float | None = None, carried: bool = False
                   ) -> tuple[np.ndarray, np.ndarray]:
-            columns, mu = library_block(N, T, gram, cols, floor, rtol)
+            columns, mu = library_block(N, T, gram, cols, floor, rtol, carried)
             k = columns.shape[1]
             self.blocks.append(Block(cols.size, k, max(0.0, -float(mu[0])),
                                      float(mu[-k]) if k else np.nan,
