@@ -15,7 +15,8 @@ kinks", gives the real model's counts both ways (80-105 s for it at ten times).
 ``--digits 8`` rounds each truncation's package as a punch file holds it (``--digits
 float32`` as a single-precision op4)
 (:func:`recla.studies.precision.rounded_package`); the re-runs and the floor's all-mode CLA
-stay exact (docs/accuracy.md, "A package at eight significant digits").
+stay exact (docs/accuracy.md, "A package at eight significant digits"). ``--carried-noise-factor
+1`` runs them without the rule of docs/accuracy.md, "Rounding a block hands on".
 
 Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
 178 x 178 ``eigh`` 30 times slower here.
@@ -33,6 +34,7 @@ from pathlib import Path
 from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
 from recla.demos.accuracy_report import report
 from recla.io.atomic import write_json
+from recla.reanalysis import orthogonal
 from recla.reanalysis.solve import IndefiniteMassWarning
 from recla.studies.accuracy import PACKAGE_SOURCES, CaseRow, run_cases
 from recla.studies.precision import Precision
@@ -61,7 +63,13 @@ def main() -> None:
                         help="round each truncation's package to this many significant digits, "
                              "or to float32, as Nastran files hold it (default: full "
                              "precision)")
+    parser.add_argument("--carried-noise-factor", type=float, default=None,
+                        help="replace recla.tolerances.CARRIED_NOISE_FACTOR (100): how much "
+                             "harder a block of a Ritz basis that later blocks follow is cut "
+                             "at its rounding level (1: as hard as the last)")
     args = parser.parse_args()
+    if args.carried_noise_factor is not None:
+        orthogonal.CARRIED_NOISE_FACTOR = args.carried_noise_factor
     start = time.perf_counter()
     everything: list[CaseRow] = []
     for name in args.models:
