@@ -226,7 +226,9 @@ forced"). ``enriched`` alone, with no block after its enrichment, keeps
 ``ENRICH_RTOL``: at 57 modes on the real model it needs its directions down to ``1e-12``. So
 does ``enriched-residual`` on a package without the residual forces, whose residual vectors
 take no load: cut at ``1e-8``, its boundary forces there went from 0.33 to 0.57 of the floor
-and its trust estimates to 0.65 of the true error."""
+and its trust estimates to 0.65 of the true error. Where the block's own Gram matrix shows
+the data's rounding (a package at eight digits or in float32), :data:`CARRIED_NOISE_FACTOR`
+cuts it harder still, by the same argument."""
 
 ENRICH_NOISE_FACTOR = 100.0
 """An enrichment direction must also exceed this multiple of the rounding level seen in the
