@@ -16,7 +16,9 @@ kinks", gives the real model's counts both ways (80-105 s for it at ten times).
 float32`` as a single-precision op4)
 (:func:`recla.studies.precision.rounded_package`); the re-runs and the floor's all-mode CLA
 stay exact (docs/accuracy.md, "A package at eight significant digits"). ``--carried-noise-factor
-1`` runs them without the rule of docs/accuracy.md, "Rounding a block hands on".
+1`` runs them without the rule of docs/accuracy.md, "Rounding a block hands on", and
+``--round-frequencies`` rounds the packages' frequencies as well ("The frequencies rounded
+too").
 
 Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
 178 x 178 ``eigh`` 30 times slower here.
@@ -63,6 +65,8 @@ def main() -> None:
                         help="round each truncation's package to this many significant digits, "
                              "or to float32, as Nastran files hold it (default: full "
                              "precision)")
+    parser.add_argument("--round-frequencies", action="store_true",
+                        help="with --digits, round the packages' frequencies too")
     parser.add_argument("--carried-noise-factor", type=float, default=None,
                         help="replace recla.tolerances.CARRIED_NOISE_FACTOR (100): how much "
                              "harder a block of a Ritz basis that later blocks follow is cut "
@@ -73,7 +77,8 @@ def main() -> None:
     start = time.perf_counter()
     everything: list[CaseRow] = []
     for name in args.models:
-        model = MODELS[name]().with_(packages=args.packages, digits=args.digits)
+        model = MODELS[name]().with_(packages=args.packages, digits=args.digits,
+                                     round_frequencies=args.round_frequencies)
         if args.refine > 1:
             model = model.with_(main=with_loads_resampled(model.main, args.refine,
                                                           args.interpolation))

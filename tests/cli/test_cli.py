@@ -307,8 +307,9 @@ def test_check_reads_a_package_too(flow):
     assert lines[0] == f"# Package check: {flow['dir'] / 'cla13r.h5'}"
     assert lines[2].startswith("13 system modes (5 rigid) up to ")
     assert lines[2].endswith("residual flexibility with the loads' residual forces")
-    assert lines[3] == ("data precision: /modes/phi_component float64, /modes/phi_outputs "
-                        "float64, /residual/flexibility float64, /residual/mass float64")
+    assert lines[3] == ("data precision: /modes/frequency_hz float64, /modes/phi_component "
+                        "float64, /modes/phi_outputs float64, /residual/flexibility float64, "
+                        "/residual/mass float64")
     assert "## Rigid-body modes at the component" in lines
     assert "## Load cases" in lines and "double precision" not in out
 

@@ -9,11 +9,11 @@ import pytest
 
 from recla.cla.package import run_cla, truncated, without_residual_forces
 from recla.demos.accuracy_cases import beam_cases
-from recla.dynamics.rigid import DOUBLE
+from recla.dynamics.rigid import DOUBLE, FLOAT32
 from recla.reanalysis.convergence import load_above
 from recla.reanalysis.package_check import check_package, residual_noise, worst_rate_above
 from recla.report.model_check import package_check_text
-from recla.studies.precision import rounded_package
+from recla.studies.precision import rounded, rounded_package
 
 
 @pytest.fixture(scope="module")
@@ -24,9 +24,12 @@ def package():
 
 def test_a_float64_package_and_its_eight_digit_copy(package):
     exact, rounded = check_package(package), check_package(rounded_package(package, 8))
-    assert set(exact.precision) == {"/modes/phi_component", "/modes/phi_outputs",
-                                    "/residual/flexibility", "/residual/mass"}
+    assert set(exact.precision) == {"/modes/frequency_hz", "/modes/phi_component",
+                                    "/modes/phi_outputs", "/residual/flexibility",
+                                    "/residual/mass"}
     assert all(u == DOUBLE for u in exact.precision.values())
+    # rounded_package leaves the frequencies (8 elastic: too few to tell, in any case) alone
+    assert rounded.precision.pop("/modes/frequency_hz") == DOUBLE
     assert all(u == pytest.approx(5e-8) for u in rounded.precision.values())
     assert exact.rigid.n_rigid == 5 and rounded.rigid.held
     assert residual_noise(exact) < 1e-14 < 1e-10 < residual_noise(rounded) < 1e-7
@@ -66,3 +69,19 @@ def test_a_sinusoid_puts_its_whole_rate_above_the_modes_or_none(package, ratio, 
     check = check_package(package.with_(loads={"sine": sine}))
     assert check.rate_above["sine"] == pytest.approx(share, abs=1e-10)
     assert check.nyquist_hz["sine"] == pytest.approx(500.0)
+
+
+def test_frequencies_in_float32_make_the_package_float32():
+    """The frequencies are data the enriched bases lean on like the shapes (``diag(omega^2)``
+    less the component's part is the main structure's stiffness): a package whose 22 elastic
+    frequencies alone are float32 reports float32, and its check says so."""
+    model = beam_cases(dt=1e-3)
+    full = run_cla(model.main, model.original, residual=True)
+    assert full.unit_roundoff == DOUBLE
+    f32 = full.with_(frequency_hz=rounded(full.frequency_hz, "float32"))
+    assert f32.unit_roundoff == FLOAT32
+    check = check_package(f32)
+    assert check.precision["/modes/frequency_hz"] == FLOAT32
+    assert check.precision["/modes/phi_component"] == DOUBLE
+    assert "/modes/frequency_hz float32" in package_check_text(check)
+    assert "ask for it in double precision" in package_check_text(check)

@@ -163,10 +163,14 @@ class ClaPackage(Value):
 
     @property
     def unit_roundoff(self) -> float:
-        """The unit roundoff of the numbers the package's mode shapes at the component and
-        its residual flexibility were stored with, the coarser of the two
-        (:func:`recla.dynamics.rigid.unit_roundoff`): ``eps / 2`` for float64 data."""
-        arrays = [self.phi_component]
+        """The unit roundoff of the numbers the package's frequencies, mode shapes at the
+        component and residual flexibility were stored with, the coarsest of them
+        (:func:`recla.dynamics.rigid.unit_roundoff`): ``eps / 2`` for float64 data.
+
+        The frequencies count as much as the shapes: rounded to float32 alone (as a Nastran
+        eigenvalue table may hold them) they moved the SC-LV case set from 19 to 30 rows
+        above the floor on float32 shapes (docs/accuracy.md, "Rounding a block hands on")."""
+        arrays = [self.frequency_hz, self.phi_component]
         if self.residual is not None:
             arrays.append(self.residual.flexibility)
         return max(unit_roundoff(a) for a in arrays)

@@ -40,8 +40,8 @@ class PackageCheck(Value):
     package : ClaPackage
     precision : mapping of str to float
         The unit roundoff of each stored array that the methods read, by dataset
-        (``/modes/phi_component``, ``/modes/phi_outputs``, ``/residual/flexibility``,
-        ``/residual/mass``).
+        (``/modes/frequency_hz``, ``/modes/phi_component``, ``/modes/phi_outputs``,
+        ``/residual/flexibility``, ``/residual/mass``).
     rigid : RigidShapes
         The rigid-body modes against the component's rigid motions.
     residual_eigenvalues : (float, float) or None
@@ -72,7 +72,8 @@ def check_package(package: ClaPackage) -> PackageCheck:
     -------
     PackageCheck
     """
-    arrays = {"/modes/phi_component": package.phi_component,
+    arrays = {"/modes/frequency_hz": package.frequency_hz,
+              "/modes/phi_component": package.phi_component,
               "/modes/phi_outputs": package.phi_outputs}
     eigenvalues = None
     r = package.residual

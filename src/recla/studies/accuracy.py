@@ -87,6 +87,8 @@ class ModelCases(Value):
         Each truncation's package as files of this many significant digits, or of single
         precision, hold it (:func:`recla.studies.precision.rounded_package`); by default in
         full precision.
+    round_frequencies : bool
+        With ``digits``, round the packages' frequencies too.
     """
 
     name: str
@@ -97,6 +99,7 @@ class ModelCases(Value):
     methods: tuple[Method, ...] = STUDY_METHODS
     packages: PackageSource = "summed"
     digits: Precision | None = None
+    round_frequencies: bool = False
 
     def __post_init__(self) -> None:
         if self.packages not in PACKAGE_SOURCES:
@@ -168,7 +171,8 @@ def case_package(model: ModelCases, full: ClaPackage, n: int) -> ClaPackage:
     (:data:`PackageSource`), then rounded to ``model.digits`` if given."""
     package = (truncated(full, n, residual=True) if model.packages == "summed"
                else run_cla(model.main, model.original, n_modes=n, residual=True))
-    return package if model.digits is None else rounded_package(package, model.digits)
+    return package if model.digits is None else rounded_package(
+        package, model.digits, frequencies=model.round_frequencies)
 
 
 def _case(

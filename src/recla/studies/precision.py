@@ -41,11 +41,15 @@ def rounded(a: NDArray[np.float64], digits: Precision) -> NDArray[np.float64]:
     return np.array(flat).reshape(np.shape(a))
 
 
-def rounded_package(package: ClaPackage, digits: Precision = 8) -> ClaPackage:
+def rounded_package(package: ClaPackage, digits: Precision = 8,
+                    frequencies: bool = False) -> ClaPackage:
     """The package with its mode shapes (``phi_component``, ``phi_outputs``), residual
     flexibility (``flexibility``, ``mass``, ``outputs``) and its loads' residual forces at
-    ``digits`` significant digits (or in float32, :func:`rounded`); everything else as it
-    is."""
+    ``digits`` significant digits (or in float32, :func:`rounded`), and with ``frequencies``
+    its ``frequency_hz`` too (as an eigenvalue table of that precision holds them);
+    everything else as it is."""
+    if frequencies:
+        package = package.with_(frequency_hz=rounded(package.frequency_hz, digits))
     r = package.residual
     loads = {name: load.with_(residual_force=None if load.residual_force is None
                               else rounded(load.residual_force, digits))
