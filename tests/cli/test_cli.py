@@ -776,3 +776,18 @@ def test_fe_xyz_per_node_shorthand(tmp_path):
         f["xyz"] = nodes[:4]
     status, _, err = run(["reduce", path, "-o", tmp_path / "bad.h5"])
     assert status == 2 and "free.fe.h5:/xyz: has 4 rows" in err
+
+
+def test_float32_frequencies_are_taken_from_the_shapes_and_the_run_says_so(flow, tmp_path):
+    """A package whose frequencies alone are float32 (22 elastic): the reanalysis takes
+    those that its float64 shapes know better from the shapes, and says how many; a float64
+    package says nothing of it."""
+    d = flow["dir"]
+    f32 = _edit(d / "cla_all.h5", tmp_path / "f32.h5",
+                _set("/modes/frequency_hz", lambda f: rounded(f, "float32")))
+    out = run_ok(["reanalyze", f32, d / "sc_stiff.h5", "-o", tmp_path / "r.h5",
+                  "--method", "conversion"])
+    line = next(x for x in out.splitlines() if x.startswith("package: "))
+    assert re.fullmatch(r"package: its frequencies are float32; \d+ of 22 elastic ones were "
+                        r"taken from the mode shapes, which know them better", line)
+    assert "package: " not in flow["stdout"]["cla_all_conversion.h5"]

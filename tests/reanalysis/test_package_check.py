@@ -84,4 +84,8 @@ def test_frequencies_in_float32_make_the_package_float32():
     assert check.precision["/modes/frequency_hz"] == FLOAT32
     assert check.precision["/modes/phi_component"] == DOUBLE
     assert "/modes/frequency_hz float32" in package_check_text(check)
+    # the beam's exact shapes know its frequencies better than float32 does
+    assert check.frequencies.n_refined > 0
+    assert f"takes {check.frequencies.n_refined} of the 22 elastic ones from the mode shapes" \
+        in package_check_text(check)
     assert "ask for it in double precision" in package_check_text(check)

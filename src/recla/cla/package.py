@@ -167,9 +167,10 @@ class ClaPackage(Value):
         component and residual flexibility were stored with, the coarsest of them
         (:func:`recla.dynamics.rigid.unit_roundoff`): ``eps / 2`` for float64 data.
 
-        The frequencies count as much as the shapes: rounded to float32 alone (as a Nastran
-        eigenvalue table may hold them) they moved the SC-LV case set from 19 to 30 rows
-        above the floor on float32 shapes (docs/accuracy.md, "Rounding a block hands on")."""
+        The frequencies count as much as the shapes: rounded to float32 as well (as a
+        Nastran eigenvalue table may hold them) they moved the SC-LV case set from 19 to 30
+        rows above the floor on float32 shapes, until the methods took them from the shapes
+        (:mod:`recla.cla.frequencies`; docs/accuracy.md, "The frequencies rounded too")."""
         arrays = [self.frequency_hz, self.phi_component]
         if self.residual is not None:
             arrays.append(self.residual.flexibility)

@@ -33,6 +33,7 @@ def _cla(args: argparse.Namespace) -> None:
 
 
 def _reanalyze(args: argparse.Namespace) -> None:
+    from recla.cla.frequencies import refined_frequencies
     from recla.cla.rigid_shapes import rigid_shapes
     from recla.dynamics.rigid import precision_text
     from recla.io.models import read_component
@@ -74,6 +75,11 @@ def _reanalyze(args: argparse.Namespace) -> None:
     if held:
         print(f"package: {precision_text(package.unit_roundoff)}; its rigid-body "
               f"modes were {held:.2g} from rigid at the component and are held rigid")
+    frequencies = refined_frequencies(package)  # what the methods used, for the record
+    if frequencies.n_refined:
+        print(f"package: its frequencies are {precision_text(frequencies.unit_roundoff)}; "
+              f"{frequencies.n_refined} of {int((package.frequency_hz > 0).sum())} "
+              "elastic ones were taken from the mode shapes, which know them better")
     if prediction.trust is not None:
         print(f"trust: {prediction.trust.explain()}")
 

@@ -42,6 +42,7 @@ import numpy as np
 import scipy.linalg as la
 from numpy.typing import NDArray
 
+from recla.cla.frequencies import with_refined_frequencies
 from recla.cla.package import ClaPackage
 from recla.cla.rigid_shapes import with_rigid_shapes
 from recla.cms.component import CraigBampton
@@ -170,10 +171,13 @@ class Galerkin(Value):
 def _package_basis(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
     """The package's modes ``[phi, Psi]`` at c and o, and the original system in them; the
     rigid-body modes held rigid at the component where the data's rounding explains their
-    deviation (:func:`recla.cla.rigid_shapes.with_rigid_shapes`)."""
+    deviation (:func:`recla.cla.rigid_shapes.with_rigid_shapes`), and the frequencies
+    refined from the shapes where those know them better
+    (:func:`recla.cla.frequencies.with_refined_frequencies`)."""
     n_s = package.n_static
     B = np.hstack([with_rigid_shapes(package).phi_component, package.static_component])
     O = np.hstack([package.phi_outputs, package.static_outputs])
+    package = with_refined_frequencies(package)
     n_j = package.frequency_hz.size
     M0 = la.block_diag(np.eye(n_j), np.zeros((n_s, n_s)))
     K0 = la.block_diag(np.diag(package.omega**2), np.eye(n_s))

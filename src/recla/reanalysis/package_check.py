@@ -9,6 +9,8 @@ package can carry. :func:`check_package` gathers, from the package alone:
 * how far its **rigid-body modes** are from rigid at the component
   (:func:`recla.cla.rigid_shapes.rigid_shapes`): within the rounding they are held rigid,
   beyond it the component is likely not the one the CLA coupled;
+* which **frequencies** the reanalysis takes from the shapes instead
+  (:func:`recla.cla.frequencies.refined_frequencies`), where they were rounded on their own;
 * the **residual flexibility**'s eigenvalue range, whose most negative eigenvalue is the
   rounding level of the data (a flexibility is semidefinite);
 * per load case, the share of the **load resultants' rate spectrum** above the highest
@@ -24,6 +26,7 @@ from dataclasses import dataclass
 
 import scipy.linalg as la
 
+from recla.cla.frequencies import RefinedFrequencies, refined_frequencies
 from recla.cla.package import ClaPackage
 from recla.cla.rigid_shapes import RigidShapes, rigid_shapes
 from recla.dynamics.rigid import unit_roundoff
@@ -44,6 +47,9 @@ class PackageCheck(Value):
         ``/residual/flexibility``, ``/residual/mass``).
     rigid : RigidShapes
         The rigid-body modes against the component's rigid motions.
+    frequencies : RefinedFrequencies
+        The frequencies the reanalysis uses, refined from the shapes where they know them
+        better.
     residual_eigenvalues : (float, float) or None
         The smallest and largest eigenvalue of the residual flexibility (None without one).
     rate_above : mapping of str to float
@@ -56,6 +62,7 @@ class PackageCheck(Value):
     package: ClaPackage
     precision: Mapping[str, float]
     rigid: RigidShapes
+    frequencies: RefinedFrequencies
     residual_eigenvalues: tuple[float, float] | None
     rate_above: Mapping[str, float]
     nyquist_hz: Mapping[str, float]
@@ -87,6 +94,7 @@ def check_package(package: ClaPackage) -> PackageCheck:
         package=package,
         precision={name: unit_roundoff(a) for name, a in arrays.items()},
         rigid=rigid_shapes(package),
+        frequencies=refined_frequencies(package),
         residual_eigenvalues=eigenvalues,
         rate_above={case: band(s, f_max) for case, s in rate_spectrum(package).items()},
         nyquist_hz={case: 0.5 / load.dt for case, load in package.loads.items()},

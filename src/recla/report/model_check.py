@@ -99,6 +99,12 @@ def package_check_text(check: PackageCheck, name: str = "package") -> str:
         else:
             lines.append(where + "rigid, used as given")
     lines.append("")
+    refined = check.frequencies
+    if refined.n_refined:
+        lines += [f"frequencies in {precision_text(refined.unit_roundoff)}: the reanalysis takes "
+                  f"{refined.n_refined} of the {int((p.frequency_hz > 0).sum())} elastic ones "
+                  "from the mode shapes (the component's modal rows), which know them better",
+                  ""]
     if check.residual_eigenvalues is not None:
         noise = residual_noise(check)
         level = (f"the most negative is {noise:.2g} of the largest, the data's rounding level "

@@ -1,0 +1,103 @@
+"""The package's frequencies refined from its mode shapes, where the shapes know them better.
+
+A package's frequencies and its mode shapes may come from different files: an eigenvalue
+table of single precision beside a double-precision OUTPUT4 of the shapes, or both rounded.
+The enriched bases read the main structure's stiffness in the modes as ``diag(omega^2)``
+less the component's part ``phi_c^T K_c phi_c``, a difference of nearly equal numbers for a
+mode that lives in the spacecraft. A frequency rounded on its own (relative ``u``) moves that
+difference by about ``2 u omega^2``, inconsistently with the shapes. On the SC-LV case set in
+float32 that took ``auto`` from 19 to 30 rows above the floor; the frequencies alone, on
+exact shapes, from 17 to 21 (docs/accuracy.md, "The frequencies rounded too").
+
+The shapes carry their own frequencies. A Craig-Bampton component's modal coordinates ``q``
+belong to the component alone, so the ``q`` rows of a coupled system mode's equation of
+motion involve the component only (METHOD.md, Eq. 4-5; no damping in a normal mode):
+
+    (K_c phi_j)_q = omega_j^2 (M_c phi_j)_q.
+
+:func:`refined_frequencies` solves these rows for ``omega_j^2`` in the least-squares sense
+and keeps the result where the rows fit it better than the given frequency's precision (a
+relative residual below its unit roundoff, :func:`recla.dynamics.rigid.unit_roundoff`):
+then the shapes determine the frequency more closely than the file did. A mode that barely
+moves the component fits its rows poorly and keeps its given frequency; there the main
+structure's stiffness is not a cancellation, and the rounding is harmless. Float64
+frequencies are never replaced.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from recla.cla.package import ClaPackage
+from recla.dynamics.rigid import DOUBLE, unit_roundoff
+from recla.values import Value
+
+
+@dataclass(frozen=True, kw_only=True)
+class RefinedFrequencies(Value):
+    """The package's frequencies, refined from its shapes (:func:`refined_frequencies`).
+
+    Attributes
+    ----------
+    frequency_hz : ndarray, shape (n_j,)
+        The frequencies the methods use (Hz): refined where :attr:`refined`, else as given.
+    refined : ndarray of bool, shape (n_j,)
+        The modes whose frequency comes from the shapes.
+    unit_roundoff : float
+        The unit roundoff of the given frequencies.
+    """
+
+    frequency_hz: NDArray[np.float64]
+    refined: NDArray[np.bool_]
+    unit_roundoff: float
+
+    @property
+    def n_refined(self) -> int:
+        """How many frequencies come from the shapes."""
+        return int(np.count_nonzero(self.refined))
+
+
+def refined_frequencies(package: ClaPackage) -> RefinedFrequencies:
+    """Refine the package's elastic frequencies from its shapes at the component.
+
+    Parameters
+    ----------
+    package : ClaPackage
+
+    Returns
+    -------
+    RefinedFrequencies
+
+    Notes
+    -----
+    With ``a = (M_c phi_j)_q`` and ``b = (K_c phi_j)_q`` (``q`` the first
+    ``component.n_modes`` rows), the least-squares frequency is ``omega_j^2 = a^T b / a^T a``
+    and its fit ``|b - omega_j^2 a| / |b|``. A mode is refined where it is elastic, the fit
+    is below the given frequencies' unit roundoff, and ``omega_j^2`` is positive.
+    """
+    f = package.frequency_hz
+    u = unit_roundoff(f)
+    none = np.zeros(f.size, dtype=bool)
+    if u <= 2 * DOUBLE:
+        return RefinedFrequencies(frequency_hz=f, refined=none, unit_roundoff=u)
+    c = package.component
+    a = (c.M @ package.phi_component)[: c.n_modes]
+    b = (c.K @ package.phi_component)[: c.n_modes]
+    aa = np.einsum("ij,ij->j", a, a)
+    omega2 = np.einsum("ij,ij->j", a, b) / np.where(aa > 0, aa, 1.0)
+    fit = np.linalg.norm(b - omega2 * a, axis=0) / np.maximum(np.linalg.norm(b, axis=0),
+                                                              np.finfo(float).tiny)
+    refined = (f > 0) & (aa > 0) & (omega2 > 0) & (fit < u)
+    shaped = np.sqrt(np.where(refined, omega2, 0.0)) / (2 * np.pi)
+    return RefinedFrequencies(frequency_hz=np.where(refined, shaped, f), refined=refined,
+                              unit_roundoff=u)
+
+
+def with_refined_frequencies(package: ClaPackage) -> ClaPackage:
+    """The package with the frequencies of :func:`refined_frequencies` (the package itself
+    where none is refined)."""
+    found = refined_frequencies(package)
+    return package.with_(frequency_hz=found.frequency_hz) if found.n_refined else package
