@@ -59,6 +59,11 @@ class RefinedFrequencies(Value):
         """How many frequencies come from the shapes."""
         return int(np.count_nonzero(self.refined))
 
+    @property
+    def n_elastic(self) -> int:
+        """How many frequencies are elastic (nonzero), refined or not."""
+        return int(np.count_nonzero(self.frequency_hz > 0))
+
 
 def refined_frequencies(package: ClaPackage) -> RefinedFrequencies:
     """Refine the package's elastic frequencies from its shapes at the component.

@@ -78,7 +78,7 @@ def _reanalyze(args: argparse.Namespace) -> None:
     frequencies = refined_frequencies(package)  # what the methods used, for the record
     if frequencies.n_refined:
         print(f"package: its frequencies are {precision_text(frequencies.unit_roundoff)}; "
-              f"{frequencies.n_refined} of {int((package.frequency_hz > 0).sum())} "
+              f"{frequencies.n_refined} of {frequencies.n_elastic} "
               "elastic ones were taken from the mode shapes, which know them better")
     if prediction.trust is not None:
         print(f"trust: {prediction.trust.explain()}")

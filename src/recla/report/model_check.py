@@ -102,7 +102,7 @@ def package_check_text(check: PackageCheck, name: str = "package") -> str:
     refined = check.frequencies
     if refined.n_refined:
         lines += [f"frequencies in {precision_text(refined.unit_roundoff)}: the reanalysis takes "
-                  f"{refined.n_refined} of the {int((p.frequency_hz > 0).sum())} elastic ones "
+                  f"{refined.n_refined} of the {refined.n_elastic} elastic ones "
                   "from the mode shapes (the component's modal rows), which know them better",
                   ""]
     if check.residual_eigenvalues is not None:
