@@ -116,6 +116,20 @@ their largest entry, ``recla.cla.rigid_shapes``) and beyond what their rounding 
 reported: the component is likely not the one the CLA coupled. Float64 packages from the
 library's CLA are rigid to 1.9e-10 (pyyeti's outboard), rounded ones to their rounding."""
 
+MODAL_ROW_RTOL = 1e-4
+"""A package's elastic modes whose component's modal rows, ``(K_c phi)_q = omega^2
+(M_c phi)_q``, they miss by more than this (relative to ``|(K_c phi)_q|``,
+``recla.cla.frequencies``) are reported: the component is likely not the one the CLA coupled.
+Judged on the modes that keep at least :data:`MODAL_ROW_SHARE` of their unit modal mass in
+the component. On the case set's packages the worst such fit is 4.9e-12 (beam), 1.8e-9
+(SC-LV) and 2.3e-11 (real model) in float64, and at most 3e-7 at eight digits or in float32;
+with the changed component in the original's place it is 0.12 to 1.4."""
+
+MODAL_ROW_SHARE = 0.01
+"""The least share of a mode's unit modal mass in the component for :data:`MODAL_ROW_RTOL` to
+judge it: a mode that barely moves the component fits its rows only relatively badly (0.73
+on SC-LV launch-vehicle modes), whatever the data."""
+
 # --------------------------------------------------------------------------- damping
 
 MAX_DAMPING_RATIO = 1.0

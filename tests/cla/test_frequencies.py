@@ -1,4 +1,5 @@
-"""Frequencies rounded on their own, refined from the shapes (recla.cla.frequencies).
+"""Frequencies rounded on their own, refined from the shapes, and the shapes checked against
+the component (recla.cla.frequencies).
 
 A Craig-Bampton component's modal rows of a coupled mode's equation of motion involve the
 component only, ``(K_c phi)_q = omega^2 (M_c phi)_q``, so exact shapes give back the exact
@@ -11,14 +12,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from recla.cla.frequencies import refined_frequencies, with_refined_frequencies
+from recla.cla.frequencies import (
+    ModalRowWarning,
+    modal_row_fit,
+    refined_frequencies,
+    with_refined_frequencies,
+)
 from recla.cla.package import run_cla, truncated
 from recla.demos.accuracy_cases import sclv_cases
 from recla.dynamics.rigid import DOUBLE, FLOAT32
 from recla.reanalysis import methods
 from recla.reanalysis.solve import reanalyze
 from recla.results.compare import compare
-from recla.studies.precision import rounded
+from recla.studies.precision import rounded, rounded_package
 
 
 @pytest.fixture(scope="module")
@@ -67,3 +73,20 @@ def test_the_reanalysis_follows_the_shapes_not_the_rounded_frequencies(sclv_45, 
     refined = moved()
     monkeypatch.setattr(methods, "with_refined_frequencies", lambda package: package)
     assert refined < 1e-5 < 1e-4 < moved()
+
+
+def test_the_modes_satisfy_their_own_components_rows_and_not_anothers(sclv_45):
+    """The package's modes fit its component's modal rows to 1.8e-9 in float64 and to
+    1.2e-7 in float32 (frequencies too); with the changed spacecraft (its fixed-interface
+    modes 30 % stiffer) in the original's place they miss by 0.12 or more, and the
+    reanalysis' basis warns, naming the dataset."""
+    exact, changed = sclv_45
+    assert modal_row_fit(exact) < 1e-8
+
+    assert modal_row_fit(rounded_package(exact, "float32", frequencies=True)) < 1e-6
+    other = exact.with_(component=changed)
+    assert modal_row_fit(other) > 0.1
+    with pytest.warns(ModalRowWarning, match=r"package /modes/phi_component: its elastic modes "
+                      r"miss the component's modal equations by up to \S+ \(rounded data stay "
+                      r"below 1e-04\): the component may not be the one the CLA coupled"):
+        with_refined_frequencies(other)

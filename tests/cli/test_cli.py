@@ -791,3 +791,20 @@ def test_float32_frequencies_are_taken_from_the_shapes_and_the_run_says_so(flow,
     assert re.fullmatch(r"package: its frequencies are float32; \d+ of 22 elastic ones were "
                         r"taken from the mode shapes, which know them better", line)
     assert "package: " not in flow["stdout"]["cla_all_conversion.h5"]
+
+
+def test_a_package_whose_component_is_another_says_so_once(flow, tmp_path):
+    """A package whose stored component is 30 % stiffer than the one its CLA coupled: the
+    interface is the same, so the rigid-body modes cannot tell, but the elastic modes miss
+    the component's modal equations; one warning names the file and the dataset, and the
+    run goes on."""
+    d = flow["dir"]
+    other = _edit(d / "cla7.h5", tmp_path / "other.h5", _set("/component/K", lambda K: 1.3 * K))
+    status, out, err = run(["reanalyze", other, d / "sc_stiff.h5", "-o", tmp_path / "r.h5",
+                            "--method", "conversion"])
+    assert status == 0 and (tmp_path / "r.h5").exists() and "conversion" in out
+    assert len(err.splitlines()) == 1
+    assert re.fullmatch(rf"recla: warning: {re.escape(str(other))}:/modes/phi_component: its "
+                        r"elastic modes miss the component's modal equations by up to \S+ "
+                        r"\(rounded data stay below 1e-04\): the component may not be the one "
+                        r"the CLA coupled \(another revision, model or units\)", err.strip())

@@ -47,6 +47,19 @@ def test_a_float64_package_and_its_eight_digit_copy(package):
         in bare
     unforced = package_check_text(check_package(without_residual_forces(package)))
     assert "No residual forces (/loads/<case>/residual_force)" in unforced
+    assert exact.modal_fit < 1e-10 and rounded.modal_fit < 1e-6
+    assert ": consistent" in text
+
+
+def test_a_package_with_another_component_is_not_consistent(package):
+    """The beam's package with its spacecraft's stiffness 30 % higher in the component: the
+    rigid-body modes cannot tell (the interface is the same), the modal rows can."""
+    c = package.component
+    other = package.with_(component=c.with_(K=1.3 * c.K))
+    check = check_package(other)
+    assert not check.rigid.suspect and check.modal_fit > 0.1
+    assert "NOT consistent: the component may not be the one the CLA coupled" in \
+        package_check_text(check)
 
 
 @pytest.mark.parametrize(("ratio", "share"), [(3.0, 1.0), (0.3, 0.0)])

@@ -22,18 +22,33 @@ then the shapes determine the frequency more closely than the file did. A mode t
 moves the component fits its rows poorly and keeps its given frequency; there the main
 structure's stiffness is not a cancellation, and the rounding is harmless. Float64
 frequencies are never replaced.
+
+The same rows check the package: its elastic modes satisfy them to the data's precision
+only with the component the CLA coupled. :func:`modal_row_fit` measures the worst miss over
+the modes that move the component, and :func:`with_refined_frequencies` warns
+(:class:`ModalRowWarning`) beyond :data:`~recla.tolerances.MODAL_ROW_RTOL`: where the rigid-body
+modes (:mod:`recla.cla.rigid_shapes`) see only the interface's geometry, these see the
+component's every mode, so another revision of the same spacecraft shows too.
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from recla.checks import ModelWarning
 from recla.cla.package import ClaPackage
 from recla.dynamics.rigid import DOUBLE, unit_roundoff
+from recla.tolerances import MODAL_ROW_RTOL, MODAL_ROW_SHARE
 from recla.values import Value
+
+
+class ModalRowWarning(ModelWarning):
+    """The package's elastic modes miss its component's modal rows beyond the data's
+    precision."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -88,21 +103,53 @@ def refined_frequencies(package: ClaPackage) -> RefinedFrequencies:
     none = np.zeros(f.size, dtype=bool)
     if u <= 2 * DOUBLE:
         return RefinedFrequencies(frequency_hz=f, refined=none, unit_roundoff=u)
-    c = package.component
-    a = (c.M @ package.phi_component)[: c.n_modes]
-    b = (c.K @ package.phi_component)[: c.n_modes]
+    a, b, _ = _modal_rows(package)
     aa = np.einsum("ij,ij->j", a, a)
     omega2 = np.einsum("ij,ij->j", a, b) / np.where(aa > 0, aa, 1.0)
-    fit = np.linalg.norm(b - omega2 * a, axis=0) / np.maximum(np.linalg.norm(b, axis=0),
-                                                              np.finfo(float).tiny)
+    fit = _misfit(a, b, omega2)
     refined = (f > 0) & (aa > 0) & (omega2 > 0) & (fit < u)
     shaped = np.sqrt(np.where(refined, omega2, 0.0)) / (2 * np.pi)
     return RefinedFrequencies(frequency_hz=np.where(refined, shaped, f), refined=refined,
                               unit_roundoff=u)
 
 
+def modal_row_fit(package: ClaPackage) -> float:
+    """How far the package's elastic modes miss its component's modal rows, at the given
+    frequencies: the worst ``|(K_c phi_j)_q - omega_j^2 (M_c phi_j)_q| / |(K_c phi_j)_q|`` over
+    the modes that keep at least :data:`~recla.tolerances.MODAL_ROW_SHARE` of their unit
+    modal mass in the component (0 if none does)."""
+    a, b, share = _modal_rows(package)
+    judged = (package.frequency_hz > 0) & (share >= MODAL_ROW_SHARE)
+    fit = _misfit(a, b, package.omega**2)
+    return float(fit[judged].max(initial=0.0))
+
+
 def with_refined_frequencies(package: ClaPackage) -> ClaPackage:
     """The package with the frequencies of :func:`refined_frequencies` (the package itself
-    where none is refined)."""
+    where none is refined), with a :class:`ModalRowWarning` where its modes miss the
+    component's modal rows beyond :data:`~recla.tolerances.MODAL_ROW_RTOL`
+    (:func:`modal_row_fit`)."""
+    fit = modal_row_fit(package)
+    if fit > MODAL_ROW_RTOL:
+        warnings.warn(ModalRowWarning(
+            f"its elastic modes miss the component's modal equations by up to {fit:.2g} "
+            f"(rounded data stay below {MODAL_ROW_RTOL:.0e}): the component may not be the "
+            "one the CLA coupled (another revision, model or units)",
+            model="package", dataset="/modes/phi_component"), stacklevel=2)
     found = refined_frequencies(package)
     return package.with_(frequency_hz=found.frequency_hz) if found.n_refined else package
+
+
+def _modal_rows(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
+    """``(M_c phi)_q``, ``(K_c phi)_q`` (n_q, n_j) and each mode's share ``phi^T M_c phi`` of
+    its unit modal mass in the component (n_j,)."""
+    c, phi = package.component, package.phi_component
+    M_phi, K_phi = c.M @ phi, c.K @ phi
+    return M_phi[: c.n_modes], K_phi[: c.n_modes], np.einsum("ij,ij->j", phi, M_phi)
+
+
+def _misfit(a: NDArray[np.float64], b: NDArray[np.float64],
+            omega2: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``|b - omega2 a| / |b|`` per column (0 where ``b`` is)."""
+    return np.linalg.norm(b - omega2 * a, axis=0) / np.maximum(np.linalg.norm(b, axis=0),
+                                                               np.finfo(float).tiny)

@@ -9,6 +9,10 @@ package can carry. :func:`check_package` gathers, from the package alone:
 * how far its **rigid-body modes** are from rigid at the component
   (:func:`recla.cla.rigid_shapes.rigid_shapes`): within the rounding they are held rigid,
   beyond it the component is likely not the one the CLA coupled;
+* how closely the **elastic modes** satisfy the component's modal rows
+  (:func:`recla.cla.frequencies.modal_row_fit`): beyond
+  :data:`~recla.tolerances.MODAL_ROW_RTOL` the component is likely not the one the CLA
+  coupled, whatever the interface;
 * which **frequencies** the reanalysis takes from the shapes instead
   (:func:`recla.cla.frequencies.refined_frequencies`), where they were rounded on their own;
 * the **residual flexibility**'s eigenvalue range, whose most negative eigenvalue is the
@@ -26,7 +30,7 @@ from dataclasses import dataclass
 
 import scipy.linalg as la
 
-from recla.cla.frequencies import RefinedFrequencies, refined_frequencies
+from recla.cla.frequencies import RefinedFrequencies, modal_row_fit, refined_frequencies
 from recla.cla.package import ClaPackage
 from recla.cla.rigid_shapes import RigidShapes, rigid_shapes
 from recla.dynamics.rigid import unit_roundoff
@@ -50,6 +54,9 @@ class PackageCheck(Value):
     frequencies : RefinedFrequencies
         The frequencies the reanalysis uses, refined from the shapes where they know them
         better.
+    modal_fit : float
+        How far the elastic modes miss the component's modal rows
+        (:func:`recla.cla.frequencies.modal_row_fit`).
     residual_eigenvalues : (float, float) or None
         The smallest and largest eigenvalue of the residual flexibility (None without one).
     rate_above : mapping of str to float
@@ -63,6 +70,7 @@ class PackageCheck(Value):
     precision: Mapping[str, float]
     rigid: RigidShapes
     frequencies: RefinedFrequencies
+    modal_fit: float
     residual_eigenvalues: tuple[float, float] | None
     rate_above: Mapping[str, float]
     nyquist_hz: Mapping[str, float]
@@ -95,6 +103,7 @@ def check_package(package: ClaPackage) -> PackageCheck:
         precision={name: unit_roundoff(a) for name, a in arrays.items()},
         rigid=rigid_shapes(package),
         frequencies=refined_frequencies(package),
+        modal_fit=modal_row_fit(package),
         residual_eigenvalues=eigenvalues,
         rate_above={case: band(s, f_max) for case, s in rate_spectrum(package).items()},
         nyquist_hz={case: 0.5 / load.dt for case, load in package.loads.items()},

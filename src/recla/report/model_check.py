@@ -9,6 +9,7 @@ from recla.dynamics.rigid import DOUBLE, precision_text
 from recla.reanalysis.package_check import PackageCheck, residual_noise, worst_rate_above
 from recla.reanalysis.verdict import LOAD_ABOVE_POOR
 from recla.report.tables import table
+from recla.tolerances import MODAL_ROW_RTOL
 
 DIRECTIONS = ("T1", "T2", "T3", "R1", "R2", "R3")
 
@@ -99,6 +100,12 @@ def package_check_text(check: PackageCheck, name: str = "package") -> str:
         else:
             lines.append(where + "rigid, used as given")
     lines.append("")
+    consistent = check.modal_fit <= MODAL_ROW_RTOL
+    lines += ["## Elastic modes at the component", "",
+              f"they miss the component's modal equations by up to {check.modal_fit:.2g}: "
+              + ("consistent" if consistent else
+                 "NOT consistent: the component may not be the one the CLA coupled "
+                 "(another revision, model or units)"), ""]
     refined = check.frequencies
     if refined.n_refined:
         lines += [f"frequencies in {precision_text(refined.unit_roundoff)}: the reanalysis takes "
