@@ -121,9 +121,10 @@ MODAL_ROW_RTOL = 1e-4
 (M_c phi)_q``, they miss by more than this (relative to ``|(K_c phi)_q|``,
 ``recla.cla.frequencies``) are reported: the component is likely not the one the CLA coupled.
 Judged on the modes that keep at least :data:`MODAL_ROW_SHARE` of their unit modal mass in
-the component. On the case set's packages the worst such fit is 4.9e-12 (beam), 1.8e-9
-(SC-LV) and 2.3e-11 (real model) in float64, and at most 3e-7 at eight digits or in float32;
-with the changed component in the original's place it is 0.12 to 1.4."""
+the component. On the case set's packages the worst such fit is 4.9e-12 (beam), 8.5e-10
+(SC-LV) and 3.1e-11 (real model) in float64, and at most 3e-7 at eight digits or in float32;
+with the changed component in the original's place it is 0.23 to 1.4
+(``benchmarks/modal_rows.py``)."""
 
 MODAL_ROW_SHARE = 0.01
 """The least share of a mode's unit modal mass in the component for :data:`MODAL_ROW_RTOL` to

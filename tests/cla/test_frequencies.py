@@ -76,9 +76,9 @@ def test_the_reanalysis_follows_the_shapes_not_the_rounded_frequencies(sclv_45, 
 
 
 def test_the_modes_satisfy_their_own_components_rows_and_not_anothers(sclv_45):
-    """The package's modes fit its component's modal rows to 1.8e-9 in float64 and to
+    """The package's modes fit its component's modal rows to 8.5e-10 in float64 and to
     1.2e-7 in float32 (frequencies too); with the changed spacecraft (its fixed-interface
-    modes 30 % stiffer) in the original's place they miss by 0.12 or more, and the
+    modes 30 % stiffer) in the original's place they miss by up to 1.4, and the
     reanalysis' basis warns, naming the dataset."""
     exact, changed = sclv_45
     assert modal_row_fit(exact) < 1e-8
