@@ -4,9 +4,9 @@ A vendor's package is read from files of about eight significant digits (a punch
 fields) or of float32 (a single-precision op4). :func:`rounded_package` gives the package a
 study computed in float64 as such a file would hold it: its mode shapes at the component and
 the outputs, its residual flexibility (matrix, mass, outputs) and its loads' residual
-forces rounded to ``digits`` significant decimal digits. ``benchmarks/package_precision.py`` and
-``tests/reanalysis/test_rounded_package.py`` use it (docs/accuracy.md, "A package at eight
-significant digits").
+forces rounded to ``digits`` significant decimal digits, and on request its frequencies.
+``benchmarks/package_precision.py`` and ``tests/reanalysis/test_rounded_package.py`` use it
+(docs/accuracy.md, "A package at eight significant digits").
 """
 
 from __future__ import annotations
