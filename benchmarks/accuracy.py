@@ -18,7 +18,8 @@ float32`` as a single-precision op4)
 stay exact (docs/accuracy.md, "A package at eight significant digits"). ``--carried-noise-factor
 1`` runs them without the rule of docs/accuracy.md, "Rounding a block hands on", and
 ``--round-frequencies`` rounds the packages' frequencies as well ("The frequencies rounded
-too").
+too"). ``--extrapolation-spectrum amplitude`` reads the trust indicator's extrapolation on the
+loads' amplitude spectrum, as it did until 2026-12-25 ("The load spectrum of the rate").
 
 Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
 178 x 178 ``eigh`` 30 times slower here.
@@ -37,6 +38,7 @@ from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
 from recla.demos.accuracy_report import report
 from recla.io.atomic import write_json
 from recla.reanalysis import orthogonal
+from recla.reanalysis.convergence import LOAD_SPECTRA
 from recla.reanalysis.solve import IndefiniteMassWarning
 from recla.studies.accuracy import PACKAGE_SOURCES, CaseRow, run_cases
 from recla.studies.precision import Precision
@@ -71,6 +73,11 @@ def main() -> None:
                         help="replace recla.tolerances.CARRIED_NOISE_FACTOR (100): how much "
                              "harder a block of a Ritz basis that later blocks follow is cut "
                              "at its rounding level (1: as hard as the last)")
+    parser.add_argument("--extrapolation-spectrum", choices=list(LOAD_SPECTRA),
+                        default="rate",
+                        help="the load spectrum the trust indicator's extrapolation reads: the "
+                             "rate's (the library's) or the load's own amplitude (until "
+                             "2026-12-25)")
     args = parser.parse_args()
     if args.carried_noise_factor is not None:
         orthogonal.CARRIED_NOISE_FACTOR = args.carried_noise_factor
@@ -78,7 +85,8 @@ def main() -> None:
     everything: list[CaseRow] = []
     for name in args.models:
         model = MODELS[name]().with_(packages=args.packages, digits=args.digits,
-                                     round_frequencies=args.round_frequencies)
+                                     round_frequencies=args.round_frequencies,
+                                     extrapolation_spectrum=args.extrapolation_spectrum)
         if args.refine > 1:
             model = model.with_(main=with_loads_resampled(model.main, args.refine,
                                                           args.interpolation))

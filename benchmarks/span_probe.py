@@ -32,10 +32,10 @@ residual vectors' own basis", "The loads' kinks" and "The vendor's residual vect
 * ``spectrum``: the trust indicator's load-spectrum share above the highest retained mode
   (:func:`recla.reanalysis.convergence.load_above`, the loads' rate) for the same
   piecewise-linear loads sampled 1, 4 and 10 times finer, beside the share of the loads' own
-  amplitude spectrum (the verdict's until 2026-12-24, the extrapolation's still), of it
-  without the record's end jump, and of the rate's energy; then the extrapolation's ``rho``
-  on each, and ``auto``'s SC-LV estimates at 5 + 8 on the vendor-built package with the
-  extrapolation on either spectrum: docs/trust.md, "Load-spectrum check".
+  amplitude spectrum (the verdict's until 2026-12-24, the extrapolation's until 2026-12-25),
+  of it without the record's end jump, and of the rate's energy; then the extrapolation's
+  ``rho`` on each, and ``auto``'s SC-LV estimates at 5 + 8 on the vendor-built package with
+  the extrapolation on either spectrum: docs/trust.md, "Load-spectrum check".
 
 A probe, not a test: the whole-system projection needs the vendor's matrices.
 """
@@ -58,7 +58,8 @@ from recla.dynamics.modal import Modes, normal_modes
 from recla.dynamics.response import Response
 from recla.dynamics.superposition import superpose
 from recla.reanalysis import solve, trust
-from recla.reanalysis.convergence import load_above, rate_spectrum
+from recla.reanalysis.convergence import LOAD_SPECTRA, load_above, load_spectrum
+from recla.reanalysis.extrapolation import extrapolation
 from recla.reanalysis.methods import Method
 from recla.reanalysis.solve import (
     independent_directions,
@@ -358,40 +359,29 @@ def load_shares(models: list[tuple[ModelCases, int]]) -> None:
             warnings.simplefilter("ignore")
             package = truncated(run_cla(cases.main, cases.original, residual=True), n,
                                 residual=True)
-        amplitude = trust.extrapolation(package)  # the indicator's
-        spectrum = trust.load_spectrum
-        try:
-            trust.load_spectrum = rate_spectrum
-            rate = trust.extrapolation(package)
-            trust.load_spectrum = without_end_jump
-            clean = trust.extrapolation(package)
-        finally:
-            trust.load_spectrum = spectrum
+        rate = extrapolation(package)  # the indicator's
+        amplitude = extrapolation(package, load_spectrum)
+        clean = extrapolation(package, without_end_jump)
         def span(rho: dict[tuple[str, str], float]) -> str:
             return (f"{min(rho.values()):.3g}-{max(rho.values()):.3g} ({len(rho)} nonzero)"
                     if rho else "none")
-        print(f"  the extrapolation's rho: on the amplitude (the indicator's) {span(amplitude)}; "
-              f"on the rate {span(rate)}; on the amplitude without the end jump {span(clean)}")
+        print(f"  the extrapolation's rho: on the rate (the indicator's) {span(rate)}; on the "
+              f"amplitude (the indicator's until 2026-12-25) {span(amplitude)}; on the "
+              f"amplitude without the end jump {span(clean)}")
 
 
 def vendor_estimates(cases: ModelCases, change: str, n: int) -> None:
     """``auto``'s trust estimates against their true errors on the vendor-built package (the
     CLA run with ``n`` modes and residual flexibility, as ``recla demo sclv`` builds it), with
-    the extrapolation on the loads' amplitude spectrum (the indicator's) and on their rate."""
+    the extrapolation on the loads' rate (the indicator's) and on their amplitude spectrum."""
     changed = cases.changes[change]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         package = run_cla(cases.main, cases.original, n_modes=n, residual=True)
         result = reanalyze(package, changed, method="auto")
         true = judged_deviations(result.responses, run_cla(cases.main, changed).responses)
-        spectrum = trust.load_spectrum
-        rows = {}
-        try:
-            for name, spectrum_of in (("amplitude", spectrum), ("rate", rate_spectrum)):
-                trust.load_spectrum = spectrum_of
-                rows[name] = trust.assess(package, changed, result).verdict_rows
-        finally:
-            trust.load_spectrum = spectrum
+        rows = {name: trust.assess(package, changed, result, extrapolated=extrapolation(
+                    package, spectrum)).verdict_rows for name, spectrum in LOAD_SPECTRA.items()}
     for name, verdict_rows in rows.items():
         print(f"  {cases.name} {change}, vendor-built {n} modes, extrapolation on the {name}: "
               + "; ".join(f"{r.case} {r.group} estimate {r.estimate:.3f} (extrapolation "

@@ -9,6 +9,7 @@ import pytest
 
 from recla.cla.package import run_cla, truncated
 from recla.cms.craig_bampton import craig_bampton
+from recla.cms.interface import boundary_force_recovery
 from recla.cms.transmissibility import base_drive_transmissibility
 from recla.demos import beam
 from recla.dynamics.integrate import solve_modal
@@ -207,6 +208,30 @@ def test_the_load_spectrum_is_the_rate_s_and_a_held_load_leaks_none_of_its_end(b
     assert band(load_spectrum(applied(rise))["thrust"], f_max) > 0.15
 
 
+def test_the_extrapolation_of_a_smooth_load_does_not_grow_with_its_sampling(beams):
+    """A smooth rise held to the record's end, sampled at 1 ms, 0.1 ms and 20 us: the same
+    force, whose rate holds under 1 % of its spectrum above the beam's 63.5 Hz at every
+    sampling, so the extrapolation carries nothing on. On the load's own amplitude spectrum
+    (the indicator's until 2026-12-25) the record's end jump puts 17 %, 29 % and 36 % above
+    it, and the finer records would have multiplied the truncation term by 4 and more
+    (docs/accuracy.md, "The load spectrum of the rate")."""
+    from recla.cla.package import ModalLoad
+    from recla.reanalysis.convergence import load_spectrum
+
+    complete, _, _ = beams
+    package = truncated(complete, 13, residual=True)
+    phi = package.phi_outputs[0]
+    for dt in (1e-3, 1e-4, 2e-5):
+        time = np.arange(0.0, 2.0 + dt / 2, dt)
+        rise = np.where(time < 0.5, (1 - np.cos(np.pi * time / 0.5)) / 2, 1.0)
+        load = ModalLoad(time=time, modal_force=phi[:, None] * rise,
+                         static_force=np.zeros((0, time.size)))
+        held = package.with_(loads={"thrust": load})
+        assert load_above(held) < 0.01
+        assert extrapolation(held) == {}
+    assert min(extrapolation(held, spectrum=load_spectrum).values()) > 4.0
+
+
 def test_the_octave_tail_of_a_slow_load_is_a_third_of_the_top_octave(beams):
     """Under a load far below the top octave's modes each octave up adds a quarter of the one
     before, statically: 1/4 + 1/16 + ... = 1/3 of the top octave's static part."""
@@ -240,15 +265,19 @@ def test_the_truncation_term_is_carried_on_by_the_load_above_the_modes(beams):
     every group's truncation term is carried on by the load above over the load of the band
     it measured, weighted for the component's recoveries by their base-drive
     transmissibility; with less, only a recovery on the boundary accelerations (``"ad"``) is, by
-    the next band's load. Tones on exact FFT bins: 40 Hz in the band (20.7, 63.5] Hz, 100 Hz
-    above it and in the next band (63.5, 195] Hz."""
+    the next band's load. The shares are the rate's: tones on exact FFT bins of the rate (4000
+    steps of 1 ms), 40 Hz in the band (20.7, 63.5] Hz, 100 Hz above it and in the next band
+    (63.5, 195] Hz. The rate of the straight lines between samples of ``cos(2 pi f t)`` is a
+    tone of amplitude ``2 sin(pi f dt) / dt``, so the load above over the band's is
+    ``a sin(100 pi dt) / sin(40 pi dt)`` for a 100 Hz tone ``a`` times the 40 Hz one's."""
     from recla.cla.package import ModalLoad
     from recla.reanalysis.verdict import LOAD_ABOVE_POOR
 
     complete, _, _ = beams
     package = truncated(complete, 13)
-    time = np.arange(4000) * 1e-3
+    time = np.arange(4001) * 1e-3
     assert package.frequency_hz[coarser_truncation(package) - 1] < 40 < package.frequency_hz.max()
+    ratio = np.sin(100 * np.pi * 1e-3) / np.sin(40 * np.pi * 1e-3)  # 2.48
 
     def loaded(above: float):
         g = np.cos(2 * np.pi * 40 * time) + above * np.cos(2 * np.pi * 100 * time)
@@ -257,22 +286,32 @@ def test_the_truncation_term_is_carried_on_by_the_load_above_the_modes(beams):
         return package.with_(loads={"c": load})
 
     rho = extrapolation(loaded(0.5))
-    assert 0.5 / 1.5 > LOAD_ABOVE_POOR
+    assert 0.5 * ratio / (1 + 0.5 * ratio) > LOAD_ABOVE_POOR
     assert {"recovery/dtm", "recovery/atm", "outputs/a"} <= {g for _, g in rho}
     coordinates = [value for (_, group), value in rho.items() if not group.startswith("recovery")]
-    np.testing.assert_allclose(coordinates, 0.5, rtol=1e-9)
+    np.testing.assert_allclose(coordinates, 0.5 * ratio, rtol=1e-9)
     # The component's recoveries see the two tones through its base-drive transmissibility.
     component = package.component
     for name in ("dtm", "atm"):
         W = base_drive_transmissibility(component, component.recovery[name], np.array([40, 100.]))
-        assert rho[("c", f"recovery/{name}")] == pytest.approx(0.5 * W[1] / W[0], rel=1e-9)
+        assert rho[("c", f"recovery/{name}")] == pytest.approx(0.5 * ratio * W[1] / W[0],
+                                                               rel=1e-9)
     # dtm and atm read the same tip DOFs: a displacement is -1 / w^2 of the acceleration
     np.testing.assert_array_equal(component.recovery["dtm"].matrix,
                                   component.recovery["atm"].matrix)
     assert rho[("c", "recovery/dtm")] == pytest.approx(
         rho[("c", "recovery/atm")] * (40 / 100) ** 2, rel=1e-9)
     assert not any(r.on == "ad" for r in package.component.recovery.values())
+    assert 0.1 * ratio / (1 + 0.1 * ratio) < LOAD_ABOVE_POOR
     assert extrapolation(loaded(0.1)) == {}
+    # The boundary forces read the boundary motion itself: with less than LOAD_ABOVE_POOR
+    # above, the next band moves them as the band did, whatever load it holds.
+    with_forces = component.with_(recovery={**component.recovery,
+                                            "ifl": boundary_force_recovery(component)})
+    package = package.with_(component=with_forces)
+    assert extrapolation(loaded(0.1)) == {("c", "recovery/ifl"): 1.0}
+    assert extrapolation(loaded(0.5))[("c", "recovery/ifl")] == pytest.approx(0.5 * ratio,
+                                                                            rel=1e-9)
     rows = (TrustRow(case="c", group="recovery/atm", spread=0.0, truncation=0.1,
                      extrapolation=0.05, tail=0.01),)
     assert Trust(method="auto", coarser_modes=9, rows=rows).estimate == pytest.approx(

@@ -12,7 +12,7 @@ so at the circular frequency ``w`` (``x'' = A e^{iwt}``) ::
 and a recovery on the accelerations reads ``y = A_q q'' + A_b R x''``. This is the component's
 base-drive transmissibility: what its own CB model says about the path from the interface to
 each output, with no launch vehicle. The trust indicator weights the load spectrum with it
-(:func:`recla.reanalysis.trust.extrapolation`).
+(:func:`recla.reanalysis.extrapolation.extrapolation`).
 """
 
 from __future__ import annotations

@@ -17,23 +17,34 @@ the trust indicator (:mod:`recla.reanalysis.trust`):
   not added as such: on the demonstrations it is as large for loads whose truncation error is
   small (booster ignition) as for those whose error is large (engine cutoff); the verdict
   reads it (:data:`recla.reanalysis.verdict.LOAD_ABOVE_POOR`). The trust indicator's
-  extrapolation carries its truncation term on above ``f_max`` by the loads' own amplitude
-  spectrum (:func:`recla.reanalysis.trust.extrapolation`, with :func:`load_spectrum` and
-  :func:`band`).
+  extrapolation carries its truncation term on above ``f_max`` by the same spectrum
+  (:func:`recla.reanalysis.extrapolation.extrapolation`, with :func:`band`).
+
+The convergence seen over the modes kept is measured against :func:`coarser_truncation`, the
+package cut back to about half its elastic modes.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from recla.cla.package import ClaPackage
 from recla.dynamics.integrate import Response, solve_modal
+from recla.dynamics.modal import splits_cluster
+from recla.reanalysis.verdict import MIN_ELASTIC
 
 MAX_OCTAVES = 12
 """At most this many octaves above ``f_max`` are summed."""
 
 Key = tuple[str, str]
+
+Spectra = dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]
+"""Per load case ``(hz, amplitude)``: a load spectrum (:func:`rate_spectrum`,
+:func:`load_spectrum`)."""
 
 
 Terms = list[tuple[NDArray[np.float64], str]]
@@ -143,21 +154,37 @@ def band_contribution(package: ClaPackage, n_coarse: int) -> dict[Key, float]:
     return out
 
 
-def load_spectrum(package: ClaPackage) -> dict[str, tuple[NDArray[np.float64],
-                                                            NDArray[np.float64]]]:
+COARSER_FRACTION = 0.5
+"""The coarser truncation keeps this fraction of the package's elastic modes."""
+
+
+def coarser_truncation(package: ClaPackage) -> int:
+    """The coarser truncation of the estimate: every rigid mode and about half the elastic
+    ones (:data:`COARSER_FRACTION`), whole clusters only, fewer than ``n_j``. 0 (none) when
+    the package keeps fewer than :data:`~recla.reanalysis.verdict.MIN_ELASTIC` elastic modes."""
+    omega = package.omega
+    n_rigid = int(np.count_nonzero(omega == 0.0))
+    if omega.size - n_rigid < MIN_ELASTIC:
+        return 0
+    start = min(omega.size - 1, n_rigid + int(COARSER_FRACTION * (omega.size - n_rigid)))
+    for n in range(start, max(n_rigid, 1) - 1, -1):
+        if not splits_cluster(omega, n):
+            return n
+    return 0
+
+
+def load_spectrum(package: ClaPackage) -> Spectra:
     """Per load case ``(hz, amplitude)``: the amplitude spectrum of the load resultants (the
     rigid-body modal forces), summed over the rigid-body modes. Empty without rigid-body
     modes or elastic modes.
 
     Notes
     -----
-    This is the spectrum the trust indicator's extrapolation reads
-    (:func:`recla.reanalysis.trust.extrapolation`). For a load that ends away from its start
-    it is mostly the record's end jump (:func:`rate_spectrum`, Notes), an empirical margin
-    rather than the load's content; the verdict's check reads the rate instead
-    (:func:`load_above`). On the rate the extrapolation puts 19 more SC-LV estimates beyond 3
-    times their true error, none below it (docs/accuracy.md, "The load spectrum of the
-    rate"), so it stays on this one for now.
+    For a load that ends away from its start this spectrum is mostly the record's end jump
+    (:func:`rate_spectrum`, Notes), a margin of the record rather than the load's content.
+    The library reads the rate's (:func:`load_above`, and the trust indicator's
+    extrapolation since 2026-12-25, :func:`recla.reanalysis.extrapolation.extrapolation`); this one
+    stays for comparison (docs/accuracy.md, "The load spectrum of the rate").
     """
     rigid = package.frequency_hz == 0
     if not rigid.any() or rigid.all():
@@ -169,8 +196,7 @@ def load_spectrum(package: ClaPackage) -> dict[str, tuple[NDArray[np.float64],
     }
 
 
-def rate_spectrum(package: ClaPackage) -> dict[str, tuple[NDArray[np.float64],
-                                                            NDArray[np.float64]]]:
+def rate_spectrum(package: ClaPackage) -> Spectra:
     """Per load case ``(hz, amplitude)``: the amplitude spectrum of the load resultants' rate
     (the time derivative of the rigid-body modal forces), summed over the rigid-body modes.
     Empty without rigid-body modes or elastic modes.
@@ -203,6 +229,15 @@ def rate_spectrum(package: ClaPackage) -> dict[str, tuple[NDArray[np.float64],
         out[case] = (np.fft.rfftfreq(rate.shape[1], load.dt).astype(np.float64),
                      np.abs(np.fft.rfft(rate, axis=1)).sum(axis=0))
     return out
+
+
+LoadSpectrum = Literal["rate", "amplitude"]
+"""A load spectrum by name: the resultants' rate (:func:`rate_spectrum`, the library's) or
+their own amplitude (:func:`load_spectrum`)."""
+
+LOAD_SPECTRA: dict[LoadSpectrum, Callable[[ClaPackage], Spectra]] = {
+    "rate": rate_spectrum, "amplitude": load_spectrum}
+"""Each :data:`LoadSpectrum`'s function."""
 
 
 def band(spectrum: tuple[NDArray[np.float64], NDArray[np.float64]], lo: float,

@@ -11,9 +11,10 @@ companion: the ``auto`` reanalysis, the most complete basis the package allows
 * **truncation** ``|y_auto(n_j) - y_auto(n_j')|``: how much the companion's answer moves when
   the package is cut back to about half its elastic modes, ``n_j'`` (whole clusters, every
   rigid-body mode kept): the convergence seen over the modes kept.
-* **extrapolation** ``rho * truncation`` (:func:`extrapolation`): the truncation movement
-  carried on above the highest retained mode in proportion to the load that lies there
-  (Notes). Zero for most groups.
+* **extrapolation** ``rho * truncation``
+  (:func:`recla.reanalysis.extrapolation.extrapolation`): the truncation movement carried on
+  above the highest retained mode in proportion to the load that lies there (that module's
+  Notes). Zero for most groups.
 * **tail** (:func:`recla.reanalysis.convergence.octave_tail`): what modes like the top
   retained octave, moved up octave by octave and driven by the actual loads, would add: the
   convergence not yet seen. Where the package carries residual flexibility, it is scaled by
@@ -30,44 +31,6 @@ the true error on the accuracy case set is in docs/accuracy.md.
 
 Notes
 -----
-The truncation term ``T = |y(n_j) - y(n_j')|`` is what the modes of the band
-``(f_c, f_max]`` (``f_c`` the highest mode of the coarser cut) added to the answer. Those
-modes were driven by the load's content in that band, a share ``s_1`` of the load resultants'
-amplitude spectrum :math:`S(f)` (:func:`recla.reanalysis.convergence.load_spectrum`). A mode
-driven at its own frequency responds in acceleration in proportion to the force content
-there, whatever its frequency, so if the modes above ``f_max`` were as coupled to the
-outputs as those of the band, a share ``s`` above ``f_max`` would add ``T s / s_1``. That is
-the extrapolation ``rho T`` of :func:`extrapolation`, per load case, with
-
-* ``rho = s_above / s_1`` (all of the load above ``f_max``) where ``s_above`` exceeds
-  :data:`LOAD_ABOVE_POOR` (of this amplitude spectrum; the verdict's check reads the rate's,
-  :func:`recla.reanalysis.convergence.rate_spectrum`, on which this factor puts 19 more
-  SC-LV estimates beyond 3 times their true error: docs/accuracy.md, "The load spectrum of
-  the rate"): the package's modes then do not span the excitation, and the
-  octave tail, built from the top octave's modes, does not see what they miss (the SC-LV
-  engine cutoff at 5 + 8 modes: tail 0.004, true errors 0.63-0.81, ``T`` 0.16-0.29);
-* ``rho = s_next / s_1`` (the load of the next band, ``(f_max, f_max^2 / f_c]``, the same
-  frequency ratio as the band seen) for a recovery on the boundary accelerations and
-  displacements (``on="ad"``, the interface forces). Those read the boundary motion through
-  the component's boundary mass and stiffness, unfiltered by the component's own modes, so
-  the next band moves them as the last one did; on the real model their true error was up to
-  1/0.905 of ``T + tail`` for the enriched bases;
-* ``rho = 0`` otherwise. Interior outputs are filtered by the component's modes above their
-  own frequencies, and the octave tail covers them: the next-band term on every group added
-  23 estimates beyond 3 times the true error on the SC-LV model and removed no optimistic
-  one.
-
-Where all of the load above ``f_max`` is carried on, a recovery of the component (on ``d``,
-``v`` or ``a``) weights both bands of the spectrum by its base-drive transmissibility
-(:func:`recla.cms.transmissibility.base_drive_transmissibility`): the component's own CB
-model says how its interior outputs see interface motion at each frequency, and a spacecraft
-that isolates itself from high frequencies passes less of the load above ``f_max`` than of
-the band. The other groups (the CB coordinates, the main structure's outputs) keep the flat
-ratio. On the SC-LV model at 5 + 20 modes the spacecraft accelerations' ``rho`` falls from
-4.0-4.3 to 0.94-0.96 and auto's estimates from 4.7-8.4 to 2.0-4.1 times the true error
-(docs/accuracy.md); at 5 + 8 modes, whose load above lies on the spacecraft's resonances, it
-falls from 5.7 to 5.1 only.
-
 The octave tail assumes that the dropped modes add to the companion's answer what modes like
 the top octave would add to a truncated CLA. With residual flexibility the companion already
 holds their static share, and the truncation term shows how much of a band that leaves: cut
@@ -97,22 +60,19 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-from numpy.typing import NDArray
 
 from recla.checks import fault
 from recla.cla.package import ClaPackage, truncated
 from recla.cms.component import CraigBampton
 from recla.cms.recovery import CaseResponse
-from recla.cms.transmissibility import base_drive_transmissibility
-from recla.dynamics.modal import splits_cluster
 from recla.errors import NumericalError, ReclaError
 from recla.reanalysis.convergence import (
-    band,
     band_contribution,
+    coarser_truncation,
     load_above,
-    load_spectrum,
     octave_tail,
 )
+from recla.reanalysis.extrapolation import extrapolation
 from recla.reanalysis.methods import Galerkin, Method, chosen_method, package_basis
 from recla.reanalysis.solve import (
     DampingRule,
@@ -121,7 +81,7 @@ from recla.reanalysis.solve import (
     reanalyze,
 )
 from recla.reanalysis.spurious import SpuriousModeWarning
-from recla.reanalysis.verdict import LOAD_ABOVE_POOR, MIN_ELASTIC, Trust, TrustRow, judged_groups
+from recla.reanalysis.verdict import Trust, TrustRow, judged_groups
 from recla.results.compare import compare, response_groups
 from recla.values import Value
 
@@ -130,86 +90,6 @@ Rows = Literal["all", "judged"]
 
 COMPANION: Method = "auto"
 """The method every other method is measured against."""
-
-COARSER_FRACTION = 0.5
-"""The coarser truncation keeps this fraction of the package's elastic modes."""
-
-def coarser_truncation(package: ClaPackage) -> int:
-    """The coarser truncation of the estimate: every rigid mode and about half the elastic
-    ones (:data:`COARSER_FRACTION`), whole clusters only, fewer than ``n_j``. 0 (none) when
-    the package keeps fewer than :data:`MIN_ELASTIC` elastic modes."""
-    omega = package.omega
-    n_rigid = int(np.count_nonzero(omega == 0.0))
-    if omega.size - n_rigid < MIN_ELASTIC:
-        return 0
-    start = min(omega.size - 1, n_rigid + int(COARSER_FRACTION * (omega.size - n_rigid)))
-    for n in range(start, max(n_rigid, 1) - 1, -1):
-        if not splits_cluster(omega, n):
-            return n
-    return 0
-
-
-def extrapolation(package: ClaPackage) -> dict[tuple[str, str], float]:
-    """Per load case and response group, the factor ``rho`` that carries the truncation term
-    on above the highest retained mode (module notes). A pure function of the package, like
-    :func:`recla.reanalysis.convergence.octave_tail`.
-
-    Returns
-    -------
-    dict of (case, group) to float
-        Only the nonzero factors; empty without a coarser truncation or rigid-body modes.
-    """
-    n_coarse = coarser_truncation(package)
-    spectra = load_spectrum(package)
-    if not n_coarse or not spectra:
-        return {}
-    f = package.frequency_hz
-    f_max, f_c = float(f.max()), float(f[n_coarse - 1])
-    ad = [f"recovery/{name}" for name, rec in package.component.recovery.items()
-          if rec.on == "ad"]
-    groups = [*(f"{p}/{q}" for p in ("component", "outputs") for q in "dva"),
-              *(f"recovery/{name}" for name in package.component.recovery)]
-    out: dict[tuple[str, str], float] = {}
-    weights: dict[tuple[int, float], dict[str, NDArray[np.float64]]] = {}
-    for case, spectrum in spectra.items():
-        seen = band(spectrum, f_c, f_max)
-        if seen == 0.0:
-            continue
-        if band(spectrum, f_max) > LOAD_ABOVE_POOR:
-            rho = {group: band(spectrum, f_max) / seen for group in groups}
-            hz = spectrum[0]
-            key = (hz.size, float(hz[-1]))
-            if key not in weights:
-                weights[key] = _transmissibilities(package.component, hz)
-            for name, weight in weights[key].items():
-                rho[f"recovery/{name}"] = _weighted_ratio(spectrum, weight, f_c, f_max)
-        else:
-            rho = {group: band(spectrum, f_max, f_max**2 / f_c) / seen for group in ad}
-        out.update({(case, group): value for group, value in rho.items() if value > 0.0})
-    return out
-
-
-def _transmissibilities(component: CraigBampton, hz: NDArray[np.float64]
-                        ) -> dict[str, NDArray[np.float64]]:
-    """Each recovery's :func:`recla.cms.transmissibility.base_drive_transmissibility` at
-    ``hz`` (0 at 0 Hz), for those that have one."""
-    out = {}
-    positive = hz > 0
-    for name, recovery in component.recovery.items():
-        weight = base_drive_transmissibility(component, recovery, hz[positive])
-        if weight is not None:
-            out[name] = np.zeros(hz.size)
-            out[name][positive] = weight
-    return out
-
-
-def _weighted_ratio(spectrum: tuple[NDArray[np.float64], NDArray[np.float64]],
-                    weight: NDArray[np.float64], f_c: float, f_max: float) -> float:
-    """The load spectrum weighted by an output's transmissibility: its share above ``f_max``
-    over its share in ``(f_c, f_max]`` (0 if that is 0)."""
-    weighted = (spectrum[0], spectrum[1] * weight)
-    seen = band(weighted, f_c, f_max)
-    return band(weighted, f_max) / seen if seen > 0.0 else 0.0
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -233,7 +113,7 @@ class TrustReference(Value):
     highest_hz : float
         The package's highest retained mode (Hz).
     extrapolation : dict of (case, group) to float
-        :func:`extrapolation` of the package.
+        :func:`recla.reanalysis.extrapolation.extrapolation` of the package.
     band : dict of (case, group) to float
         :func:`recla.reanalysis.convergence.band_contribution` of the modes above
         ``coarser_modes``, where the package has residual flexibility (else empty: the tail is
@@ -418,7 +298,8 @@ def assess(
         :func:`recla.reanalysis.convergence.octave_tail` of the package, if already computed
         (it does not depend on the method); it is scaled here (:func:`tail_scale`).
     extrapolated : dict of (case, group) to float, optional
-        :func:`extrapolation` of the package, if already computed (neither does it).
+        :func:`recla.reanalysis.extrapolation.extrapolation` of the package, if already
+        computed (neither does it).
     band : dict of (case, group) to float, optional
         :func:`residual_band` of the package at :func:`coarser_truncation`, if already
         computed (nor does it).

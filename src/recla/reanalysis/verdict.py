@@ -46,7 +46,7 @@ model's TOES liftoff forces have 2-7 % above 14.3 Hz (6 + 10 modes) and 0.4-0.8 
 amplitude spectrum of the load itself, as until 2026-12-24, the real model read 25.0-25.1 %
 at 6 + 10 modes, on this threshold, nearly all of it the record's end jump
 (docs/accuracy.md, "The load spectrum of the rate"). The extrapolation compares the same
-threshold with the loads' own amplitude spectrum (:func:`recla.reanalysis.trust.extrapolation`)."""
+share with the same threshold (:func:`recla.reanalysis.extrapolation.extrapolation`)."""
 
 MIN_ELASTIC = 4
 """Fewer elastic modes than this are too few to judge convergence: the verdict is "unknown".

@@ -38,16 +38,11 @@ from recla.cla.coupling import MainStructure
 from recla.cla.package import ClaPackage, run_cla, truncated
 from recla.cms.component import CraigBampton
 from recla.cms.recovery import CaseResponse
-from recla.reanalysis.convergence import octave_tail
+from recla.reanalysis.convergence import LOAD_SPECTRA, LoadSpectrum, coarser_truncation, octave_tail
+from recla.reanalysis.extrapolation import extrapolation
 from recla.reanalysis.methods import NEEDS_RESIDUAL, Method
 from recla.reanalysis.solve import reanalyze
-from recla.reanalysis.trust import (
-    assess,
-    coarser_truncation,
-    companion_results,
-    extrapolation,
-    residual_band,
-)
+from recla.reanalysis.trust import assess, companion_results, residual_band
 from recla.reanalysis.verdict import FAIR, GOOD, judged_groups
 from recla.results.compare import compare
 from recla.studies.precision import Precision, rounded_package
@@ -89,6 +84,10 @@ class ModelCases(Value):
         full precision.
     round_frequencies : bool
         With ``digits``, round the packages' frequencies too.
+    extrapolation_spectrum : {"rate", "amplitude"}
+        The load spectrum the trust indicator's extrapolation reads
+        (:func:`recla.reanalysis.extrapolation.extrapolation`): the rate's, the library's, or
+        the load's own amplitude, to compare with the indicator until 2026-12-25.
     """
 
     name: str
@@ -100,6 +99,7 @@ class ModelCases(Value):
     packages: PackageSource = "summed"
     digits: Precision | None = None
     round_frequencies: bool = False
+    extrapolation_spectrum: LoadSpectrum = "rate"
 
     def __post_init__(self) -> None:
         if self.packages not in PACKAGE_SOURCES:
@@ -109,6 +109,9 @@ class ModelCases(Value):
                 isinstance(self.digits, int) and 1 <= self.digits <= 17):
             raise fault("digits", f"is {self.digits!r}; a package holds 1 to 17 "
                         "significant digits, or float32")
+        if self.extrapolation_spectrum not in LOAD_SPECTRA:
+            raise fault("extrapolation_spectrum", f"is {self.extrapolation_spectrum!r}; "
+                        f"choose from {', '.join(LOAD_SPECTRA)}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -189,7 +192,7 @@ def _case(
     same = judged_deviations(own_responses(same_package), rerun.responses)
     companions = companion_results(package, changed)
     tail = octave_tail(package)
-    extrapolated = extrapolation(package)
+    extrapolated = extrapolation(package, LOAD_SPECTRA[model.extrapolation_spectrum])
     band = residual_band(package, coarser_truncation(package))
     errors: dict[str, dict[Key, float]] = {}
     estimates: dict[str, dict[Key, float]] = {}

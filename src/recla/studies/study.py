@@ -32,16 +32,11 @@ from recla.cla.package import ClaPackage, run_cla, truncated
 from recla.cms.component import CraigBampton
 from recla.dynamics.modal import splits_cluster
 from recla.progress import Progress, track
-from recla.reanalysis.convergence import octave_tail
+from recla.reanalysis.convergence import coarser_truncation, octave_tail
+from recla.reanalysis.extrapolation import extrapolation
 from recla.reanalysis.methods import METHODS, Method
 from recla.reanalysis.solve import Reanalysis, reanalyze
-from recla.reanalysis.trust import (
-    assess,
-    coarser_truncation,
-    companion_results,
-    extrapolation,
-    residual_band,
-)
+from recla.reanalysis.trust import assess, companion_results, residual_band
 from recla.reanalysis.verdict import Verdict, judged_groups
 from recla.results.compare import compare, frequency_error_pct, max_dev, peak_err
 from recla.values import Value
