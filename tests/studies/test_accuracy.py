@@ -141,6 +141,13 @@ def test_a_package_source_is_named():
         beam_cases().with_(packages="nastran")
 
 
+def test_the_extrapolation_spectrum_is_named():
+    assert beam_cases().with_(extrapolation_spectrum="amplitude").extrapolation_spectrum == (
+        "amplitude")
+    with pytest.raises(Exception, match=r"extrapolation_spectrum.*choose from rate, amplitude"):
+        beam_cases().with_(extrapolation_spectrum="energy")
+
+
 def test_a_package_precision_is_a_number_of_digits_or_float32():
     assert beam_cases().with_(digits="float32").digits == "float32"
     for bad in (0, 18, "float16"):

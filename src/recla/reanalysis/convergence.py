@@ -182,9 +182,9 @@ def load_spectrum(package: ClaPackage) -> Spectra:
     -----
     For a load that ends away from its start this spectrum is mostly the record's end jump
     (:func:`rate_spectrum`, Notes), a margin of the record rather than the load's content.
-    The library reads the rate's (:func:`load_above`, and the trust indicator's
-    extrapolation since 2026-12-25, :func:`recla.reanalysis.extrapolation.extrapolation`); this one
-    stays for comparison (docs/accuracy.md, "The load spectrum of the rate").
+    The library reads the rate's (:func:`load_above`, and since 2026-12-25 the trust
+    indicator's extrapolation, :func:`recla.reanalysis.extrapolation.extrapolation`); this
+    one stays for comparison (docs/accuracy.md, "The load spectrum of the rate").
     """
     rigid = package.frequency_hz == 0
     if not rigid.any() or rigid.all():
