@@ -6,6 +6,8 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from recla.cla.package import run_cla, truncated
 from recla.cms.craig_bampton import craig_bampton
@@ -230,6 +232,33 @@ def test_the_extrapolation_of_a_smooth_load_does_not_grow_with_its_sampling(beam
         assert load_above(held) < 0.01
         assert extrapolation(held) == {}
     assert min(extrapolation(held, spectrum=load_spectrum).values()) > 4.0
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), offset=st.floats(-1e3, 1e3),
+       scale=st.floats(1e-3, 1e3) | st.floats(-1e3, -1e-3))
+def test_a_preload_or_a_scale_leaves_the_extrapolation_as_it_is(beams, seed, offset, scale):
+    """The shares are those of the load's rate: a constant added to the load (a static
+    preload, which rings no mode) or a factor on it changes none of them, so every factor
+    ``rho`` stays as it is, to rounding."""
+    from recla.cla.package import ModalLoad
+
+    complete, _, _ = beams
+    package = truncated(complete, 13, residual=True)
+    phi = package.phi_outputs[0]
+    time = np.arange(2001) * DT
+    g = np.cumsum(np.random.default_rng(seed).standard_normal(time.size))
+
+    def loaded(force: np.ndarray):
+        load = ModalLoad(time=time, modal_force=phi[:, None] * force,
+                         static_force=np.zeros((0, time.size)))
+        return package.with_(loads={"c": load})
+
+    rho = extrapolation(loaded(g))
+    moved = extrapolation(loaded(scale * g + offset))
+    assert moved.keys() == rho.keys()
+    for key, value in rho.items():
+        assert moved[key] == pytest.approx(value, rel=1e-9)
 
 
 def test_the_octave_tail_of_a_slow_load_is_a_third_of_the_top_octave(beams):
