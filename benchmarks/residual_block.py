@@ -1,8 +1,9 @@
 """The residual vectors of enriched-residual: how many its basis keeps, and why so few.
 
 Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/residual_block.py [--models beam
-small sclv real] [--floor]``. It prints the figures of docs/accuracy.md, "A fragile block"
-(54-75 s on 2 cores for every model with ``--floor``, on 2026-12-24's machine):
+small sclv real] [--floor] [--digits 8|float32 --noise columns|outliers]``. It prints the
+figures of docs/accuracy.md, "A fragile block" (54-75 s on 2 cores for every model with
+``--floor``, on 2026-12-24's machine):
 
 1. the README's real-data example (the outboard on the inboard as ``recla import`` reads
    them, 6 + 10 modes, residual flexibility, the 30 % stiffer outboard): each block's kept
@@ -14,7 +15,11 @@ small sclv real] [--floor]``. It prints the figures of docs/accuracy.md, "A frag
    block's own noise against the whole matrix's;
 3. with ``--floor``, the same case sets again with the whole matrix's noise as a floor of
    every block's (the rule tried and not kept), and the criteria of both
-   (:func:`recla.studies.accuracy.check`).
+   (:func:`recla.studies.accuracy.check`);
+4. with ``--noise``, the case sets on packages rounded to ``--digits``, the last block of
+   every orthogonalisation judging its noise by one of two rules tried and not kept
+   (:class:`Noise`; docs/accuracy.md, "The residual block's own rounding"), and the
+   criteria (a few seconds for the beam).
 
 The orthogonalisation's Gram matrices are seen by wrapping
 :func:`recla.reanalysis.orthogonal.orthogonal_blocks` where the methods call it, and its
@@ -41,6 +46,7 @@ from recla.reanalysis.solve import reanalyze
 from recla.results.compare import compare
 from recla.studies import changes
 from recla.studies.accuracy import CaseRow, check, run_cases
+from recla.tolerances import ENRICH_NOISE_FACTOR, ENRICH_RTOL
 
 AUTO = "enriched-residual"
 """What ``auto`` runs on every package of the case set (each has residual flexibility)."""
@@ -119,6 +125,61 @@ class Watch:
         methods.orthogonal_blocks, orthogonal.orthogonal_block = self.library
 
 
+class Noise:
+    """The last block of every orthogonalisation judges its noise by ``rule`` (probes, not
+    the library's): where its most negative scaled eigenvalue is beyond ``sqrt(u)`` (``u`` the
+    package's unit roundoff), ``"columns"`` drops, one at a time, the raw column that
+    dominates that eigenvalue, and ``"outliers"`` takes the largest negative eigenvalue
+    within ``sqrt(u)`` as the noise instead. The library's rule then keeps what is above
+    :data:`~recla.tolerances.ENRICH_NOISE_FACTOR` times the noise."""
+
+    def __init__(self, rule: str) -> None:
+        self.rule, self.u = rule, 0.0
+
+    def __enter__(self) -> Noise:
+        self.library = methods._enriched_basis, orthogonal.orthogonal_block
+        library_basis, library_block = self.library
+
+        def basis(package: Any, changed: Any, residual: bool) -> Any:
+            self.u = package.unit_roundoff
+            return library_basis(package, changed, residual)
+
+        def block(N: np.ndarray, T: np.ndarray, gram: np.ndarray, cols: np.ndarray,
+                  floor: float = 0.0, rtol: float | None = None, carried: bool = False
+                  ) -> tuple[np.ndarray, np.ndarray]:
+            if carried:
+                return library_block(N, T, gram, cols, floor, rtol, carried)
+            coef = la.solve(gram, T.T @ N[:, cols], assume_a="sym")
+            own = N[np.ix_(cols, cols)]
+            positive = np.diag(own) > 0
+            d = np.where(positive, np.sqrt(np.abs(np.diag(own))), 1.0)
+            G = own - (T.T @ N[:, cols]).T @ coef
+            S = (G + G.T) / 2 / np.outer(d, d)
+            S[~positive], S[:, ~positive] = 0.0, 0.0
+            beyond = np.sqrt(self.u)
+            mu, W = la.eigh(S)
+            if self.rule == "columns":
+                while -mu[0] > beyond and positive.sum() > 1:
+                    worst = int(np.argmax(np.abs(W[:, 0]) * positive))
+                    positive[worst], S[worst], S[:, worst] = False, 0.0, 0.0
+                    mu, W = la.eigh(S)
+                noise = max(-float(mu[0]), 0.0)
+            else:
+                negative = -mu[mu < 0]
+                noise = float(negative[negative <= beyond].max(initial=0.0))
+            keep = mu > max(ENRICH_RTOL if rtol is None else rtol, ENRICH_NOISE_FACTOR * noise)
+            V = (W[:, keep] / np.sqrt(mu[keep])) / d[:, None]
+            E = np.zeros((N.shape[0], cols.size))
+            E[cols, np.arange(cols.size)] = 1.0
+            return (E - T @ coef) @ V, mu
+
+        methods._enriched_basis, orthogonal.orthogonal_block = basis, block
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        methods._enriched_basis, orthogonal.orthogonal_block = self.library
+
+
 def readme_example() -> None:
     """The README's real-data example, built as its commands build it."""
     main, original = nastran.imported_models()
@@ -169,8 +230,24 @@ def main() -> None:
     parser.add_argument("--models", nargs="+", choices=list(MODELS), default=list(MODELS))
     parser.add_argument("--floor", action="store_true",
                         help="also run the case sets with the whole matrix's noise as a floor")
+    parser.add_argument("--noise", choices=("columns", "outliers"),
+                        help="with --digits, only the case sets with the last block's noise "
+                             "judged by this rule (Noise)")
+    parser.add_argument("--digits", choices=("8", "float32"), default="8",
+                        help="the packages' precision for --noise (default 8)")
     args = parser.parse_args()
     warnings.simplefilter("ignore")
+    if args.noise:
+        digits = "float32" if args.digits == "float32" else 8
+        for name in args.models:
+            cases = MODELS[name]().with_(digits=digits)
+            print(f"{name} at {args.digits} digits, as committed: "
+                  + criteria(run_cases(cases)), flush=True)
+            with Noise(args.noise):
+                rows = run_cases(cases)
+            print(f"{name} at {args.digits} digits, noise by {args.noise}: " + criteria(rows),
+                  flush=True)
+        return
     readme_example()
     for name in args.models:
         cases = MODELS[name]()
