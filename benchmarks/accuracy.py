@@ -19,7 +19,8 @@ stay exact (docs/accuracy.md, "A package at eight significant digits"). ``--carr
 1`` runs them without the rule of docs/accuracy.md, "Rounding a block hands on", and
 ``--round-frequencies`` rounds the packages' frequencies as well ("The frequencies rounded
 too"). ``--extrapolation-spectrum amplitude`` reads the trust indicator's extrapolation on the
-loads' amplitude spectrum, as it did until 2026-12-25 ("The load spectrum of the rate").
+loads' amplitude spectrum, as it did until 2026-12-25 ("The load spectrum of the rate"), and
+``--flat-extrapolation`` without the spacecraft's transmissibility weight.
 
 Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
 178 x 178 ``eigh`` 30 times slower here.
@@ -78,6 +79,8 @@ def main() -> None:
                         help="the load spectrum the trust indicator's extrapolation reads: the "
                              "rate's (the library's) or the load's own amplitude (until "
                              "2026-12-25)")
+    parser.add_argument("--flat-extrapolation", action="store_true",
+                        help="the extrapolation without the spacecraft's transmissibility weight")
     args = parser.parse_args()
     if args.carried_noise_factor is not None:
         orthogonal.CARRIED_NOISE_FACTOR = args.carried_noise_factor
@@ -86,7 +89,8 @@ def main() -> None:
     for name in args.models:
         model = MODELS[name]().with_(packages=args.packages, digits=args.digits,
                                      round_frequencies=args.round_frequencies,
-                                     extrapolation_spectrum=args.extrapolation_spectrum)
+                                     extrapolation_spectrum=args.extrapolation_spectrum,
+                                     extrapolation_weighted=not args.flat_extrapolation)
         if args.refine > 1:
             model = model.with_(main=with_loads_resampled(model.main, args.refine,
                                                           args.interpolation))

@@ -4,12 +4,15 @@ change.
 
 Run with ``OMP_NUM_THREADS=1 nice -n 10 .venv/bin/python benchmarks/unseen_loads.py
 [--models sclv beam real] [--scales 0 0.5 1 2 4] [--packages summed|vendor] [--json rows.json]
-[--plot PNG]``. It prints the Markdown tables of docs/accuracy.md, "What the package cannot
-see": the trust estimates against the true errors at each scale, and ``auto`` against the
-floor with the rows where no answer from the package can be within (half) the floor for two
-scales (:func:`no_answer`); ``--plot`` draws the first model's rows (:func:`figure`);
-``--packages vendor`` takes each truncation's package from the vendor's own truncated run
-(:data:`recla.studies.accuracy.PackageSource`). Deterministic. The CLA is linear
+[--plot PNG] [--extrapolation-spectrum amplitude] [--flat-extrapolation]``. It prints the
+Markdown tables of docs/accuracy.md, "What the package cannot see": the trust estimates
+against the true errors at each scale, and ``auto`` against the floor with the rows where no
+answer from the package can be within (half) the floor for two scales (:func:`no_answer`);
+``--plot`` draws the first model's rows (:func:`figure`); ``--packages vendor`` takes each
+truncation's package from the vendor's own truncated run
+(:data:`recla.studies.accuracy.PackageSource`); ``--extrapolation-spectrum`` and
+``--flat-extrapolation`` read the trust's extrapolation as
+:class:`recla.studies.accuracy.ModelCases` says. Deterministic. The CLA is linear
 in its load, so each change is re-run twice per truncation (the case itself, and its seen
 part alone) and every scale is their combination (checked against a direct re-run once per
 truncation).
@@ -40,6 +43,7 @@ from recla.cla.package import run_cla, without_residual_forces
 from recla.cms.recovery import CaseResponse
 from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
 from recla.dynamics.integrate import Response
+from recla.reanalysis.convergence import LOAD_SPECTRA
 from recla.reanalysis.methods import NEEDS_RESIDUAL
 from recla.reanalysis.solve import IndefiniteMassWarning, reanalyze
 from recla.reanalysis.trust import assess, companion_results
@@ -50,6 +54,7 @@ from recla.studies.accuracy import (
     ModelCases,
     case_package,
     judged_deviations,
+    model_extrapolation,
     own_responses,
 )
 from recla.studies.unseen import unseen_loads, unseen_share
@@ -104,6 +109,7 @@ def run(model: ModelCases, scales: Sequence[float], log: Callable[[str], None]) 
             for case, load in reference.loads.items():
                 drift = np.abs(check.loads[case].modal_force - load.modal_force).max()
                 assert drift <= 1e-9 * np.abs(load.modal_force).max(), (n, s, case, drift)
+        extrapolated = model_extrapolation(model, package)
         truncated_cla = own_responses(package)
         original_seen = run_cla(seen_main, model.original)
         floor = {s: judged_deviations(truncated_cla, {c: mix(original_seen.responses[c], y, s)
@@ -128,7 +134,8 @@ def run(model: ModelCases, scales: Sequence[float], log: Callable[[str], None]) 
                     continue
                 result = reanalyze(package, changed, method=method)
                 estimate = {(r.case, r.group): r.estimate for r in
-                            assess(package, changed, result, companions=companions).verdict_rows}
+                            assess(package, changed, result, companions=companions,
+                                   extrapolated=extrapolated).verdict_rows}
                 true = {s: judged_deviations(result.responses, rerun)
                         for s, rerun in reruns.items()}
                 for key, value in estimate.items():
@@ -232,6 +239,11 @@ def main() -> None:
     parser.add_argument("--packages", choices=PACKAGE_SOURCES, default="summed",
                         help="each truncation's package cut from the all-mode CLA (summed, the "
                              "default) or run by the vendor with that many modes (vendor)")
+    parser.add_argument("--extrapolation-spectrum", choices=list(LOAD_SPECTRA),
+                        default="rate", help="the load spectrum the trust indicator's "
+                        "extrapolation reads (default: the rate's, the library's)")
+    parser.add_argument("--flat-extrapolation", action="store_true",
+                        help="the extrapolation without the spacecraft's transmissibility weight")
     args = parser.parse_args()
     start = time.perf_counter()
 
@@ -242,7 +254,10 @@ def main() -> None:
     for name in args.models:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", IndefiniteMassWarning)  # Eq. 8, expected
-            rows = run(MODELS[name]().with_(packages=args.packages), args.scales, log)
+            model = MODELS[name]().with_(
+                packages=args.packages, extrapolation_spectrum=args.extrapolation_spectrum,
+                extrapolation_weighted=not args.flat_extrapolation)
+            rows = run(model, args.scales, log)
         everything.extend(rows)
         print(f"## {name}\n\nestimates below the true error / beyond 3 x a true error "
               f"above 1 %, at each scale of the unseen part\n\n{tables(rows, args.scales)}\n",

@@ -330,6 +330,9 @@ def test_the_truncation_term_is_carried_on_by_the_load_above_the_modes(beams):
                                   component.recovery["atm"].matrix)
     assert rho[("c", "recovery/dtm")] == pytest.approx(
         rho[("c", "recovery/atm")] * (40 / 100) ** 2, rel=1e-9)
+    flat = extrapolation(loaded(0.5), weighted=False)  # every group the flat ratio
+    np.testing.assert_allclose(list(flat.values()), 0.5 * ratio, rtol=1e-9)
+    assert flat.keys() == rho.keys()
     assert not any(r.on == "ad" for r in package.component.recovery.values())
     assert 0.1 * ratio / (1 + 0.1 * ratio) < LOAD_ABOVE_POOR
     assert extrapolation(loaded(0.1)) == {}

@@ -70,7 +70,8 @@ from recla.reanalysis.verdict import LOAD_ABOVE_POOR
 
 
 def extrapolation(
-    package: ClaPackage, spectrum: Callable[[ClaPackage], Spectra] = rate_spectrum
+    package: ClaPackage, spectrum: Callable[[ClaPackage], Spectra] = rate_spectrum,
+    weighted: bool = True,
 ) -> dict[tuple[str, str], float]:
     """Per load case and response group, the factor ``rho`` that carries the truncation term
     on above the highest retained mode (module notes).
@@ -83,6 +84,9 @@ def extrapolation(
         The load spectrum the shares are read on: the rate's (the indicator's), or
         :func:`recla.reanalysis.convergence.load_spectrum` to compare with the amplitude
         spectrum it read until 2026-12-25 (module notes).
+    weighted : bool
+        Weight a component recovery's bands by its base-drive transmissibility (module
+        notes); False gives every group the flat ratio, to compare.
 
     Returns
     -------
@@ -108,7 +112,7 @@ def extrapolation(
             hz = shares[0]
             key = (hz.size, float(hz[-1]))
             if key not in weights:
-                weights[key] = _transmissibilities(package.component, hz)
+                weights[key] = _transmissibilities(package.component, hz) if weighted else {}
             for name, weight in weights[key].items():
                 rho[f"recovery/{name}"] = _weighted_ratio(shares, weight, f_c, f_max)
         else:

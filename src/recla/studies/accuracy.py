@@ -88,6 +88,9 @@ class ModelCases(Value):
         The load spectrum the trust indicator's extrapolation reads
         (:func:`recla.reanalysis.extrapolation.extrapolation`): the rate's, the library's, or
         the load's own amplitude, to compare with the indicator until 2026-12-25.
+    extrapolation_weighted : bool
+        Weight the extrapolation of the component's recoveries by their base-drive
+        transmissibility (the library's); False gives them the flat ratio, to compare.
     """
 
     name: str
@@ -100,6 +103,7 @@ class ModelCases(Value):
     digits: Precision | None = None
     round_frequencies: bool = False
     extrapolation_spectrum: LoadSpectrum = "rate"
+    extrapolation_weighted: bool = True
 
     def __post_init__(self) -> None:
         if self.packages not in PACKAGE_SOURCES:
@@ -168,6 +172,13 @@ def run_cases(model: ModelCases, progress: Progress | None = None) -> list[CaseR
     return rows
 
 
+def model_extrapolation(model: ModelCases, package: ClaPackage) -> dict[Key, float]:
+    """The trust indicator's extrapolation factors of ``package`` as ``model`` reads them
+    (:func:`recla.reanalysis.extrapolation.extrapolation` with its spectrum and weighting)."""
+    return extrapolation(package, LOAD_SPECTRA[model.extrapolation_spectrum],
+                         weighted=model.extrapolation_weighted)
+
+
 def case_package(model: ModelCases, full: ClaPackage, n: int) -> ClaPackage:
     """The package of ``n`` modes the methods of ``model`` reanalyse: cut from ``full`` (the
     original all-mode CLA with residual flexibility) or run by the vendor
@@ -192,7 +203,7 @@ def _case(
     same = judged_deviations(own_responses(same_package), rerun.responses)
     companions = companion_results(package, changed)
     tail = octave_tail(package)
-    extrapolated = extrapolation(package, LOAD_SPECTRA[model.extrapolation_spectrum])
+    extrapolated = model_extrapolation(model, package)
     band = residual_band(package, coarser_truncation(package))
     errors: dict[str, dict[Key, float]] = {}
     estimates: dict[str, dict[Key, float]] = {}
