@@ -160,10 +160,41 @@ def test_a_poor_verdict_on_a_rounded_package_asks_for_double_precision():
     assert single.explain() == (
         "poor: estimated error up to 50.1 % of the peak (recovery/ifl of case 'c'); do not use "
         "these loads; ask the vendor for the package in double precision (this one holds "
-        "float32), more modes, residual flexibility or a re-run CLA")
+        "float32), more modes, residual flexibility or a re-run CLA; auto, the most complete "
+        "basis this package allows, estimates 0.1 % here (good)")  # the spread is all of it
     assert "8 significant digits" in exact.with_(unit_roundoff=5e-8).explain()
     good = single.with_(rows=(rows[0].with_(spread=0.001),))
     assert good.verdict == "good" and "double precision" not in good.explain()
+
+
+def test_a_poor_verdict_asks_the_vendor_only_for_what_the_package_lacks():
+    rows = (TrustRow(case="c", group="recovery/atm", spread=0.0, truncation=0.5),)
+    poor = Trust(method="auto", coarser_modes=7, rows=rows)
+    asked = {residual: poor.with_(residual=residual).explain().split("ask the vendor for ")[1]
+             for residual in ("none", "unforced", "forced")}
+    assert asked == {"none": "more modes, residual flexibility or a re-run CLA",
+                     "unforced": "more modes, the loads' residual forces or a re-run CLA",
+                     "forced": "more modes or a re-run CLA"}
+
+
+def test_a_method_far_from_auto_is_told_what_auto_estimates(beams):
+    """Most of conversion's estimate on the beam at 5 + 8 modes is its spread from auto, whose
+    own estimate is the indicator's resolution: the poor verdict says so. auto's own verdict,
+    and a row set whose companion is no better, add nothing."""
+    complete, changed, _ = beams
+    package = truncated(complete, 13, residual=True)
+    conversion = assess(package, changed, reanalyze(package, changed, method="conversion"))
+    auto = assess(package, changed, reanalyze(package, changed, method="auto"))
+    assert conversion.verdict == "poor" and auto.verdict == "good"
+    assert conversion.residual == "forced"
+    assert conversion.companion_estimate == pytest.approx(auto.estimate, rel=1e-6)
+    assert conversion.explain().endswith(
+        "ask the vendor for more modes or a re-run CLA; auto, the most complete basis this "
+        f"package allows, estimates {100 * auto.estimate:.3g} % here (good)")
+    assert "most complete basis" not in auto.explain()
+    rows = (TrustRow(case="c", group="recovery/atm", spread=0.1, truncation=0.3),)
+    assert "most complete basis" not in Trust(method="conversion", coarser_modes=7,
+                                              rows=rows).explain()
 
 
 def test_the_load_spectrum_is_the_rate_s_and_a_held_load_leaks_none_of_its_end(beams):

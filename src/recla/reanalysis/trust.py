@@ -375,4 +375,6 @@ def assess(
         load_above=reference.load_above if reference else load_above(package),
         highest_hz=float(f.max(initial=0.0)),
         unit_roundoff=package.unit_roundoff,
+        residual=("none" if package.residual is None else
+                  "forced" if package.has_residual_forces else "unforced"),
     )

@@ -22,6 +22,11 @@ from recla.values import Value
 Verdict = Literal["good", "fair", "poor", "unknown"]
 """How far a reanalysis can be trusted (see :attr:`Trust.verdict`)."""
 
+ResidualData = Literal["none", "unforced", "forced"]
+"""What a package holds of its dropped modes: nothing, their residual flexibility alone, or
+that and the loads' residual forces (``/loads/<case>/residual_force``): what a "poor"
+verdict can still ask the vendor for."""
+
 GOOD = 0.05
 """An estimate up to this fraction of the peak response reads "good"."""
 
@@ -94,6 +99,9 @@ class Trust(Value):
         The package's :attr:`~recla.cla.package.ClaPackage.unit_roundoff`: above float64's,
         a "poor" verdict also asks for the package in double precision, on which the enriched
         bases' answers depend (docs/accuracy.md, "The case set on packages at eight digits").
+    residual : {"none", "unforced", "forced"}
+        What the package holds of its dropped modes (:data:`ResidualData`): a "poor" verdict
+        asks the vendor only for what is missing.
     """
 
     method: Method
@@ -103,6 +111,7 @@ class Trust(Value):
     load_above: float = 0.0
     highest_hz: float = 0.0
     unit_roundoff: float = DOUBLE
+    residual: ResidualData = "none"
 
     @classmethod
     def unavailable(cls, method: Method, reason: str) -> Trust:
@@ -130,12 +139,34 @@ class Trust(Value):
     @property
     def verdict(self) -> Verdict:
         """``"good"``, ``"fair"``, ``"poor"`` or ``"unknown"``."""
-        e = self.estimate
+        return self._verdict_of(self.estimate)
+
+    @property
+    def companion_estimate(self) -> float:
+        """The companion's (``auto``'s) own estimate on the package: the largest of the verdict
+        rows less their method spread (NaN if none can be formed). It is the assessed
+        method's own estimate where that method is the companion."""
+        finite = [row.estimate - row.spread for row in self.verdict_rows
+                  if np.isfinite(row.estimate)]
+        return max(finite) if finite and self.coarser_modes else float("nan")
+
+    def _verdict_of(self, e: float) -> Verdict:
         if not np.isfinite(e):
             return "unknown"
         if self.load_above > LOAD_ABOVE_POOR:
             return "poor"
         return "good" if e <= GOOD else "fair" if e <= FAIR else "poor"
+
+    def _better_method(self) -> str:
+        """``; auto ... estimates X % here (good)`` where the companion's own verdict is better
+        than this one's: most of this estimate is the method's distance from the companion."""
+        companion = self.companion_estimate
+        rank = {"good": 0, "fair": 1, "poor": 2, "unknown": 3}
+        better = self._verdict_of(companion)
+        if rank[better] >= rank[self.verdict]:
+            return ""
+        return (f"; auto, the most complete basis this package allows, estimates "
+                f"{100 * companion:.3g} % here ({better})")
 
     def explain(self) -> str:
         """The verdict in plain words, one line."""
@@ -149,12 +180,13 @@ class Trust(Value):
             )
         where = f"{worst.group} of case {worst.case!r}"
         pct = f"{100 * self.estimate:.3g} %"
-        advice = "do not use these loads; ask the vendor for more modes, residual flexibility "\
-            "or a re-run CLA"
+        wanted = {"none": "more modes, residual flexibility",
+                  "unforced": "more modes, the loads' residual forces",
+                  "forced": "more modes"}[self.residual]
         if self.unit_roundoff > 2 * DOUBLE:
-            advice = (f"do not use these loads; ask the vendor for the package in double "
-                      f"precision (this one holds {precision_text(self.unit_roundoff)}), more "
-                      "modes, residual flexibility or a re-run CLA")
+            wanted = (f"the package in double precision (this one holds "
+                      f"{precision_text(self.unit_roundoff)}), {wanted}")
+        advice = f"do not use these loads; ask the vendor for {wanted} or a re-run CLA"
         if self.load_above > LOAD_ABOVE_POOR:
             return (
                 f"poor: estimated error {pct} of the peak ({where}) from what the package "
@@ -172,8 +204,10 @@ class Trust(Value):
             return (
                 f"fair: estimated error up to {pct} of the peak ({where}); use it for trends "
                 "and design choices, and confirm the final loads with a re-run CLA"
+                f"{self._better_method()}"
             )
-        return f"poor: estimated error up to {pct} of the peak ({where}); {advice}"
+        return f"poor: estimated error up to {pct} of the peak ({where}); {advice}" \
+            f"{self._better_method()}"
 
 
 def judged_groups(groups: Iterable[str]) -> set[str]:
