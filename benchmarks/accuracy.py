@@ -20,7 +20,9 @@ stay exact (docs/accuracy.md, "A package at eight significant digits"). ``--carr
 ``--round-frequencies`` rounds the packages' frequencies as well ("The frequencies rounded
 too"). ``--extrapolation-spectrum amplitude`` reads the trust indicator's extrapolation on the
 loads' amplitude spectrum, as it did until 2026-12-25 ("The load spectrum of the rate"), and
-``--flat-extrapolation`` without the spacecraft's transmissibility weight.
+``--flat-extrapolation`` without the spacecraft's transmissibility weight. ``--coarser-fraction
+F`` cuts the trust's coarser companion to that share of the elastic modes ("Over-estimates that
+were tried and not fixed").
 
 Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
 178 x 178 ``eigh`` 30 times slower here.
@@ -38,7 +40,7 @@ from pathlib import Path
 from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
 from recla.demos.accuracy_report import report
 from recla.io.atomic import write_json
-from recla.reanalysis import orthogonal
+from recla.reanalysis import convergence, orthogonal
 from recla.reanalysis.convergence import LOAD_SPECTRA
 from recla.reanalysis.solve import IndefiniteMassWarning
 from recla.studies.accuracy import PACKAGE_SOURCES, CaseRow, run_cases
@@ -79,11 +81,16 @@ def main() -> None:
                         help="the load spectrum the trust indicator's extrapolation reads: the "
                              "rate's (the library's) or the load's own amplitude (until "
                              "2026-12-25)")
+    parser.add_argument("--coarser-fraction", type=float, default=None,
+                        help="replace recla.reanalysis.convergence.COARSER_FRACTION (0.5): the "
+                             "share of the elastic modes the trust's coarser cut keeps")
     parser.add_argument("--flat-extrapolation", action="store_true",
                         help="the extrapolation without the spacecraft's transmissibility weight")
     args = parser.parse_args()
     if args.carried_noise_factor is not None:
         orthogonal.CARRIED_NOISE_FACTOR = args.carried_noise_factor
+    if args.coarser_fraction is not None:
+        convergence.COARSER_FRACTION = args.coarser_fraction
     start = time.perf_counter()
     everything: list[CaseRow] = []
     for name in args.models:
