@@ -10,13 +10,19 @@ import pytest
 from conftest import consistent_beam_matrices
 
 from recla.cla.coupling import MainStructure, couple, loaded_rows
-from recla.cla.package import run_cla, truncated
+from recla.cla.package import run_cla, truncated, without_residual_forces
 from recla.cms.craig_bampton import craig_bampton
 from recla.demos import beam
 from recla.dynamics.integrate import solve_coupled
 from recla.dynamics.modal import normal_modes
 from recla.errors import InputError, NumericalError
-from recla.reanalysis.methods import METHODS, conversion, conversion_scale, package_basis
+from recla.reanalysis.methods import (
+    METHODS,
+    conversion,
+    conversion_scale,
+    enriched_subset,
+    package_basis,
+)
 from recla.reanalysis.solve import nearest_damping, reanalyze
 from recla.results.compare import compare
 
@@ -85,6 +91,60 @@ def test_a_basis_built_once_gives_the_same_reanalysis(method):
             np.testing.assert_array_equal(response.recovered["dtm"],
                                           reused.responses[case].recovered["dtm"])
             np.testing.assert_array_equal(response.outputs.a, reused.responses[case].outputs.a)
+
+
+def test_enrichment_on_a_subset_of_modes_spans_between_projection_and_enriched():
+    """``enriched_subset`` with every component mode is ``enriched`` bit for bit; with none,
+    the basis is the package's modes alone, which is projection (Eq. 12)."""
+    make_original, make_changed, main = CHANGES["consistent, damped"]
+    package = truncated(run_cla(main, make_original(), residual=True), 7, residual=True)
+    changed = make_changed()
+    every = np.arange(package.component.n_modes)
+    for subset, method in ((every, "enriched"), (every[:0], "projection")):
+        basis = enriched_subset(package, changed, subset)
+        restricted = reanalyze(package, changed, method="enriched", basis=basis)
+        reference = reanalyze(package, changed, method=method)
+        np.testing.assert_allclose(restricted.frequency_hz, reference.frequency_hz,
+                                   rtol=1e-9 if subset.size == 0 else 0)
+        for case, response in reference.responses.items():
+            dtm = restricted.responses[case].recovered["dtm"]
+            scale = np.abs(response.recovered["dtm"]).max()
+            np.testing.assert_allclose(dtm, response.recovered["dtm"],
+                                       atol=1e-9 * scale if subset.size == 0 else 0, rtol=0)
+    some = enriched_subset(package, changed, every[:2])
+    assert some.B.shape[1] == package.frequency_hz.size + package.n_static + 2
+
+
+def test_the_residual_vectors_span_the_enrichment():
+    """A unit displacement on a component mode's coordinate q is the static response to the
+    force ``k_i`` on q alone (``K_c`` is block diagonal and the main structure does not touch
+    q), and the flexibility at the component's coordinates is ``Phi Omega^-2 Phi^T`` plus the
+    residual flexibility ``X``: so ``E`` lies in the span of ``[Phi, X]``. With the loads'
+    residual forces every direction of that span gets its exact force, and enriched-residual
+    is the same reanalysis with or without its enrichment (method.md, "The enrichment inside
+    the residual vectors"); without them, the enrichment decides which directions get theirs."""
+    make_original, make_changed, main = CHANGES["consistent, damped"]
+    package = truncated(run_cla(main, make_original(), residual=True), 7, residual=True)
+    assert package.has_residual_forces
+    changed = make_changed()
+    none = np.arange(0)
+    full = reanalyze(package, changed, method="enriched-residual")
+    bare = reanalyze(package, changed, method="enriched-residual",
+                     basis=enriched_subset(package, changed, none, residual=True))
+    assert bare.frequency_hz.size == full.frequency_hz.size
+    np.testing.assert_allclose(bare.frequency_hz, full.frequency_hz, rtol=1e-9)
+    for case, response in full.responses.items():
+        dtm = response.recovered["dtm"]
+        np.testing.assert_allclose(bare.responses[case].recovered["dtm"], dtm,
+                                   atol=1e-9 * np.abs(dtm).max(), rtol=0)
+    unforced = without_residual_forces(package)
+    moved = [np.abs(reanalyze(unforced, changed, method="enriched-residual").responses[case]
+                    .recovered["dtm"] - reanalyze(
+                        unforced, changed, method="enriched-residual",
+                        basis=enriched_subset(unforced, changed, none, residual=True))
+                    .responses[case].recovered["dtm"]).max() / np.abs(r.recovered["dtm"]).max()
+             for case, r in full.responses.items()]
+    assert max(moved) > 0.01
 
 
 def test_conversion_is_the_papers_eq32_for_a_stiffness_change():

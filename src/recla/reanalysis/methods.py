@@ -247,7 +247,8 @@ def _residual_vectors(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
     return G @ V, package.residual.outputs @ V, V.T @ package.residual.mass @ V, V
 
 
-def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool) -> Galerkin:
+def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool,
+                    enrich: NDArray[np.intp] | None = None) -> Galerkin:
     """``[Phi, Psi] + E_perp (+ X_perp)``: the package's modes, unit vectors on q and (with
     ``residual``) the residual vectors, orthogonalised in that order.
 
@@ -269,12 +270,18 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool) 
     generalised force of every basis vector. A package without it does not say how hard the
     load drives the dropped modes, and ``X_perp`` then gets no force, like every residual
     method (docs/accuracy.md, "The residual vectors forced").
+
+    ``enrich`` restricts ``E`` to those component modes (all by default): the issue's
+    "enrichment restricted to the modes the retained ones cannot represent", measured and not
+    kept (:func:`enriched_subset`; docs/accuracy.md, "Enrichment restricted to some modes").
     """
     c = package.component
-    n_i = c.n_modes
+    E = np.vstack([np.eye(c.n_modes), np.zeros((c.n_b, c.n_modes))])
+    if enrich is not None:
+        E = E[:, enrich]
+    n_i = E.shape[1]
     B0, O0, M0, K0, C0 = _package_basis(package)
     n_p = B0.shape[1]
-    E = np.vstack([np.eye(n_i), np.zeros((c.n_b, n_i))])
     parts_c, parts_o = [B0, E], [O0, np.zeros((O0.shape[0], n_i))]
     sizes = [n_p, n_i]
     M0x, K0x, C0x = M0, K0, C0
@@ -355,6 +362,28 @@ def _without_rounding(
     mu, V = la.eigh(main + (component + component.T) / 2)
     negative = mu < 0
     return main - (V[:, negative] * mu[negative]) @ V[:, negative].T
+
+
+def enriched_subset(package: ClaPackage, changed: CraigBampton, enrich: NDArray[np.intp],
+                    residual: bool = False) -> Galerkin:
+    """``enriched`` (``enriched-residual`` with ``residual``) with only the component modes
+    ``enrich`` among its unit vectors on q: a basis for comparison, not a method
+    (``benchmarks/enrichment_subset.py``).
+
+    Parameters
+    ----------
+    package : ClaPackage
+    changed : CraigBampton
+    enrich : array of int
+        Indices of the component's fixed-interface modes whose unit vectors enrich the basis.
+    residual : bool
+        Add the residual vectors, as ``enriched-residual`` does.
+
+    Returns
+    -------
+    Galerkin
+    """
+    return _enriched_basis(package, changed, residual, np.asarray(enrich, dtype=np.intp))
 
 
 def chosen_method(package: ClaPackage) -> Method:
