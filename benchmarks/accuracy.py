@@ -22,7 +22,9 @@ too"). ``--extrapolation-spectrum amplitude`` reads the trust indicator's extrap
 loads' amplitude spectrum, as it did until 2026-12-25 ("The load spectrum of the rate"), and
 ``--flat-extrapolation`` without the spacecraft's transmissibility weight. ``--coarser-fraction
 F`` cuts the trust's coarser companion to that share of the elastic modes ("Over-estimates that
-were tried and not fixed").
+were tried and not fixed"). ``--unforced`` drops the loads' residual forces from every package,
+as from a vendor who writes the residual flexibility but not its forces ("Packages without the
+residual forces").
 
 Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
 178 x 178 ``eigh`` 30 times slower here.
@@ -86,6 +88,9 @@ def main() -> None:
                              "share of the elastic modes the trust's coarser cut keeps")
     parser.add_argument("--flat-extrapolation", action="store_true",
                         help="the extrapolation without the spacecraft's transmissibility weight")
+    parser.add_argument("--unforced", action="store_true",
+                        help="drop the loads' residual forces from every package, as a vendor "
+                             "who writes the residual flexibility but not its forces")
     args = parser.parse_args()
     if args.carried_noise_factor is not None:
         orthogonal.CARRIED_NOISE_FACTOR = args.carried_noise_factor
@@ -97,7 +102,8 @@ def main() -> None:
         model = MODELS[name]().with_(packages=args.packages, digits=args.digits,
                                      round_frequencies=args.round_frequencies,
                                      extrapolation_spectrum=args.extrapolation_spectrum,
-                                     extrapolation_weighted=not args.flat_extrapolation)
+                                     extrapolation_weighted=not args.flat_extrapolation,
+                                     residual_forces=not args.unforced)
         if args.refine > 1:
             model = model.with_(main=with_loads_resampled(model.main, args.refine,
                                                           args.interpolation))

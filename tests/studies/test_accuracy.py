@@ -9,11 +9,12 @@ import pytest
 
 from recla.cla.package import run_cla, truncated
 from recla.demos.accuracy_cases import beam_cases, sclv_cases
-from recla.reanalysis.solve import IndefiniteMassWarning
+from recla.reanalysis.solve import IndefiniteMassWarning, reanalyze
 from recla.results.compare import compare
 from recla.studies.accuracy import (
     BEST_METHOD,
     SAME_TRUNCATION,
+    case_package,
     check,
     own_responses,
     reach,
@@ -153,3 +154,19 @@ def test_a_package_precision_is_a_number_of_digits_or_float32():
     for bad in (0, 18, "float16"):
         with pytest.raises(Exception, match=r"digits.*1 to 17 significant digits, or float32"):
             beam_cases().with_(digits=bad)
+
+
+def test_unforced_packages_drop_only_the_residual_forces():
+    """``residual_forces=False`` hands the methods the same package without ``X^T F``: the
+    modal forces and the residual flexibility stay, and ``auto`` then runs unforced."""
+    model = beam_cases(dt=1e-3, n_modes=(9,))
+    full = run_cla(model.main, model.original, residual=True)
+    forced = case_package(model, full, 9)
+    unforced = case_package(model.with_(residual_forces=False), full, 9)
+    assert forced.has_residual_forces and not unforced.has_residual_forces
+    assert unforced.residual is not None
+    for case, load in forced.loads.items():
+        assert (unforced.loads[case].modal_force == load.modal_force).all()
+    changed = next(iter(model.changes.values()))
+    assert reanalyze(forced, changed, method="auto").residual_forced
+    assert not reanalyze(unforced, changed, method="auto").residual_forced

@@ -35,7 +35,7 @@ import numpy as np
 
 from recla.checks import fault
 from recla.cla.coupling import MainStructure
-from recla.cla.package import ClaPackage, run_cla, truncated
+from recla.cla.package import ClaPackage, run_cla, truncated, without_residual_forces
 from recla.cms.component import CraigBampton
 from recla.cms.recovery import CaseResponse
 from recla.reanalysis.convergence import LOAD_SPECTRA, LoadSpectrum, coarser_truncation, octave_tail
@@ -91,6 +91,10 @@ class ModelCases(Value):
     extrapolation_weighted : bool
         Weight the extrapolation of the component's recoveries by their base-drive
         transmissibility (the library's); False gives them the flat ratio, to compare.
+    residual_forces : bool
+        Keep the loads' residual forces ``X^T F`` in each truncation's package (the case
+        set's); False drops them (:func:`recla.cla.package.without_residual_forces`), as in a
+        package from a vendor who writes the residual flexibility but not its forces.
     """
 
     name: str
@@ -104,6 +108,7 @@ class ModelCases(Value):
     round_frequencies: bool = False
     extrapolation_spectrum: LoadSpectrum = "rate"
     extrapolation_weighted: bool = True
+    residual_forces: bool = True
 
     def __post_init__(self) -> None:
         if self.packages not in PACKAGE_SOURCES:
@@ -182,9 +187,12 @@ def model_extrapolation(model: ModelCases, package: ClaPackage) -> dict[Key, flo
 def case_package(model: ModelCases, full: ClaPackage, n: int) -> ClaPackage:
     """The package of ``n`` modes the methods of ``model`` reanalyse: cut from ``full`` (the
     original all-mode CLA with residual flexibility) or run by the vendor
-    (:data:`PackageSource`), then rounded to ``model.digits`` if given."""
+    (:data:`PackageSource`), without the loads' residual forces unless
+    ``model.residual_forces``, then rounded to ``model.digits`` if given."""
     package = (truncated(full, n, residual=True) if model.packages == "summed"
                else run_cla(model.main, model.original, n_modes=n, residual=True))
+    if not model.residual_forces:
+        package = without_residual_forces(package)
     return package if model.digits is None else rounded_package(
         package, model.digits, frequencies=model.round_frequencies)
 
