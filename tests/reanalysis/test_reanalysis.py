@@ -113,6 +113,9 @@ def test_enrichment_on_a_subset_of_modes_spans_between_projection_and_enriched()
                                        atol=1e-9 * scale if subset.size == 0 else 0, rtol=0)
     some = enriched_subset(package, changed, every[:2])
     assert some.B.shape[1] == package.frequency_hz.size + package.n_static + 2
+    for bad in ([every.size], [0, 0], [-1]):
+        with pytest.raises(InputError, match=r"enrich.*distinct indices"):
+            enriched_subset(package, changed, np.array(bad))
 
 
 def test_the_residual_vectors_span_the_enrichment():

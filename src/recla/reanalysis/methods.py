@@ -383,7 +383,13 @@ def enriched_subset(package: ClaPackage, changed: CraigBampton, enrich: NDArray[
     -------
     Galerkin
     """
-    return _enriched_basis(package, changed, residual, np.asarray(enrich, dtype=np.intp))
+    subset = np.asarray(enrich, dtype=np.intp)
+    n = package.component.n_modes
+    outside = np.any((subset < 0) | (subset >= n))
+    if subset.ndim != 1 or outside or np.unique(subset).size < subset.size:
+        raise InputError(f"is {enrich!r}; give distinct indices of the component's {n} modes",
+                         parameter="enrich")
+    return _enriched_basis(package, changed, residual, subset)
 
 
 def chosen_method(package: ClaPackage) -> Method:
