@@ -453,13 +453,21 @@ def test_every_worker_warms_up_before_the_clock_starts(inputs, cluster_client):
                              lambda done: recorded.append(done.outcome.name),
                              client=cluster_client, workers=0, batch_size=2)
     assert used == 2 and sorted(recorded) == sorted(variants.names)
-    events = [(e["key"] if isinstance(e["key"], str) else e["key"][0], e["worker"],
-               min(s["start"] for s in e["startstops"])) for e in stream.data]
-    warm = {worker: start for key, worker, start in events if key.startswith("warm_up")}
-    assert len(warm) == 2
-    batches = [(worker, start) for key, worker, start in events
-               if key.startswith("batch_parts")]
-    assert batches and all(start > warm[worker] for worker, start in batches)
+    def name(key):
+        return key if isinstance(key, str) else key[0]
+
+    workers = {name(e["key"]): e["worker"] for e in stream.data}
+    assert len({w for k, w in workers.items() if k.startswith("warm_up")}) == 2
+    # The order on the scheduler's own clock: the task stream's start times are each
+    # worker's clock shifted by its latest estimate of the scheduler's, which moves by tens
+    # of milliseconds between heartbeats on a loaded machine.
+    log = cluster_client.run_on_scheduler(lambda dask_scheduler: [
+        (t.key, t.finish, t.timestamp) for t in dask_scheduler.transition_log])
+    ours = [(name(key), finish, at) for key, finish, at in log if name(key) in workers]
+    warmed = max(at for key, finish, at in ours
+                 if key.startswith("warm_up") and finish == "memory")
+    batches = [at for key, _, at in ours if key.startswith("batch_parts")]
+    assert batches and min(batches) > warmed
 
 
 def test_histories_only_on_request(inputs, tmp_path):
