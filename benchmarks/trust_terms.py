@@ -2,7 +2,7 @@
 
 Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/trust_terms.py [--models sclv]
 [--unforced]``. It prints the table of docs/accuracy.md, "What a rescaled truncation term
-could reach" (about 30 s for SC-LV on 2 cores, 2026-12-25).
+could reach" (24 s for SC-LV on 2 cores, 2026-12-25).
 
 The estimate is ``spread + T + rho T + tail + RESOLUTION``
 (:class:`recla.reanalysis.verdict.TrustRow`). Write it ``spread + c T + tail + RESOLUTION``:
