@@ -1,8 +1,8 @@
 """The trust estimate's terms per row, and what a rescaled truncation term could reach.
 
 Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/trust_terms.py [--models sclv]
-[--unforced]``. It prints the table of docs/accuracy.md, "What a rescaled truncation term
-could reach" (24 s for SC-LV on 2 cores, 2026-12-25).
+[--unforced [--band-forced]] [--plot PNG]``. It prints the table of docs/accuracy.md,
+"What a rescaled truncation term could reach" (24 s for SC-LV on 2 cores, 2026-12-25).
 
 The estimate is ``spread + T + rho T + tail + RESOLUTION``
 (:class:`recla.reanalysis.verdict.TrustRow`). Write it ``spread + c T + tail + RESOLUTION``:
@@ -12,7 +12,8 @@ gives the interval of ``c`` that would put every estimate at or above its true e
 within 3 times a true error above 1 %, for ``auto``'s own rows and for the other methods'
 (``lo > hi``: no coefficient does), beside the indicator's own ``c``. An interval that no
 rule could meet shows that a criterion is out of reach of any rescaling of ``T``, whatever
-it is read from.
+it is read from. ``--plot`` draws the first model's accelerations
+(docs/figures/sclv_trust_coefficients.png).
 
 ``--unforced --band-forced`` also tries a term for packages without the loads' residual
 forces (docs/accuracy.md, "Packages without the residual forces"). The coarse companion's
@@ -27,7 +28,9 @@ from __future__ import annotations
 import argparse
 import warnings
 from collections import defaultdict
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -40,6 +43,7 @@ from recla.reanalysis.solve import IndefiniteMassWarning, Reanalysis, reanalyze
 from recla.reanalysis.spurious import SpuriousModeWarning
 from recla.reanalysis.trust import assess, companion_results, residual_band
 from recla.reanalysis.verdict import RESOLUTION
+from recla.report.figures import save_figure
 from recla.studies.accuracy import case_package, judged_deviations, model_extrapolation
 
 MODELS: dict[str, Callable[[], Any]] = {"beam": beam_cases, "sclv": sclv_cases,
@@ -73,6 +77,115 @@ def band_forced_move(package: ClaPackage, changed: CraigBampton, coarse: Reanaly
     return judged_deviations(partial.responses, coarse.responses)
 
 
+@dataclass(frozen=True, kw_only=True)
+class Coefficients:
+    """One truncation, load case and group of a model: the intervals of ``c`` that meet both
+    trust criteria over its changes, and the indicator's own ``c`` (one per change)."""
+
+    model: str
+    n_modes: int
+    case: str
+    group: str
+    auto: tuple[float, float]
+    others: tuple[float, float]
+    indicator: tuple[float, ...]
+
+
+Counts = dict[tuple[str, str, str], int]
+
+
+def model_coefficients(model: Any, band_forced: bool, counts: Counts) -> list[Coefficients]:
+    """Every :class:`Coefficients` of ``model``'s case set; with ``band_forced``, also count
+    into ``counts`` the estimates as they are, with ``U`` and with ``(1 + rho) U``."""
+    full = run_cla(model.main, model.original, residual=True)
+    bounds: dict[tuple[int, str, str, bool], list[tuple[float, float]]] = defaultdict(list)
+    indicator: dict[tuple[int, str, str], set[float]] = defaultdict(set)
+    for changed in model.changes.values():
+        rerun = run_cla(model.main, changed)
+        for n in model.n_modes:
+            package = case_package(model, full, n)
+            companions = companion_results(package, changed)
+            tail = octave_tail(package)
+            rho = model_extrapolation(model, package)
+            n_coarse = coarser_truncation(package)
+            band = residual_band(package, n_coarse)
+            moved = (band_forced_move(package, changed, companions[1], n_coarse)
+                     if band_forced and n_coarse and companions[1] is not None else {})
+            for method in model.methods:
+                result = reanalyze(package, changed, method=method)
+                true = judged_deviations(result.responses, rerun.responses)
+                trust = assess(package, changed, result, companions=companions,
+                               tail=tail, extrapolated=rho, band=band)
+                for row in trust.verdict_rows:
+                    where = (row.case, row.group)
+                    e, factor = true[where], 1 + rho.get(where, 0.0)
+                    bounds[(n, *where, method == AUTO)].append(coefficient_bounds(
+                        row.spread, row.truncation, row.tail, e))
+                    indicator[(n, *where)].add(round(factor, 2))
+                    if band_forced:
+                        u = moved.get(where, 0.0)
+                        for rule, estimate in (("as it is", row.estimate),
+                                               ("+ U", row.estimate + u),
+                                               ("+ (1 + rho) U", row.estimate + factor * u)):
+                            counts[(model.name, rule, "below")] += estimate < e
+                            counts[(model.name, rule, "beyond")] += e > 0.01 and estimate > 3 * e
+
+    def interval(key: tuple[int, str, str, bool]) -> tuple[float, float]:
+        return max(p[0] for p in bounds[key]), min(p[1] for p in bounds[key])
+
+    return [Coefficients(model=model.name, n_modes=n, case=case, group=group,
+                         auto=interval((n, case, group, True)),
+                         others=interval((n, case, group, False)),
+                         indicator=tuple(sorted(indicator[(n, case, group)])))
+            for n, case, group in sorted(indicator)]
+
+
+def table(rows: Sequence[Coefficients]) -> str:
+    """The Markdown table of docs/accuracy.md, "What a rescaled truncation term could
+    reach"."""
+    def cell(low: float, high: float) -> str:
+        return f"[{low:.2f}, {high:.2f}]" + (" none" if low > high else "")
+
+    out = ["| model | modes | case | group | c for auto | c for the other methods | "
+           "the indicator's c |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    out += [f"| {r.model} | {r.n_modes} | {r.case} | {r.group} | {cell(*r.auto)} | "
+            f"{cell(*r.others)} | {', '.join(f'{c:.2f}' for c in r.indicator)} |"
+            for r in rows]
+    return "\n".join(out)
+
+
+def figure(rows: Sequence[Coefficients], group: str) -> Any:
+    """For each truncation and load case of ``group``: the interval of ``c`` that auto's
+    rows need and the other methods' need, and the indicator's ``c``. Where the two
+    intervals do not overlap, no rescaling of the truncation term meets both criteria."""
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
+    chosen = [r for r in rows if r.group == group]
+    top = 1.15 * max(max(r.indicator) for r in chosen)
+    fig = Figure(figsize=(1.1 * len(chosen) + 2.8, 3.6), layout="constrained")
+    ax = fig.subplots()
+    for k, r in enumerate(chosen):
+        for offset, (low, high), colour in ((-0.12, r.auto, "C0"), (0.12, r.others, "C1")):
+            if low > high:
+                ax.plot(k + offset, max(low, 0.0), marker="x", color=colour, ms=9, mew=2)
+            else:
+                ax.plot([k + offset] * 2, [max(low, 0.0), min(high, top)], color=colour,
+                        lw=6, solid_capstyle="butt")
+        ax.plot([k] * len(r.indicator), r.indicator, "k_", ms=14, mew=2)
+    ax.set_xticks(range(len(chosen)),
+                  [f"{r.n_modes} modes\n{r.case}" for r in chosen])
+    ax.set(ylim=(0.0, top), ylabel="coefficient c on the truncation term T",
+           title=f"{chosen[0].model}, {group}: the c each criterion allows")
+    ax.grid(True, axis="y", alpha=0.3)
+    fig.legend([Line2D([], [], color="C0", lw=6), Line2D([], [], color="C1", lw=6),
+                Line2D([], [], color="k", marker="x", ls=""),
+                Line2D([], [], color="k", marker="_", ms=14, mew=2, ls="")],
+               ["auto's rows", "the other methods' rows", "no c (the bounds cross)",
+                "the indicator's c"], loc="outside right upper")
+    return fig
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--models", nargs="+", choices=list(MODELS), default=["sclv"])
@@ -81,66 +194,28 @@ def main() -> None:
     parser.add_argument("--band-forced", action="store_true",
                         help="with --unforced, also count the estimates with the band's "
                              "residual-force term U added")
+    parser.add_argument("--plot", type=Path,
+                        help="also draw the first model's accelerations (recovery/atm) here "
+                             "(PNG)")
     args = parser.parse_args()
     if args.band_forced and not args.unforced:
         parser.error("--band-forced: needs --unforced (a forced package has its residual "
                      "forces)")
-    counts: dict[tuple[str, str, str], int] = defaultdict(int)
-    print("| model | modes | case | group | c for auto | c for the other methods | "
-          "the indicator's c |")
-    print("| --- | --- | --- | --- | --- | --- | --- |")
+    counts: Counts = defaultdict(int)
+    rows: list[Coefficients] = []
     for name in args.models:
         model = MODELS[name]().with_(residual_forces=not args.unforced)
-        full = run_cla(model.main, model.original, residual=True)
-        bounds: dict[tuple[int, str, str, bool], list[tuple[float, float]]] = defaultdict(list)
-        indicator: dict[tuple[int, str, str], set[float]] = defaultdict(set)
-        for changed in model.changes.values():
-            rerun = run_cla(model.main, changed)
-            for n in model.n_modes:
-                package = case_package(model, full, n)
-                companions = companion_results(package, changed)
-                tail = octave_tail(package)
-                rho = model_extrapolation(model, package)
-                n_coarse = coarser_truncation(package)
-                band = residual_band(package, n_coarse)
-                moved = (band_forced_move(package, changed, companions[1], n_coarse)
-                         if args.band_forced and n_coarse and companions[1] is not None
-                         else {})
-                for method in model.methods:
-                    result = reanalyze(package, changed, method=method)
-                    true = judged_deviations(result.responses, rerun.responses)
-                    trust = assess(package, changed, result, companions=companions,
-                                   tail=tail, extrapolated=rho, band=band)
-                    for row in trust.verdict_rows:
-                        key = (n, row.case, row.group)
-                        bounds[(*key, method == AUTO)].append(coefficient_bounds(
-                            row.spread, row.truncation, row.tail, true[(row.case, row.group)]))
-                        indicator[key].add(round(1 + rho.get((row.case, row.group), 0.0), 2))
-                        if args.band_forced:
-                            e = true[(row.case, row.group)]
-                            u = moved.get((row.case, row.group), 0.0)
-                            factor = 1 + rho.get((row.case, row.group), 0.0)
-                            for rule, estimate in (("as it is", row.estimate),
-                                                   ("+ U", row.estimate + u),
-                                                   ("+ (1 + rho) U", row.estimate + factor * u)):
-                                counts[(name, rule, "below")] += estimate < e
-                                counts[(name, rule, "beyond")] += e > 0.01 and estimate > 3 * e
-        for key in sorted(indicator):
-            cells = []
-            for own in (True, False):
-                pairs = bounds[(*key, own)]
-                low, high = max(p[0] for p in pairs), min(p[1] for p in pairs)
-                cells.append(f"[{low:.2f}, {high:.2f}]" + (" none" if low > high else ""))
-            n, case, group = key
-            c = ", ".join(f"{v:.2f}" for v in sorted(indicator[key]))
-            print(f"| {model.name} | {n} | {case} | {group} | {cells[0]} | {cells[1]} | {c} |",
-                  flush=True)
+        rows.extend(model_coefficients(model, args.band_forced, counts))
+    print(table(rows))
     if args.band_forced:
         print("\n| model | estimate | below the true error | beyond 3 x a true error above 1 % |")
         print("| --- | --- | --- | --- |")
         for name, rule in sorted({(m, r) for m, r, _ in counts}):
             print(f"| {name} | {rule} | {counts[(name, rule, 'below')]} | "
                   f"{counts[(name, rule, 'beyond')]} |")
+    if args.plot:
+        first = [r for r in rows if r.model == rows[0].model]
+        save_figure(figure(first, "recovery/atm"), args.plot)
 
 
 if __name__ == "__main__":
