@@ -1,8 +1,9 @@
 """What the reanalysis bases span, checked against the whole coupled system.
 
 Run with ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/span_probe.py [--part ritz span kinks
-vendor smooth spectrum]`` (about a minute). It prints the figures of docs/accuracy.md, "The
-residual vectors' own basis", "The loads' kinks" and "The vendor's residual vectors":
+vendor smooth spectrum krylov]`` (about a minute, and more for ``krylov``). It prints the
+figures of docs/accuracy.md, "The residual vectors' own basis", "The loads' kinks" and "The
+vendor's residual vectors":
 
 * ``ritz``: for the full SC-LV model and the real model at the case set's truncations, how
   many of each basis's Ritz values of the *original* system fall below the system's own of
@@ -36,6 +37,12 @@ residual vectors' own basis", "The loads' kinks" and "The vendor's residual vect
   of it without the record's end jump, and of the rate's energy; then the extrapolation's
   ``rho`` on each, and ``auto``'s SC-LV estimates at 5 + 8 on the vendor-built package with
   the extrapolation on either spectrum: docs/trust.md, "Load-spectrum check".
+
+* ``krylov``: the SC-LV model's changed system projected on the retained modes and the
+  dropped modes' flexibility at the spacecraft ``X_1 = Phi_d Omega_d^-2 Phi_d,c^T``, then
+  with the next Krylov blocks ``X_2`` (``Omega_d^-4``) and ``X_3`` (``Omega_d^-6``), which
+  no package holds: the spacecraft accelerations against the floor and ``auto``, at 5 + 8 and
+  5 + 20 (docs/accuracy.md, "What no choice among the methods reaches").
 
 A probe, not a test: the whole-system projection needs the vendor's matrices.
 """
@@ -389,9 +396,56 @@ def vendor_estimates(cases: ModelCases, change: str, n: int) -> None:
                           for r in verdict_rows if r.group.endswith("atm")), flush=True)
 
 
+def krylov(cases: ModelCases) -> None:
+    """The changed SC-LV system on ``[Phi, X_1]``, ``[Phi, X_1, X_2]`` and ``[Phi, X_1, X_2,
+    X_3]`` (module notes): ``atm`` per change, truncation and load case."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        system = couple(cases.original, cases.main)
+        modes = normal_modes(system.M, system.K, rounding=system.rounding)
+        full = run_cla(cases.main, cases.original, residual=True)
+    n_c, group = system.n_c, "recovery/atm"
+    labels = ["[Phi, X1]", "[Phi, X1, X2]", "[Phi, X1, X2, X3]"]
+    print("| change | modes | case | floor | auto | " + " | ".join(labels) + " |")
+    print("| --- | --- | --- | --- | --- |" + " --- |" * len(labels))
+    below: dict[tuple[str, str], int] = {}
+    for change, changed in cases.changes.items():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            rerun = run_cla(cases.main, changed)
+        for n in (13, 25):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                package = truncated(full, n, residual=True)
+                floor = judged_deviations(own_responses(package), full.responses)
+                errors = {"auto": judged_deviations(
+                    reanalyze(package, changed, method="auto").responses, rerun.responses)}
+            dropped = np.arange(modes.omega.size) >= n
+            phi, omega = modes.Phi[:, dropped], modes.omega[dropped]
+            blocks = [(phi / omega ** (2 * k)) @ phi[:n_c].T * omega.min() ** (2 * k - 2)
+                      for k in (1, 2, 3)]  # scaled to the first block's size
+            cutoff = QUASI_STATIC_FACTOR * max(float(changed.frequency_hz.max()),
+                                               float(package.frequency_hz.max()))
+            for k, label in enumerate(labels, start=1):
+                B = np.hstack([modes.Phi[:, :n], *blocks[:k]])
+                errors[label] = judged_deviations(whole_system(cases, changed, B, cutoff),
+                                                  rerun.responses)
+            for case, g in floor:
+                for k in errors:
+                    within = errors[k][(case, g)] <= floor[(case, g)]
+                    below[(k, g)] = below.get((k, g), 0) + int(within)
+                if g == group:
+                    cells = " | ".join(f"{errors[k][(case, g)]:.3f}" for k in errors)
+                    print(f"| {change} | {n} | {case} | {floor[(case, g)]:.3f} | {cells} |",
+                          flush=True)
+    for g in sorted({g for _, g in below}):
+        print(f"{g} within the floor: " + ", ".join(
+            f"{k} {v}" for (k, h), v in below.items() if h == g))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parts = ["ritz", "span", "kinks", "vendor", "smooth", "spectrum"]
+    parts = ["ritz", "span", "kinks", "vendor", "smooth", "spectrum", "krylov"]
     parser.add_argument("--part", nargs="+", choices=parts, default=parts)
     args = parser.parse_args()
     if "ritz" in args.part:
@@ -409,6 +463,8 @@ def main() -> None:
         sclv = sclv_cases()
         load_shares([(real_cases(load_cases=(0, 1)), 16), (sclv, 13), (sclv, 25)])
         vendor_estimates(sclv, "paper", 13)
+    if "krylov" in args.part:
+        krylov(sclv_cases())
 
 
 if __name__ == "__main__":
