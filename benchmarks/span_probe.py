@@ -42,7 +42,8 @@ vendor's residual vectors":
   dropped modes' flexibility at the spacecraft ``X_1 = Phi_d Omega_d^-2 Phi_d,c^T``, then
   with the next Krylov blocks ``X_2`` (``Omega_d^-4``) and ``X_3`` (``Omega_d^-6``), which
   no package holds: the spacecraft accelerations against the floor and ``auto``, at 5 + 8 and
-  5 + 20 (docs/accuracy.md, "What no choice among the methods reaches").
+  5 + 20, and every group's rows within the floor, there and on the real model at 6 + 15
+  and 6 + 19 (docs/accuracy.md, "A basis the package could carry").
 
 A probe, not a test: the whole-system projection needs the vendor's matrices.
 """
@@ -396,24 +397,27 @@ def vendor_estimates(cases: ModelCases, change: str, n: int) -> None:
                           for r in verdict_rows if r.group.endswith("atm")), flush=True)
 
 
-def krylov(cases: ModelCases) -> None:
-    """The changed SC-LV system on ``[Phi, X_1]``, ``[Phi, X_1, X_2]`` and ``[Phi, X_1, X_2,
-    X_3]`` (module notes): ``atm`` per change, truncation and load case."""
+def krylov(cases: ModelCases, truncations: tuple[int, ...], shown: str | None) -> None:
+    """The changed system on ``[Phi, X_1]``, ``[Phi, X_1, X_2]`` and ``[Phi, X_1, X_2, X_3]``
+    (module notes) at each of ``truncations``: the rows of group ``shown`` per change,
+    truncation and load case, and every judged group's rows within the floor."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         system = couple(cases.original, cases.main)
         modes = normal_modes(system.M, system.K, rounding=system.rounding)
         full = run_cla(cases.main, cases.original, residual=True)
-    n_c, group = system.n_c, "recovery/atm"
+    n_c = system.n_c
     labels = ["[Phi, X1]", "[Phi, X1, X2]", "[Phi, X1, X2, X3]"]
-    print("| change | modes | case | floor | auto | " + " | ".join(labels) + " |")
-    print("| --- | --- | --- | --- | --- |" + " --- |" * len(labels))
+    print(f"{cases.name}, {', '.join(map(str, truncations))} modes")
+    if shown:
+        print("| change | modes | case | floor | auto | " + " | ".join(labels) + " |")
+        print("| --- | --- | --- | --- | --- |" + " --- |" * len(labels))
     below: dict[tuple[str, str], int] = {}
     for change, changed in cases.changes.items():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             rerun = run_cla(cases.main, changed)
-        for n in (13, 25):
+        for n in truncations:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 package = truncated(full, n, residual=True)
@@ -434,12 +438,13 @@ def krylov(cases: ModelCases) -> None:
                 for k in errors:
                     within = errors[k][(case, g)] <= floor[(case, g)]
                     below[(k, g)] = below.get((k, g), 0) + int(within)
-                if g == group:
+                if g == shown:
                     cells = " | ".join(f"{errors[k][(case, g)]:.3f}" for k in errors)
                     print(f"| {change} | {n} | {case} | {floor[(case, g)]:.3f} | {cells} |",
                           flush=True)
+    rows = len(cases.changes) * len(truncations) * len(cases.main.loads)
     for g in sorted({g for _, g in below}):
-        print(f"{g} within the floor: " + ", ".join(
+        print(f"{g} within the floor, of {rows}: " + ", ".join(
             f"{k} {v}" for (k, h), v in below.items() if h == g))
 
 
@@ -464,7 +469,8 @@ def main() -> None:
         load_shares([(real_cases(load_cases=(0, 1)), 16), (sclv, 13), (sclv, 25)])
         vendor_estimates(sclv, "paper", 13)
     if "krylov" in args.part:
-        krylov(sclv_cases())
+        krylov(sclv_cases(), (13, 25), "recovery/atm")
+        krylov(real_cases(), (21, 25), None)
 
 
 if __name__ == "__main__":
