@@ -44,9 +44,14 @@ from recla.reanalysis.spurious import SpuriousModeWarning
 from recla.reanalysis.trust import assess, companion_results, residual_band
 from recla.reanalysis.verdict import RESOLUTION
 from recla.report.figures import save_figure
-from recla.studies.accuracy import case_package, judged_deviations, model_extrapolation
+from recla.studies.accuracy import (
+    ModelCases,
+    case_package,
+    judged_deviations,
+    model_extrapolation,
+)
 
-MODELS: dict[str, Callable[[], Any]] = {"beam": beam_cases, "sclv": sclv_cases,
+MODELS: dict[str, Callable[[], ModelCases]] = {"beam": beam_cases, "sclv": sclv_cases,
                                         "real": real_cases}
 AUTO = "enriched-residual"
 """What ``auto`` runs on every package of the case set (each has residual flexibility)."""
@@ -94,7 +99,8 @@ class Coefficients:
 Counts = dict[tuple[str, str, str], int]
 
 
-def model_coefficients(model: Any, band_forced: bool, counts: Counts) -> list[Coefficients]:
+def model_coefficients(model: ModelCases, band_forced: bool, counts: Counts
+                       ) -> list[Coefficients]:
     """Every :class:`Coefficients` of ``model``'s case set; with ``band_forced``, also count
     into ``counts`` the estimates as they are, with ``U`` and with ``(1 + rho) U``."""
     full = run_cla(model.main, model.original, residual=True)
