@@ -21,6 +21,11 @@ missing residual force is ``X_n^T F`` plus the band's ``sum_band phi_c (phi^T F)
 and the band's part is in the package: ``U`` is how far the coarse companion moves when it is
 given that part (:func:`band_forced_move`). The benchmark counts the estimates below their
 true error and beyond 3 times it as they are, with ``U`` added, and with ``(1 + rho) U``.
+
+``--own`` counts them as they are and as the least of the indicator's estimate and each
+method's own, the method taken as its own companion (:func:`own_estimate`: no spread, the
+truncation term from the method's own answer on the coarser package): docs/accuracy.md,
+"What a rescaled truncation term could reach".
 """
 
 from __future__ import annotations
@@ -82,6 +87,16 @@ def band_forced_move(package: ClaPackage, changed: CraigBampton, coarse: Reanaly
     return judged_deviations(partial.responses, coarse.responses)
 
 
+def own_estimate(package: ClaPackage, changed: CraigBampton, result: Reanalysis,
+                 coarse: ClaPackage, tail: dict[tuple[str, str], float],
+                 rho: dict[tuple[str, str], float], band: dict[tuple[str, str], float]) -> Any:
+    """The indicator with the method as its own companion: no spread, and the truncation
+    term read from the method's own answer on the coarser package."""
+    mine = reanalyze(coarse, changed, method=result.method)
+    return assess(package, changed, result, companions=(result, mine), tail=tail,
+                  extrapolated=rho, band=band)
+
+
 @dataclass(frozen=True, kw_only=True)
 class Coefficients:
     """One truncation, load case and group of a model: the intervals of ``c`` that meet both
@@ -99,10 +114,11 @@ class Coefficients:
 Counts = dict[tuple[str, str, str], int]
 
 
-def model_coefficients(model: ModelCases, band_forced: bool, counts: Counts
+def model_coefficients(model: ModelCases, band_forced: bool, own: bool, counts: Counts
                        ) -> list[Coefficients]:
     """Every :class:`Coefficients` of ``model``'s case set; with ``band_forced``, also count
-    into ``counts`` the estimates as they are, with ``U`` and with ``(1 + rho) U``."""
+    into ``counts`` the estimates as they are, with ``U`` and with ``(1 + rho) U``; with
+    ``own``, as they are and as the least of them and each method's own estimate."""
     full = run_cla(model.main, model.original, residual=True)
     bounds: dict[tuple[int, str, str, bool], list[tuple[float, float]]] = defaultdict(list)
     indicator: dict[tuple[int, str, str], set[float]] = defaultdict(set)
@@ -117,11 +133,15 @@ def model_coefficients(model: ModelCases, band_forced: bool, counts: Counts
             band = residual_band(package, n_coarse)
             moved = (band_forced_move(package, changed, companions[1], n_coarse)
                      if band_forced and n_coarse and companions[1] is not None else {})
+            coarse = truncated(package, n_coarse, residual=True) if own and n_coarse else None
             for method in model.methods:
                 result = reanalyze(package, changed, method=method)
                 true = judged_deviations(result.responses, rerun.responses)
                 trust = assess(package, changed, result, companions=companions,
                                tail=tail, extrapolated=rho, band=band)
+                alone = {} if coarse is None or method == AUTO else {
+                    (r.case, r.group): r.estimate for r in own_estimate(
+                        package, changed, result, coarse, tail, rho, band).verdict_rows}
                 for row in trust.verdict_rows:
                     where = (row.case, row.group)
                     e, factor = true[where], 1 + rho.get(where, 0.0)
@@ -133,6 +153,12 @@ def model_coefficients(model: ModelCases, band_forced: bool, counts: Counts
                         for rule, estimate in (("as it is", row.estimate),
                                                ("+ U", row.estimate + u),
                                                ("+ (1 + rho) U", row.estimate + factor * u)):
+                            counts[(model.name, rule, "below")] += estimate < e
+                            counts[(model.name, rule, "beyond")] += e > 0.01 and estimate > 3 * e
+                    if own:
+                        least = min(row.estimate, alone.get(where, np.inf))
+                        for rule, estimate in (("as it is", row.estimate),
+                                               ("least with the method's own", least)):
                             counts[(model.name, rule, "below")] += estimate < e
                             counts[(model.name, rule, "beyond")] += e > 0.01 and estimate > 3 * e
 
@@ -200,6 +226,9 @@ def main() -> None:
     parser.add_argument("--band-forced", action="store_true",
                         help="with --unforced, also count the estimates with the band's "
                              "residual-force term U added")
+    parser.add_argument("--own", action="store_true",
+                        help="also count the estimates taken as the least of the indicator's "
+                             "and each method's own (the method as its own companion)")
     parser.add_argument("--plot", type=Path,
                         help="also draw the first model's accelerations (recovery/atm) here "
                              "(PNG)")
@@ -211,9 +240,9 @@ def main() -> None:
     rows: list[Coefficients] = []
     for name in args.models:
         model = MODELS[name]().with_(residual_forces=not args.unforced)
-        rows.extend(model_coefficients(model, args.band_forced, counts))
+        rows.extend(model_coefficients(model, args.band_forced, args.own, counts))
     print(table(rows))
-    if args.band_forced:
+    if counts:
         print("\n| model | estimate | below the true error | beyond 3 x a true error above 1 % |")
         print("| --- | --- | --- | --- |")
         for name, rule in sorted({(m, r) for m, r, _ in counts}):
