@@ -141,12 +141,11 @@ def test_the_residual_vectors_span_the_enrichment():
         np.testing.assert_allclose(bare.responses[case].recovered["dtm"], dtm,
                                    atol=1e-9 * np.abs(dtm).max(), rtol=0)
     unforced = without_residual_forces(package)
-    moved = [np.abs(reanalyze(unforced, changed, method="enriched-residual").responses[case]
-                    .recovered["dtm"] - reanalyze(
-                        unforced, changed, method="enriched-residual",
-                        basis=enriched_subset(unforced, changed, none, residual=True))
-                    .responses[case].recovered["dtm"]).max() / np.abs(r.recovered["dtm"]).max()
-             for case, r in full.responses.items()]
+    with_e = reanalyze(unforced, changed, method="enriched-residual").responses
+    without_e = reanalyze(unforced, changed, method="enriched-residual",
+                          basis=enriched_subset(unforced, changed, none, residual=True)).responses
+    moved = [np.abs(with_e[case].recovered["dtm"] - without_e[case].recovered["dtm"]).max()
+             / np.abs(response.recovered["dtm"]).max() for case, response in full.responses.items()]
     assert max(moved) > 0.01
 
 
