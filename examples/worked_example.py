@@ -25,13 +25,13 @@ def main() -> None:
     print(f"package: {package.n_modes} system modes ({package.n_rigid} rigid) up to "
           f"{package.frequency_hz.max():.4g} Hz")
 
-    print(f"{'method':<18} {'tip x max_dev':>14}  trust")
+    print(f"{'method':<20} {'tip x max_dev':>14}  trust")
     for method in recla.METHODS:
         prediction = recla.predict(package, changed, method=method)  # the spacecraft side
         rows = recla.compare(prediction.result.responses, rerun.responses)
         (dtm,) = [row for row in rows if row.group == "recovery/dtm"]
         verdict = prediction.trust.verdict if prediction.trust else "-"
-        print(f"{method:<18} {dtm.row_max_dev[0]:>14.3g}  {verdict}")
+        print(f"{method:<20} {dtm.row_max_dev[0]:>14.3g}  {verdict}")
 
 
 if __name__ == "__main__":

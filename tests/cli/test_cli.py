@@ -201,18 +201,19 @@ def test_residual_flexibility_flows_file_to_file(flow):
 
 
 def test_auto_records_the_method_it_ran(flow):
-    """--method auto runs enriched-residual on a package with residual flexibility, says so,
-    stores both names, and its responses are those of enriched-residual."""
+    """--method auto runs enriched-residual-2 on a package with both blocks of residual
+    vectors, says so, stores both names, and its responses are those of
+    enriched-residual-2."""
     d: Path = flow["dir"]
     assert flow["stdout"]["cla13r_auto.h5"].startswith(
-        f"{d / 'cla13r_auto.h5'}: auto (enriched-residual), damping modal")
+        f"{d / 'cla13r_auto.h5'}: auto (enriched-residual-2), damping modal")
     assert "reduced modes, residual vectors forced by the loads" in flow["stdout"][
         "cla13r_auto.h5"]
-    assert read_method(d / "cla13r_auto.h5") == ("auto", "enriched-residual")
+    assert read_method(d / "cla13r_auto.h5") == ("auto", "enriched-residual-2")
     with h5py.File(d / "cla13r_auto.h5") as f:
         assert bool(f.attrs["residual_forced"])
     assert read_method(d / "cla13r_enriched.h5") == ("enriched", "enriched")
-    same = compare_json(d / "cla13r_auto.h5", d / "cla13r_enriched-residual.h5")
+    same = compare_json(d / "cla13r_auto.h5", d / "cla13r_enriched-residual-2.h5")
     assert max(r["max_dev"] for r in same) == 0.0
 
 
@@ -225,7 +226,7 @@ def test_a_package_without_residual_forces_says_its_residual_vectors_are_unforce
     shutil.copy(d / "cla13r.h5", old)
     with h5py.File(old, "a") as f:
         for name in f["loads"]:
-            del f[f"loads/{name}/residual_force"]
+            del f[f"loads/{name}/residual_force"], f[f"loads/{name}/residual_force_2"]
     out = run_ok(["reanalyze", old, d / "sc_stiff.h5", "-o", tmp_path / "auto.h5",
                   "--method", "auto"])
     assert "residual vectors unforced (the package has no /loads/<case>/residual_force" in out
@@ -282,10 +283,12 @@ def test_check_reads_a_package_too(flow):
     lines = out.splitlines()
     assert lines[0] == f"# Package check: {flow['dir'] / 'cla13r.h5'}"
     assert lines[2].startswith("13 system modes (5 rigid) up to ")
-    assert lines[2].endswith("residual flexibility with the loads' residual forces")
+    assert lines[2].endswith("residual flexibility (both blocks of residual vectors) with the "
+                             "loads' residual forces")
     assert lines[3] == ("data precision: /modes/frequency_hz float64, /modes/phi_component "
                         "float64, /modes/phi_outputs float64, /residual/flexibility float64, "
-                        "/residual/mass float64")
+                        "/residual/mass float64, /residual/second/coupling float64, "
+                        "/residual/second/mass float64")
     assert "## Rigid-body modes at the component" in lines
     assert "## Load cases" in lines and "double precision" not in out
 

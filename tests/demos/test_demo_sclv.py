@@ -75,11 +75,17 @@ def test_conversion_beats_projection_against_the_same_truncation(result, output)
 
 def test_the_floor_dominates_at_five_plus_eight(result):
     """13 system modes reach 9 Hz; the shocks excite more. Against the all-mode re-run every
-    method sits near the original CLA's own truncation error."""
+    first-order method sits near the original CLA's own truncation error; the residual
+    vectors' second block, the dropped modes' inertia, takes enriched-residual-2 to half of
+    it (0.20 against 0.40, where enriched-residual errs 0.40)."""
     floor = result.study.truncations[model.N_ELASTIC].floor["meco_shock_acceleration"]
     assert floor > 0.3
     for method in METHODS:
-        assert _max_dev(result, method, "meco_shock_acceleration") > 0.8 * floor
+        error = _max_dev(result, method, "meco_shock_acceleration")
+        if method == "enriched-residual-2":
+            assert error < 0.6 * floor
+        else:
+            assert error > 0.8 * floor, method
 
 
 def test_more_modes_leave_the_floor(result):

@@ -207,7 +207,7 @@ def test_a_package_from_before_the_residual_forces_reads_without_them(tmp_path, 
     write_package(path, packages["truncated+residual"])
     with h5py.File(path, "a") as f:
         for name in f["loads"]:
-            del f[f"loads/{name}/residual_force"]
+            del f[f"loads/{name}/residual_force"], f[f"loads/{name}/residual_force_2"]
     back = read_package(path)
     assert back.residual is not None and not back.has_residual_forces
 

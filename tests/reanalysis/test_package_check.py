@@ -26,7 +26,8 @@ def test_a_float64_package_and_its_eight_digit_copy(package):
     exact, rounded = check_package(package), check_package(rounded_package(package, 8))
     assert set(exact.precision) == {"/modes/frequency_hz", "/modes/phi_component",
                                     "/modes/phi_outputs", "/residual/flexibility",
-                                    "/residual/mass"}
+                                    "/residual/mass", "/residual/second/coupling",
+                                    "/residual/second/mass"}
     assert all(u == DOUBLE for u in exact.precision.values())
     # rounded_package leaves the frequencies (8 elastic: too few to tell, in any case) alone
     assert rounded.precision.pop("/modes/frequency_hz") == DOUBLE
@@ -42,7 +43,8 @@ def test_a_float64_package_and_its_eight_digit_copy(package):
     assert "double precision" not in package_check_text(exact)
     assert "No residual" not in package_check_text(exact)
     bare = package_check_text(check_package(package.with_(residual=None, loads={
-        name: load.with_(residual_force=None) for name, load in package.loads.items()})))
+        name: load.with_(residual_force=None, residual_force_2=None)
+        for name, load in package.loads.items()})))
     assert "No residual flexibility: the residual methods cannot run and auto runs enriched" \
         in bare
     unforced = package_check_text(check_package(without_residual_forces(package)))
@@ -78,7 +80,7 @@ def test_a_sinusoid_puts_its_whole_rate_above_the_modes_or_none(package, ratio, 
     force[package.frequency_hz == 0] = np.sin(2 * np.pi * f * time)
     sine = load.with_(time=time, modal_force=force,
                       static_force=np.zeros((package.n_static, time.size)),
-                      residual_force=None)
+                      residual_force=None, residual_force_2=None)
     check = check_package(package.with_(loads={"sine": sine}))
     assert check.rate_above["sine"] == pytest.approx(share, abs=1e-10)
     assert check.nyquist_hz["sine"] == pytest.approx(500.0)

@@ -160,8 +160,8 @@ def test_a_poor_verdict_on_a_rounded_package_asks_for_double_precision():
     assert single.explain() == (
         "poor: estimated error up to 50.1 % of the peak (recovery/ifl of case 'c'); do not use "
         "these loads; ask the vendor for the package in double precision (this one holds "
-        "float32), more modes, residual flexibility or a re-run CLA; auto, the most complete "
-        "basis this package allows, estimates 0.1 % here (good)")  # the spread is all of it
+        "float32), more modes, residual flexibility or a re-run CLA; enriched, the basis the "
+        "indicator measures from, estimates 0.1 % here (good)")  # the spread is all of it
     assert "8 significant digits" in exact.with_(unit_roundoff=5e-8).explain()
     good = single.with_(rows=(rows[0].with_(spread=0.001),))
     assert good.verdict == "good" and "double precision" not in good.explain()
@@ -177,24 +177,29 @@ def test_a_poor_verdict_asks_the_vendor_only_for_what_the_package_lacks():
                      "forced": "more modes or a re-run CLA"}
 
 
-def test_a_method_far_from_auto_is_told_what_auto_estimates(beams):
-    """Most of conversion's estimate on the beam at 5 + 8 modes is its spread from auto, whose
-    own estimate is the indicator's resolution: the poor verdict says so. auto's own verdict,
-    and a row set whose companion is no better, add nothing."""
+def test_a_method_far_from_the_companion_is_told_what_the_companion_estimates(beams):
+    """Most of conversion's estimate on the beam at 5 + 8 modes is its spread from the
+    companion (enriched-residual), whose own estimate is the indicator's resolution: the poor
+    verdict says so. The companion's own verdict, auto's (whose basis is exact here too), and
+    a row set whose companion is no better, add nothing."""
     complete, changed, _ = beams
     package = truncated(complete, 13, residual=True)
     conversion = assess(package, changed, reanalyze(package, changed, method="conversion"))
+    companion = assess(package, changed,
+                       reanalyze(package, changed, method="enriched-residual"))
     auto = assess(package, changed, reanalyze(package, changed, method="auto"))
-    assert conversion.verdict == "poor" and auto.verdict == "good"
-    assert conversion.residual == "forced"
-    assert conversion.companion_estimate == pytest.approx(auto.estimate, rel=1e-6)
+    assert conversion.verdict == "poor" and companion.verdict == auto.verdict == "good"
+    assert conversion.residual == "forced" and conversion.companion == "enriched-residual"
+    assert conversion.companion_estimate == pytest.approx(companion.estimate, rel=1e-6)
+    assert auto.estimate >= companion.estimate
     assert conversion.explain().endswith(
-        "ask the vendor for more modes or a re-run CLA; auto, the most complete basis this "
-        f"package allows, estimates {100 * auto.estimate:.3g} % here (good)")
-    assert "most complete basis" not in auto.explain()
+        "ask the vendor for more modes or a re-run CLA; enriched-residual, the basis the "
+        f"indicator measures from, estimates {100 * companion.estimate:.3g} % here (good)")
+    assert "measures from" not in companion.explain()
+    assert "measures from" not in auto.explain()
     rows = (TrustRow(case="c", group="recovery/atm", spread=0.1, truncation=0.3),)
-    assert "most complete basis" not in Trust(method="conversion", coarser_modes=7,
-                                              rows=rows).explain()
+    assert "measures from" not in Trust(method="conversion", coarser_modes=7,
+                                        rows=rows).explain()
 
 
 def test_the_load_spectrum_is_the_rate_s_and_a_held_load_leaks_none_of_its_end(beams):

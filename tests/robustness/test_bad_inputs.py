@@ -246,7 +246,7 @@ def test_a_failed_trust_companion_leaves_the_answer_with_verdict_unknown(d):
     answered([*common, "-o", d / "bare.h5", "--no-trust"])
     trust_line = out.stdout.splitlines()[1]
     assert trust_line.startswith("trust: unknown: the trust indicator could not be formed (")
-    assert "auto companion reanalysis" in trust_line and "indefinite" in trust_line
+    assert "enriched companion reanalysis" in trust_line and "indefinite" in trust_line
     with h5py.File(d / "out.h5") as f, h5py.File(d / "bare.h5") as g:
         assert f["trust"].attrs["verdict"] == "unknown"
         assert np.isnan(f["trust"].attrs["estimate"])

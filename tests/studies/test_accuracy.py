@@ -21,7 +21,8 @@ from recla.studies.accuracy import (
     run_cases,
 )
 
-AUTO = "enriched-residual"  # what auto runs on these packages (they have residual flexibility)
+FIRST = "enriched-residual"  # first order: auto's basis before the second block; the companion
+SECOND = "enriched-residual-2"  # what auto runs on these packages (they carry both blocks)
 
 
 def _run(model):
@@ -49,25 +50,25 @@ def test_own_responses_are_the_truncated_cla():
     assert max(r.max_dev for r in compare(own_responses(package), cla.responses)) < 1e-10
 
 
-def test_beam_auto_is_exact_where_its_basis_spans_the_beam(beam_rows):
+def test_beam_first_order_basis_is_exact_where_it_spans_the_beam(beam_rows):
     """At 5 + 4 and 5 + 8 modes the package's modes, the enrichment and the residual vectors
     span the whole changed beam (24 Ritz modes and 2 static ones), and the loads' residual
     forces give each basis vector its exact generalised force: auto is the re-run to 1e-5 of
     the floor in every row. (Without the residual forces its tip acceleration at 5 + 4 after
     the paper's change was 1.75 times the floor: docs/accuracy.md.)"""
     for r in beam_rows:
-        assert r.error[AUTO] < 1e-5 * r.floor
-    assert check(beam_rows, AUTO).above_floor == []
+        assert r.error[FIRST] < 1e-5 * r.floor
+    assert check(beam_rows, FIRST).above_floor == []
 
 
 def test_beam_trust_is_never_optimistic(beam_rows):
-    checks = check(beam_rows, AUTO)
-    assert checks.judged == len(beam_rows) * 7
+    checks = check(beam_rows, FIRST)
+    assert checks.judged == len(beam_rows) * len(beam_rows[0].error)
     assert checks.optimistic == []
     assert checks.optimistic_verdicts == []
 
 
-def test_sclv_auto_is_no_worse_than_either_cla_but_in_one_row(sclv_rows):
+def test_sclv_first_order_basis_is_no_worse_than_either_cla_but_in_one_row(sclv_rows):
     """At 5 + 40 the LV's modes above 45 Hz limit every method: auto stays at or below the
     worse of the original CLA's error and the changed system's own 45-mode CLA, but for the
     spacecraft accelerations at ignition after the paper's change, 1.04 times the floor (the
@@ -75,18 +76,38 @@ def test_sclv_auto_is_no_worse_than_either_cla_but_in_one_row(sclv_rows):
     recla.tolerances.ENRICH_BEFORE_RESIDUAL_RTOL; with them it was within). Auto is above
     the floor itself in that row and in the engine-cutoff displacements of the same change,
     by at most 6 % (with those directions, in one row or none)."""
-    worse = [r for r in sclv_rows if r.error[AUTO] > max(r.floor, r.same_truncation)]
+    worse = [r for r in sclv_rows if r.error[FIRST] > max(r.floor, r.same_truncation)]
     assert [(r.change, r.load_case, r.group) for r in worse] == [
         ("paper", "ignition", "recovery/atm")]
-    assert worse[0].error[AUTO] < 1.05 * worse[0].floor
-    above = [r for r in sclv_rows if r.error[AUTO] > r.floor]  # 2 of 12, by at most 6 %
+    assert worse[0].error[FIRST] < 1.05 * worse[0].floor
+    above = [r for r in sclv_rows if r.error[FIRST] > r.floor]  # 2 of 12, by at most 6 %
     assert {(r.change, r.load_case, r.group) for r in above} == {
         ("paper", "ignition", "recovery/atm"), ("paper", "meco", "recovery/dtm")}
-    assert all(r.error[AUTO] < 1.06 * r.floor for r in above)
+    assert all(r.error[FIRST] < 1.06 * r.floor for r in above)
+
+
+def test_beam_second_order_basis_is_exact_too(beam_rows):
+    """At 5 + 4 and 5 + 8 the second block adds nothing the span lacked: enriched-residual-2
+    is the re-run to 1e-5 of the floor as well (at most 6.2e-6 of it, measured)."""
+    for r in beam_rows:
+        assert r.error[SECOND] < 1e-5 * r.floor
+
+
+def test_sclv_second_order_basis_is_no_worse_than_either_cla(sclv_rows):
+    """At 5 + 40 enriched-residual-2 is at or below the worse of the floor and the changed
+    system's own 45-mode CLA in every row (the first-order basis is not, at ignition after
+    the paper's change), and above the floor only in the engine-cutoff displacements after
+    the paper's change, a floor of 1.1e-6 of the peak: 1.7e-6 there, where the 45-mode re-run
+    errs 1.2e-5."""
+    assert [r for r in sclv_rows if r.error[SECOND] > max(r.floor, r.same_truncation)] == []
+    above = check(sclv_rows, SECOND).above_floor
+    assert [(r.change, r.load_case, r.group) for r in above] == [
+        ("paper", "meco", "recovery/dtm")]
+    assert above[0].floor < 2e-6 and above[0].error[SECOND] < 2 * above[0].floor
 
 
 def test_sclv_trust_is_never_optimistic_at_forty_elastic_modes(sclv_rows):
-    checks = check(sclv_rows, AUTO)
+    checks = check(sclv_rows, FIRST)
     assert checks.optimistic == []
     assert checks.optimistic_verdicts == []
 
@@ -96,10 +117,10 @@ def test_the_best_method_per_row_bounds_every_choice(sclv_rows):
     (chosen knowing the re-run) leaves no more rows above the floor, or half of it, than any
     one method; and each row it leaves above has every method above."""
     counts = reach(sclv_rows)
-    checks = check(sclv_rows, AUTO)
+    checks = check(sclv_rows, FIRST)
     assert counts.rows == checks.rows == len(sclv_rows)
-    assert counts.above_floor[AUTO] == len(checks.above_floor)
-    assert counts.above_half_floor[AUTO] == len(checks.above_half_floor)
+    assert counts.above_floor[FIRST] == len(checks.above_floor)
+    assert counts.above_half_floor[FIRST] == len(checks.above_half_floor)
     methods = set(sclv_rows[0].error)
     assert set(counts.above_floor) == methods | {SAME_TRUNCATION, BEST_METHOD}
     for m in methods:
@@ -134,7 +155,7 @@ def test_vendor_built_packages_give_the_summed_packages_answers(beam_rows):
         for method, error in s.error.items():
             assert v.error[method] == pytest.approx(error, rel=1e-4, abs=1e-5)
             assert v.estimate[method] == pytest.approx(s.estimate[method], rel=1e-4, abs=1e-5)
-        assert v.error[AUTO] < 1e-4 * v.floor
+        assert v.error[FIRST] < 1e-4 * v.floor
 
 
 def test_a_package_source_is_named():

@@ -30,7 +30,9 @@ from recla.cla.residual import (
     ResidualFlexibility,
     flexibility_of,
     residual_vectors,
+    second_residual_vectors,
     with_dropped_load,
+    with_dropped_load_2,
     with_dropped_modes,
 )
 from recla.cms.component import CraigBampton, check_craig_bampton
@@ -63,6 +65,9 @@ class ModalLoad(Value):
         ``X^T F`` on the package's residual vectors (:mod:`recla.cla.residual`), where the
         vendor computed the residual flexibility with this load: the static displacement the
         dropped modes give the component's coordinates.
+    residual_force_2 : ndarray, shape (n_c, n_t), or None
+        ``X_2^T F`` on the second block of residual vectors
+        (:class:`recla.cla.residual.SecondResidual`), where the package has it.
     """
 
     time: NDArray[np.float64]
@@ -70,14 +75,17 @@ class ModalLoad(Value):
     static_force: NDArray[np.float64]
     initial: Initial = "rest"
     residual_force: NDArray[np.float64] | None = None
+    residual_force_2: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         n_t = np.size(self.time)
         require_shape(self.time, (n_t,), "/time")
         require_shape(self.modal_force, (None, n_t), "/modal_force")
         require_shape(self.static_force, (None, n_t), "/static_force")
-        if self.residual_force is not None:
-            require_shape(self.residual_force, (None, n_t), "/residual_force")
+        for name, force in (("residual_force", self.residual_force),
+                            ("residual_force_2", self.residual_force_2)):
+            if force is not None:
+                require_shape(force, (None, n_t), f"/{name}")
         require_initial(self.initial, "/@initial")
 
     @property
@@ -154,12 +162,37 @@ class ClaPackage(Value):
             raise fault(f"/loads/{forced[0]}/residual_force",
                         f"needs {missing} too: residual forces go with the residual "
                         "flexibility, for every load case")
+        self._check_second_forces(forced)
+
+    def _check_second_forces(self, forced: list[str]) -> None:
+        """The second residual forces go with ``/residual/second``, on every forced case."""
+        second = [name for name, load in self.loads.items() if load.residual_force_2 is not None]
+        for name in second:
+            if name not in forced:
+                raise fault(f"/loads/{name}/residual_force_2",
+                            f"needs /loads/{name}/residual_force too")
+            require_shape(self.loads[name].residual_force_2, (self.component.n_c, None),
+                          f"/loads/{name}/residual_force_2")
+        has_block = self.residual is not None and self.residual.second is not None
+        if second and (not has_block or len(second) < len(forced)):
+            missing = ("/residual/second" if not has_block else
+                       f"/loads/{sorted(set(forced) - set(second))[0]}/residual_force_2")
+            raise fault(f"/loads/{second[0]}/residual_force_2",
+                        f"needs {missing} too: second residual forces go with the second "
+                        "block of residual vectors, for every load case")
 
     @property
     def has_residual_forces(self) -> bool:
         """Whether the loads carry their residual forces (:attr:`ModalLoad.residual_force`)."""
         return bool(self.loads) and all(
             load.residual_force is not None for load in self.loads.values())
+
+    @property
+    def has_second_residual_forces(self) -> bool:
+        """Whether the loads carry their forces on the second block of residual vectors
+        (:attr:`ModalLoad.residual_force_2`)."""
+        return self.has_residual_forces and all(
+            load.residual_force_2 is not None for load in self.loads.values())
 
     @property
     def unit_roundoff(self) -> float:
@@ -253,6 +286,7 @@ def run_cla(
     out_rows = system.main_to_system[main.outputs]
     X, G = (residual_vectors(system.M, system.K, modes, np.arange(n_c)) if residual
             else (None, None))
+    X_2 = None if X is None else second_residual_vectors(system.M, system.K, modes, X)
     phi_c, phi_o = modes.Phi[:n_c], modes.Phi[out_rows]
     psi_c, psi_o = modes.Psi[:n_c], modes.Psi[out_rows]
     loads: dict[str, ModalLoad] = {}
@@ -266,6 +300,7 @@ def run_cla(
             static_force=modes.Psi[rows].T @ case.force,
             initial=initial or case.initial,
             residual_force=None if X is None else X[rows].T @ case.force,
+            residual_force_2=None if X_2 is None else X_2[rows].T @ case.force,
         )
         Q = solve_modal(modes.omega, zeta, load.modal_force, load.dt, initial=load.initial,
                         rigid=modes.omega == 0)
@@ -275,7 +310,8 @@ def run_cla(
             component, case.time, superpose(Q, Q_s, phi_c, psi_c), superpose(Q, Q_s, phi_o, psi_o),
             rigid_part(component, Q.rows(rigid), phi_c[:, rigid], phi_o[:, rigid]),
         )
-    flexibility = None if X is None or G is None else flexibility_of(X, G, system.M, out_rows)
+    flexibility = (None if X is None or G is None
+                   else flexibility_of(X, G, system.M, out_rows, X_2))
     return ClaPackage(
         frequency_hz=modes.frequency_hz,
         zeta=zeta,
@@ -345,10 +381,17 @@ def truncated(
             load.modal_force[drop], package.static_component[:, dropped_static],
             load.static_force[dropped_static])
 
+    def residual_force_2(load: ModalLoad) -> NDArray[np.float64] | None:
+        if not residual or load.residual_force_2 is None:
+            return None
+        return with_dropped_load_2(load.residual_force_2, package.phi_component[:, drop],
+                                   package.omega[drop], load.modal_force[drop])
+
     loads = {
         name: load.with_(modal_force=load.modal_force[:n_modes],
                          static_force=load.static_force[:n_s],
-                         residual_force=residual_force(load))
+                         residual_force=residual_force(load),
+                         residual_force_2=residual_force_2(load))
         for name, load in package.loads.items()
     }
     return package.with_(
@@ -367,5 +410,5 @@ def truncated(
 def without_residual_forces(package: ClaPackage) -> ClaPackage:
     """``package`` with its loads' residual forces left out: what a vendor who gives only the
     residual flexibility hands back (the methods then leave the residual vectors unforced)."""
-    return package.with_(loads={name: load.with_(residual_force=None)
+    return package.with_(loads={name: load.with_(residual_force=None, residual_force_2=None)
                                 for name, load in package.loads.items()})

@@ -100,12 +100,59 @@ class ResidualFlexibility(Value):
     flexibility: NDArray[np.float64]
     mass: NDArray[np.float64]
     outputs: NDArray[np.float64]
+    second: SecondResidual | None = None
 
     def __post_init__(self) -> None:
         n_c = int(np.shape(self.flexibility)[0]) if np.ndim(self.flexibility) == 2 else -1
         require_shape(self.flexibility, (n_c, n_c), "/residual/flexibility")
         require_shape(self.mass, (n_c, n_c), "/residual/mass")
         require_shape(self.outputs, (None, n_c), "/residual/outputs")
+        if self.second is not None:
+            require_shape(self.second.coupling, (n_c, n_c), "/residual/second/coupling")
+            require_shape(self.second.outputs, (np.shape(self.outputs)[0], n_c),
+                          "/residual/second/outputs")
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class SecondResidual(Value):
+    """The second block of residual vectors, ``X_2 = G M X`` (n, n_c): the dropped modes'
+    inertia, as ``X`` is their flexibility.
+
+    Attributes
+    ----------
+    coupling : ndarray, shape (n_c, n_c)
+        ``X^T M X_2 = X_2^T K X_2``, the third moment ``m_3`` of the dropped modes.
+    mass : ndarray, shape (n_c, n_c)
+        ``X_2^T M X_2``, the fourth moment ``m_4``.
+    outputs : ndarray, shape (n_o, n_c)
+        ``X_2[o]``.
+
+    Notes
+    -----
+    With the dropped elastic modes mass-normalised, at the component ``phi_d,c`` (n_c, n_d),
+    ``X = Phi_d Omega_d^-2 phi_d,c^T`` (plus the dropped static modes' ``Psi_d psi_d,c^T``)
+    and ``X_2 = Phi_d Omega_d^-4 phi_d,c^T`` (the static modes have no mass). Write
+    ``m_k = phi_d,c Omega_d^-2k phi_d,c^T``. Then the system's matrices in ``[X, X_2]`` are
+    moments alone::
+
+        M: [[m_2, m_3], [m_3, m_4]]      K: [[G, m_2], [m_2, m_3]]
+
+    with ``G = m_1`` (plus ``psi_d,c psi_d,c^T``) the residual flexibility, ``m_2`` the
+    residual mass, and ``X_2[c] = m_2``. Both blocks are mass- and stiffness-orthogonal to
+    the retained modes. ``X_2`` is the next block of the Krylov sequence ``G_e M`` that
+    ``X`` starts: a Ritz basis with it represents the first two terms of the dropped modes'
+    dynamic response, ``phi phi^T / (omega^2 - w^2)``, expanded in ``w^2 / omega^2``.
+    """
+
+    coupling: NDArray[np.float64]
+    mass: NDArray[np.float64]
+    outputs: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        n_c = int(np.shape(self.coupling)[0]) if np.ndim(self.coupling) == 2 else -1
+        require_shape(self.coupling, (n_c, n_c), "/residual/second/coupling")
+        require_shape(self.mass, (n_c, n_c), "/residual/second/mass")
+        require_shape(self.outputs, (None, n_c), "/residual/second/outputs")
 
 
 def support_dofs(Phi_r: NDArray[np.float64]) -> NDArray[np.int64]:
@@ -254,6 +301,29 @@ def residual_vectors(
     return X @ U_r @ U_r.T, U_r @ np.diag(g[keep]) @ U_r.T
 
 
+def second_residual_vectors(
+    M: Matrix, K: Matrix, modes: Modes, X: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The second block of residual vectors, ``X_2 = G_e M X`` (n, n_c), of the
+    :func:`residual_vectors` ``X`` of the retained ``modes`` (:class:`SecondResidual`).
+
+    Notes
+    -----
+    ``X`` lies in the dropped modes' span, so ``G_e M X`` does too in exact arithmetic. It is
+    formed as ``X`` is, ``P G_e P^T (M X)`` with ``P = I - Phi_j Phi_j^T M`` (module notes,
+    "Without the cancellation"), so that the solve's rounding in the retained modes' span is
+    removed; the retained static modes take no part (they carry no mass).
+    """
+    rigid = modes.omega == 0.0
+    Phi_r, Phi_j = modes.Phi[:, rigid], modes.Phi[:, ~rigid]
+    F = M @ X
+    X_2 = elastic_response(M, K, Phi_r, F - M @ (Phi_j @ (Phi_j.T @ F)))
+    X_2 = X_2 - Phi_j @ (Phi_j.T @ (M @ X_2)) - modes.Psi @ (modes.Psi.T @ F)
+    if not np.all(np.isfinite(X_2)):
+        raise NumericalError("gives non-finite residual vectors", model="system", dataset="/K")
+    return np.asarray(X_2)
+
+
 def residual_flexibility(
     M: Matrix,
     K: Matrix,
@@ -262,18 +332,27 @@ def residual_flexibility(
     output_rows: NDArray[np.int64],
 ) -> ResidualFlexibility:
     """The residual vectors of the retained ``modes`` of the system ``(M, K)`` at the
-    component and the outputs: :func:`flexibility_of` the :func:`residual_vectors`."""
+    component and the outputs, both blocks: :func:`flexibility_of` the
+    :func:`residual_vectors` and :func:`second_residual_vectors`."""
     X, G = residual_vectors(M, K, modes, component_rows)
-    return flexibility_of(X, G, M, output_rows)
+    return flexibility_of(X, G, M, output_rows, second_residual_vectors(M, K, modes, X))
 
 
 def flexibility_of(
-    X: NDArray[np.float64], G: NDArray[np.float64], M: Matrix, output_rows: NDArray[np.int64]
+    X: NDArray[np.float64], G: NDArray[np.float64], M: Matrix, output_rows: NDArray[np.int64],
+    X_2: NDArray[np.float64] | None = None,
 ) -> ResidualFlexibility:
     """What the package keeps of the :func:`residual_vectors` ``X, G``: ``G``, ``X^T M X``
-    and ``X[o]``."""
-    mass = X.T @ (M @ X)
-    return ResidualFlexibility(flexibility=G, mass=(mass + mass.T) / 2, outputs=X[output_rows])
+    and ``X[o]``; and of the :func:`second_residual_vectors` ``X_2``, if given, ``X^T M X_2``,
+    ``X_2^T M X_2`` and ``X_2[o]``."""
+    def symmetric(A: NDArray[np.float64], B: NDArray[np.float64]) -> NDArray[np.float64]:
+        product = A.T @ (M @ B)
+        return np.asarray((product + product.T) / 2)
+
+    second = None if X_2 is None else SecondResidual(
+        coupling=symmetric(X, X_2), mass=symmetric(X_2, X_2), outputs=X_2[output_rows])
+    return ResidualFlexibility(flexibility=G, mass=symmetric(X, X), outputs=X[output_rows],
+                               second=second)
 
 
 def with_dropped_modes(
@@ -306,19 +385,31 @@ def with_dropped_modes(
     Each dropped elastic mode adds ``phi_c phi_c^T / omega^2`` to the residual flexibility,
     ``phi_c phi_c^T / omega^4`` to the residual mass and ``phi_o phi_c^T / omega^2`` to the
     outputs; a dropped static mode adds ``psi_c psi_c^T`` and ``psi_o psi_c^T`` (it carries no
-    mass). Starting from a complete package (zero residual) this is the vendor's result
-    computed the long way: the tests use it to check :func:`residual_flexibility`, and the
+    mass). Where the package has the :class:`SecondResidual` block, a dropped elastic mode
+    adds ``phi_c phi_c^T / omega^6``, ``phi_c phi_c^T / omega^8`` and
+    ``phi_o phi_c^T / omega^4`` to it, and a static mode nothing. Starting from a complete
+    package (zero residual) this is the vendor's result computed the long way: the tests use
+    it to check :func:`residual_flexibility`, and the
     demonstrations use it to truncate one complete package many times.
     """
     if np.any(omega == 0.0):
         raise InputError("the truncation drops a rigid-body mode", parameter="n_modes")
     scaled = phi_component / omega**2
+    second = residual.second
+    if second is not None:
+        scaled_2 = scaled / omega**2
+        second = SecondResidual(
+            coupling=second.coupling + (scaled_2 / omega**2) @ phi_component.T,
+            mass=second.mass + (scaled_2 / omega**4) @ phi_component.T,
+            outputs=second.outputs + phi_outputs @ scaled_2.T,
+        )
     return ResidualFlexibility(
         flexibility=residual.flexibility
         + scaled @ phi_component.T
         + static_component @ static_component.T,
         mass=residual.mass + (scaled / omega**2) @ phi_component.T,
         outputs=residual.outputs + phi_outputs @ scaled.T + static_outputs @ static_component.T,
+        second=second,
     )
 
 
@@ -358,3 +449,15 @@ def with_dropped_load(
     """
     return (residual_force + (phi_component / omega**2) @ modal_force
             + static_component @ static_force)
+
+
+def with_dropped_load_2(
+    residual_force_2: NDArray[np.float64],
+    phi_component: NDArray[np.float64],
+    omega: NDArray[np.float64],
+    modal_force: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """A load's force ``X_2^T F`` (n_c, n_t) on the :class:`SecondResidual` vectors after
+    some more modes are dropped: each adds ``phi_c (phi^T F) / omega^4`` (arguments as in
+    :func:`with_dropped_load`; the static modes carry no mass, and add nothing)."""
+    return residual_force_2 + (phi_component / omega**4) @ modal_force

@@ -38,6 +38,7 @@ def _reanalyze(args: argparse.Namespace) -> None:
     from recla.dynamics.rigid import precision_text
     from recla.io.models import read_component
     from recla.io.results import read_package, read_response_labels, write_result
+    from recla.reanalysis.methods import RESIDUAL_ENRICHED
     from recla.reanalysis.predict import predict
     from recla.results.labels import dof_labels
 
@@ -65,9 +66,9 @@ def _reanalyze(args: argparse.Namespace) -> None:
                            f"{pairing.order[k] + 1}" for k in moved)))
     method = args.method + (f" ({result.chosen_method})" if result.chosen_method else "")
     forcing = ""  # none kept: the warning says so
-    if result.basis == "enriched-residual" and result.residual_forced:
+    if result.basis in RESIDUAL_ENRICHED and result.residual_forced:
         forcing = ", residual vectors forced by the loads"
-    elif result.basis == "enriched-residual" and not package.has_residual_forces:
+    elif result.basis in RESIDUAL_ENRICHED and not package.has_residual_forces:
         forcing = (", residual vectors unforced (the package has no /loads/<case>/"
                    "residual_force: `recla cla --residual-flexibility` writes them)")
     print(f"{args.output}: {method}, damping {args.damping}, "

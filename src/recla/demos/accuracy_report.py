@@ -29,7 +29,8 @@ SHORT = {
     "residual-guyan": "Eq. 34",
     "residual-vectors": "RV",
     "enriched": "ENR",
-    "enriched-residual": "ENR+RV (auto)",
+    "enriched-residual": "ENR+RV",
+    "enriched-residual-2": "ENR+RV2 (auto)",
 }
 """Column names of the methods."""
 

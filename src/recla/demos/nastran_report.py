@@ -35,8 +35,9 @@ from recla.report.tables import table
 from recla.studies.accuracy import CaseRow, run_cases
 from recla.studies.study import STUDY_METHODS, Progress
 
-AUTO = "enriched-residual"
-"""What ``auto`` runs on the case set's packages (they have residual flexibility)."""
+AUTO = "enriched-residual-2"
+"""What ``auto`` runs on the case set's packages (they carry both blocks of residual
+vectors)."""
 
 
 def system_table(result: demo.NastranStudy) -> str:

@@ -20,7 +20,8 @@ LABELS = {
     "residual-guyan": "residual flexibility, Guyan (Eq. 34)",
     "residual-vectors": "residual vectors (Eq. 8 + residual mass)",
     "enriched": "enriched (component modes)",
-    "enriched-residual": "enriched + residual vectors (auto)",
+    "enriched-residual": "enriched + residual vectors",
+    "enriched-residual-2": "enriched + both blocks of residual vectors (auto)",
     "auto": "auto",
 }
 """Legend labels of the histories and methods."""

@@ -60,6 +60,7 @@ from recla.io.hdf5 import (
 from recla.io.models import read_cb_group, read_initial, write_cb_group
 from recla.io.residual import read_residual, read_residual_force, write_residual
 from recla.io.rigid import read_rigid, write_rigid
+from recla.reanalysis.methods import RESIDUAL_ENRICHED
 from recla.reanalysis.pairing import Pairing
 from recla.reanalysis.solve import Reanalysis
 from recla.reanalysis.verdict import Trust
@@ -394,7 +395,9 @@ def read_package(path: str | Path) -> ClaPackage:
             require_shape(static, (n_s, time.size), f"{where}/static_force")
             loads[name] = ModalLoad(
                 time=time, modal_force=force, static_force=static, initial=read_initial(group),
-                residual_force=read_residual_force(group, where, n_c, time.size))
+                residual_force=read_residual_force(group, where, n_c, time.size),
+                residual_force_2=read_residual_force(group, where, n_c, time.size,
+                                                     "residual_force_2"))
         residual = read_residual(f, n_c, outputs.size)
         return ClaPackage(
             frequency_hz=frequency,
@@ -449,7 +452,7 @@ def write_result(
         f.attrs["method"] = result.method
         if result.chosen_method is not None:
             f.attrs["chosen_method"] = result.chosen_method
-        if result.basis == "enriched-residual":
+        if result.basis in RESIDUAL_ENRICHED:
             f.attrs["residual_forced"] = result.residual_forced
         if rigid_shapes_held:
             f.attrs["rigid_shapes_held"] = rigid_shapes_held

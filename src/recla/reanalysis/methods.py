@@ -24,7 +24,9 @@ the original component for the changed one.
 * **enriched**: the modes plus unit vectors on q (METHOD.md, "Extensions"), from the package
   alone, orthogonalised block by block so that the modes are kept whole
   (:mod:`recla.reanalysis.orthogonal`); **enriched-residual** adds the residual vectors;
-  **auto** runs the most complete of the two the package allows (:func:`chosen_method`).
+  **enriched-residual-2** adds their second block, the dropped modes' inertia
+  (:class:`~recla.cla.residual.SecondResidual`); **auto** runs the most complete of the
+  three the package allows (:func:`chosen_method`).
 
 The reduction and the solve are in :mod:`recla.reanalysis.solve`, which drops linearly dependent
 directions (:func:`~recla.reanalysis.solve.independent_directions`). With every system
@@ -48,11 +50,10 @@ from recla.cla.rigid_shapes import with_rigid_shapes
 from recla.cms.component import CraigBampton
 from recla.errors import InputError
 from recla.reanalysis.orthogonal import orthogonal_blocks
+from recla.reanalysis.residual_block import residual_block, uses_second_block
 from recla.tolerances import (
     ENRICH_BEFORE_RESIDUAL_RTOL,
-    ENRICH_NOISE_FACTOR,
     ENRICH_RTOL,
-    RESIDUAL_RTOL,
     SEMIDEFINITE_RTOL,
 )
 from recla.values import Value
@@ -65,6 +66,7 @@ Method = Literal[
     "residual-vectors",
     "enriched",
     "enriched-residual",
+    "enriched-residual-2",
     "auto",
 ]
 """The name of a reanalysis method (:data:`METHODS`)."""
@@ -154,6 +156,9 @@ class Galerkin(Value):
         Reduced force from each load's residual force ``X^T F``
         (:attr:`recla.cla.package.ModalLoad.residual_force`), where the method uses it
         (``enriched-residual`` on a package whose loads carry it); None otherwise.
+    residual_force_2 : ndarray, shape (n_r, n_c), or None
+        The same from each load's ``X_2^T F``, where the basis has the second block of
+        residual vectors (:mod:`recla.reanalysis.residual_block`).
     """
 
     B: NDArray[np.float64]
@@ -166,6 +171,7 @@ class Galerkin(Value):
     condense: int = 0
     residual_vectors: tuple[int, int] = (0, 0)
     residual_force: NDArray[np.float64] | None = None
+    residual_force_2: NDArray[np.float64] | None = None
 
 
 def _package_basis(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
@@ -211,7 +217,8 @@ def _residual_basis(
     package: ClaPackage, changed: CraigBampton, residual_mass: bool, condense: bool
 ) -> Galerkin:
     """The package's modes plus the residual vectors (module notes, "Residual flexibility")."""
-    X, X_o, H, _ = _residual_vectors(package)
+    block = residual_block(package)
+    X, X_o, H = block.at_component, block.at_outputs, block.M
     B, O, M0, K0, C0 = _package_basis(package)
     n_w = X.shape[1]
     if not residual_mass:
@@ -228,29 +235,11 @@ def _residual_basis(
     )
 
 
-def _residual_vectors(package: ClaPackage) -> tuple[NDArray[np.float64], ...]:
-    """The residual vectors ``X = G V`` at c and o, with unit stiffness, their mass
-    ``H = V^T mass V`` (module notes, "Residual flexibility") and ``V`` (n_c, n_w): the
-    load ``X^T F`` on them is ``V^T`` times the package's residual force."""
-    if package.residual is None:
-        raise InputError(
-            "is missing: the residual methods need the vendor's residual flexibility",
-            model="package", dataset="/residual",
-        )
-    G = package.residual.flexibility
-    g, U = la.eigh(G)
-    # A flexibility is semidefinite: its most negative eigenvalue is the rounding level of the
-    # data (a package read at eight digits), and a direction within 100 times it is noise.
-    noise = ENRICH_NOISE_FACTOR * max(-float(g.min(initial=0.0)), 0.0)
-    keep = g > max(RESIDUAL_RTOL * max(float(g.max(initial=0.0)), 1e-300), noise)
-    V = U[:, keep] / np.sqrt(g[keep])
-    return G @ V, package.residual.outputs @ V, V.T @ package.residual.mass @ V, V
-
-
 def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool,
-                    enrich: NDArray[np.intp] | None = None) -> Galerkin:
+                    enrich: NDArray[np.intp] | None = None, second: bool = False) -> Galerkin:
     """``[Phi, Psi] + E_perp (+ X_perp)``: the package's modes, unit vectors on q and (with
-    ``residual``) the residual vectors, orthogonalised in that order.
+    ``residual``) the residual vectors, orthogonalised in that order; with ``second``, the
+    residual vectors' second block too (:mod:`recla.reanalysis.residual_block`), last.
 
     Notes
     -----
@@ -261,15 +250,21 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool,
     ``H`` and ``I`` on ``X``, and zero between modes and ``X`` (``X`` is the residual of the
     dropped modes). :func:`~recla.reanalysis.orthogonal.orthogonal_blocks` makes them
     orthogonal in ``N = M + K / max(k_i)`` block by block: ``E`` against the modes, then ``X``
-    against both, keeping the modes whole (see that module for why).
+    against both, keeping the modes whole (see that module for why). The second block
+    ``X_2`` (:mod:`recla.reanalysis.residual_block`) comes last, against all three, as a block
+    Lanczos process takes each Krylov block: orthogonalised with ``X`` in one block instead, its
+    directions nearly parallel to ``X`` were resolved worse, and on the real model at 6 + 51
+    modes 14 more rows of the case set came above the floor, 28 more above half of it
+    (docs/accuracy.md, "The second block of residual vectors").
 
     Forces: a load on the main structure does nothing to ``E`` (``E^T F = 0``), so the
     orthogonalised ``E`` get the exact generalised force ``-a^T f_j``. The orthogonalised
     ``X_perp = X - [Phi, E] c`` gets ``V^T (X^T F) - c^T [f_j; 0]`` where the loads carry their
     residual force ``X^T F`` (:attr:`recla.cla.package.ModalLoad.residual_force`): the exact
-    generalised force of every basis vector. A package without it does not say how hard the
-    load drives the dropped modes, and ``X_perp`` then gets no force, like every residual
-    method (docs/accuracy.md, "The residual vectors forced").
+    generalised force of every basis vector; ``X_2`` likewise from ``X_2^T F``. A package
+    without them does not say how hard the load drives the dropped modes, and ``X_perp``
+    then gets no force, like every residual method (docs/accuracy.md, "The residual vectors
+    forced").
 
     ``enrich`` restricts ``E`` to those component modes (all by default): the issue's
     "enrichment restricted to the modes the retained ones cannot represent", measured and not
@@ -286,12 +281,12 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool,
     sizes = [n_p, n_i]
     M0x, K0x, C0x = M0, K0, C0
     if residual:
-        X, X_o, H, V = _residual_vectors(package)
-        parts_c.append(X)
-        parts_o.append(X_o)
-        sizes.append(X.shape[1])
-        M0x, K0x, C0x = la.block_diag(M0, H), la.block_diag(K0, np.eye(H.shape[0])), \
-            la.block_diag(C0, 0 * H)
+        block = residual_block(package, second=second)
+        parts_c.append(block.at_component)
+        parts_o.append(block.at_outputs)
+        sizes.extend([block.n_w] * block.orders)
+        M0x, K0x = la.block_diag(M0, block.M), la.block_diag(K0, block.K)
+        C0x = la.block_diag(C0, 0 * block.M)
     R_c, R_o = np.hstack(parts_c), np.hstack(parts_o)
     known = np.r_[np.arange(n_p), n_p + n_i + np.arange(R_c.shape[1] - n_p - n_i)]
     e = n_p + np.arange(n_i)
@@ -310,13 +305,16 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool,
     # The enrichment is cut harder before residual vectors the loads force (the tolerance's
     # notes); unforced ones keep the enrichment whole, as ``enriched`` does.
     forced = residual and package.has_residual_forces
-    rtol = ((ENRICH_BEFORE_RESIDUAL_RTOL, ENRICH_RTOL) if forced
+    rtol = ((ENRICH_BEFORE_RESIDUAL_RTOL,) + (ENRICH_RTOL,) * len(sizes[2:]) if forced
             else (ENRICH_RTOL,) * len(sizes[1:]))
     T, kept = orthogonal_blocks((N + N.T) / 2, blocks, rtol=rtol)
     force = T[:n_p].T.copy()
-    residual_force = None
-    if forced and kept[2]:
-        residual_force = T[n_p + n_i:].T @ V.T
+    residual_force = residual_force_2 = None
+    if forced and sum(kept[2:]) > 0:
+        rows = T[n_p + n_i:]
+        residual_force = rows[:block.n_w].T @ block.V.T
+        if block.orders == 2:
+            residual_force_2 = rows[block.n_w:].T @ block.V.T
     else:
         force[kept[0] + kept[1]:] = 0.0
     B = R_c @ T
@@ -326,8 +324,8 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool,
     return Galerkin(
         B=B, main_M=main_M, main_K=main_K, main_C=main_C, to_outputs=R_o @ T,
         force=force, coords=projection(package.component, changed),
-        residual_vectors=(kept[2], sizes[2]) if residual else (0, 0),
-        residual_force=residual_force,
+        residual_vectors=(sum(kept[2:]), sum(sizes[2:])) if residual else (0, 0),
+        residual_force=residual_force, residual_force_2=residual_force_2,
     )
 
 
@@ -394,7 +392,15 @@ def enriched_subset(package: ClaPackage, changed: CraigBampton, enrich: NDArray[
 
 def chosen_method(package: ClaPackage) -> Method:
     """The method ``auto`` runs on ``package``: the most complete basis it allows,
-    ``enriched-residual`` with the vendor's residual flexibility, else ``enriched``."""
+    ``enriched-residual-2`` with both blocks of the vendor's residual vectors
+    (:func:`~recla.reanalysis.residual_block.uses_second_block`), ``enriched-residual`` with
+    the first, else ``enriched``."""
+    return "enriched-residual-2" if uses_second_block(package) else first_order_method(package)
+
+
+def first_order_method(package: ClaPackage) -> Method:
+    """``enriched-residual`` with the vendor's residual flexibility, else ``enriched``: the
+    trust indicator's companion (:mod:`recla.reanalysis.trust`, Notes)."""
     return "enriched-residual" if package.residual is not None else "enriched"
 
 
@@ -406,6 +412,8 @@ METHODS: Mapping[Method, Callable[[ClaPackage, CraigBampton], Galerkin]] = {
     "residual-vectors": lambda package, changed: _residual_basis(package, changed, True, False),
     "enriched": lambda package, changed: _enriched_basis(package, changed, residual=False),
     "enriched-residual": lambda package, changed: _enriched_basis(package, changed, True),
+    "enriched-residual-2": lambda package, changed: _enriched_basis(
+        package, changed, True, second=True),
     "auto": lambda package, changed: METHODS[chosen_method(package)](package, changed),
 }
 """Reanalysis methods by name: each builds its Galerkin basis from the package (a hook)."""
@@ -426,8 +434,12 @@ def for_changed(basis: Galerkin, package: ClaPackage, changed: CraigBampton,
     return basis.with_(coords=COORDINATES[rule](package.component, changed))
 
 
+RESIDUAL_ENRICHED: tuple[Method, ...] = ("enriched-residual", "enriched-residual-2")
+"""The enriched methods with the package's residual vectors, forced by the loads' residual
+forces where the package has them."""
+
 NEEDS_RESIDUAL: tuple[Method, ...] = (
-    "residual", "residual-guyan", "residual-vectors", "enriched-residual"
+    "residual", "residual-guyan", "residual-vectors", "enriched-residual", "enriched-residual-2"
 )
 """Methods that need the vendor's residual flexibility in the package."""
 
@@ -442,7 +454,9 @@ DESCRIPTIONS: Mapping[Method, str] = {
     "enriched": "the system modes plus unit vectors on the component's modal coordinates",
     "enriched-residual": "enriched plus the vendor's residual vectors (the main structure's "
     "missing flexibility at the interface)",
-    "auto": "the most complete basis the package allows: enriched-residual with residual "
-    "flexibility, else enriched",
+    "enriched-residual-2": "enriched-residual plus the residual vectors' second block (the "
+    "dropped modes' inertia)",
+    "auto": "the most complete basis the package allows: enriched-residual-2 with both "
+    "blocks of residual vectors, enriched-residual with the first, else enriched",
 }
 """One line on each method, for help texts and reports."""

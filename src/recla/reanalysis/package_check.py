@@ -95,6 +95,9 @@ def check_package(package: ClaPackage) -> PackageCheck:
     if r is not None:
         arrays["/residual/flexibility"] = r.flexibility
         arrays["/residual/mass"] = r.mass
+        if r.second is not None:
+            arrays["/residual/second/coupling"] = r.second.coupling
+            arrays["/residual/second/mass"] = r.second.mass
         g = la.eigvalsh(r.flexibility)
         eigenvalues = (float(g.min(initial=0.0)), float(g.max(initial=0.0)))
     f_max = float(package.frequency_hz.max(initial=0.0))

@@ -64,7 +64,7 @@ DAMPING_RULES: tuple[DampingRule, ...] = get_args(DampingRule)
 
 
 SPURIOUS_CHECKED: tuple[Method, ...] = ("residual-vectors", "enriched", "enriched-residual",
-                                        "auto")
+                                        "enriched-residual-2", "auto")
 """The methods whose bases are Galerkin projections of the system with more than the package's
 modes: the directions giving the original system a mode the package lacks are left out
 (:mod:`recla.reanalysis.spurious`)."""
@@ -125,6 +125,8 @@ class ReducedSystem(Value):
     residual_force : ndarray, shape (n_r, n_c), or None
         Reduced force from each load's residual force ``X^T F``, where the basis uses it
         (:attr:`recla.reanalysis.methods.Galerkin.residual_force`).
+    residual_force_2 : ndarray, shape (n_r, n_c), or None
+        The same from ``X_2^T F`` (:attr:`recla.reanalysis.methods.Galerkin.residual_force_2`).
     """
 
     M: NDArray[np.float64]
@@ -135,12 +137,15 @@ class ReducedSystem(Value):
     to_outputs: NDArray[np.float64]
     force: NDArray[np.float64]
     residual_force: NDArray[np.float64] | None = None
+    residual_force_2: NDArray[np.float64] | None = None
 
     def load(self, load: ModalLoad) -> NDArray[np.float64]:
         """The reduced force history (n_r, n_t) of one of the package's load cases."""
         force = self.force @ np.vstack([load.modal_force, load.static_force])
         if self.residual_force is not None and load.residual_force is not None:
             force = force + self.residual_force @ load.residual_force
+        if self.residual_force_2 is not None and load.residual_force_2 is not None:
+            force = force + self.residual_force_2 @ load.residual_force_2
         return force
 
     @property
@@ -329,6 +334,7 @@ def reduce_changed_system(
         to_outputs=g.to_outputs @ T,
         force=T.T @ g.force,
         residual_force=None if g.residual_force is None else T.T @ g.residual_force,
+        residual_force_2=None if g.residual_force_2 is None else T.T @ g.residual_force_2,
     )
 
 
@@ -440,6 +446,7 @@ def reanalyze(
           mass); they need the package's residual flexibility;
         * ``"enriched"``: the modes plus unit vectors on the component's modal coordinates;
           ``"enriched-residual"`` adds the residual vectors (needs the residual flexibility);
+          ``"enriched-residual-2"`` their second block too (needs ``/residual/second``);
         * ``"auto"``: the most complete of these the package allows
           (:func:`recla.reanalysis.methods.chosen_method`), recorded in ``chosen_method``.
     damping : {"modal", "projected"}

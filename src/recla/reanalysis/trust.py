@@ -3,12 +3,14 @@
 The true error of a reanalysis is its deviation from the re-run CLA, which needs the launch
 vehicle. The indicator here needs only the package and the changed component. Group by group
 it adds three terms, in ``max_dev`` units (fractions of the peak), all measured on the
-companion: the ``auto`` reanalysis, the most complete basis the package allows
-(:func:`recla.reanalysis.methods.chosen_method`):
+companion: the most complete first-order basis the package allows,
+``enriched-residual`` with residual flexibility, else ``enriched``
+(:func:`recla.reanalysis.methods.first_order_method`; Notes, "The companion"):
 
-* **method spread** ``|y_method - y_auto|``: what the method's own basis misses beyond the
-  companion's. Zero for the companion's own method.
-* **truncation** ``|y_auto(n_j) - y_auto(n_j')|``: how much the companion's answer moves when
+* **method spread** ``|y_method - y_companion|``: what the method's own basis misses beyond
+  the companion's. Zero for the companion's own method.
+* **truncation** ``|y_companion(n_j) - y_companion(n_j')|``: how much the companion's answer
+  moves when
   the package is cut back to about half its elastic modes, ``n_j'`` (whole clusters, every
   rigid-body mode kept): the convergence seen over the modes kept.
 * **extrapolation** ``rho * truncation``
@@ -73,7 +75,7 @@ from recla.reanalysis.convergence import (
     octave_tail,
 )
 from recla.reanalysis.extrapolation import extrapolation
-from recla.reanalysis.methods import Galerkin, Method, chosen_method, package_basis
+from recla.reanalysis.methods import Galerkin, first_order_method, package_basis
 from recla.reanalysis.solve import (
     DampingRule,
     Reanalysis,
@@ -88,8 +90,6 @@ from recla.values import Value
 Rows = Literal["all", "judged"]
 """Which rows :func:`assess` forms: every case and group, or the verdict's groups only."""
 
-COMPANION: Method = "auto"
-"""The method every other method is measured against."""
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -215,7 +215,7 @@ def _basis(package: ClaPackage) -> Galerkin | None:
     """The companion's basis on ``package``, or None if it cannot be built (the companion's
     own reanalysis then fails and says why)."""
     try:
-        return package_basis(package, COMPANION)
+        return package_basis(package, first_order_method(package))
     except ReclaError:
         return None
 
@@ -258,12 +258,12 @@ def _companion(
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ResidualVectorsDroppedWarning)
             warnings.simplefilter("ignore", SpuriousModeWarning)
-            return reanalyze(package, changed, method=COMPANION, damping=damping, check=False,
-                             basis=basis)
+            return reanalyze(package, changed, method=first_order_method(package),
+                             damping=damping, check=False, basis=basis)
     except ReclaError as error:
         raise NumericalError(
-            f"the {COMPANION} companion reanalysis {where} failed: {error.problem}"
-        ) from None
+            f"the {first_order_method(package)} companion reanalysis {where} failed: "
+            f"{error.problem}") from None
 
 
 def assess(
@@ -322,7 +322,7 @@ def assess(
     if rows not in ("all", "judged"):
         raise fault("rows", f"is {rows!r}; choose from all, judged")
     reference = reference or trust_reference(package) if tail is None else reference
-    own = result if result.basis == chosen_method(package) else None
+    own = result if result.basis == first_order_method(package) else None
     best, coarse = companions or companion_results(package, changed, result.damping, own,
                                                    reference)
     if own is not None:

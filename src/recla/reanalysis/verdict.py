@@ -143,12 +143,19 @@ class Trust(Value):
 
     @property
     def companion_estimate(self) -> float:
-        """The companion's (``auto``'s) own estimate on the package: the largest of the verdict
+        """The :attr:`companion`'s own estimate on the package: the largest of the verdict
         rows less their method spread (NaN if none can be formed). It is the assessed
         method's own estimate where that method is the companion."""
         finite = [row.estimate - row.spread for row in self.verdict_rows
                   if np.isfinite(row.estimate)]
         return max(finite) if finite and self.coarser_modes else float("nan")
+
+    @property
+    def companion(self) -> str:
+        """The method the estimates are measured from: ``enriched-residual`` on a package with
+        residual flexibility, else ``enriched``
+        (:func:`recla.reanalysis.methods.first_order_method`)."""
+        return "enriched" if self.residual == "none" else "enriched-residual"
 
     def _verdict_of(self, e: float) -> Verdict:
         if not np.isfinite(e):
@@ -158,14 +165,15 @@ class Trust(Value):
         return "good" if e <= GOOD else "fair" if e <= FAIR else "poor"
 
     def _better_method(self) -> str:
-        """``; auto ... estimates X % here (good)`` where the companion's own verdict is better
-        than this one's: most of this estimate is the method's distance from the companion."""
+        """``; enriched-residual ... estimates X % here (good)`` where the companion's own
+        verdict is better than this one's: most of this estimate is the method's distance
+        from the companion."""
         companion = self.companion_estimate
         rank = {"good": 0, "fair": 1, "poor": 2, "unknown": 3}
         better = self._verdict_of(companion)
         if rank[better] >= rank[self.verdict]:
             return ""
-        return (f"; auto, the most complete basis this package allows, estimates "
+        return (f"; {self.companion}, the basis the indicator measures from, estimates "
                 f"{100 * companion:.3g} % here ({better})")
 
     def explain(self) -> str:

@@ -77,9 +77,11 @@ def package_check_text(check: PackageCheck, name: str = "package") -> str:
     p = check.package
     f_max = float(p.frequency_hz.max(initial=0.0))
     residual = ("no residual flexibility" if p.residual is None else
-                "residual flexibility" + (" with the loads' residual forces"
-                                          if p.has_residual_forces else
-                                          " without the loads' residual forces"))
+                "residual flexibility"
+                + (" (both blocks of residual vectors)" if p.residual.second is not None
+                   else " (the first block of residual vectors)")
+                + (" with the loads' residual forces" if p.has_residual_forces else
+                   " without the loads' residual forces"))
     lines = [f"# Package check: {name}", "",
              f"{p.n_modes} system modes ({p.n_rigid} rigid) up to {f_max:.4g} Hz, "
              f"{p.n_static} static; {len(p.loads)} load case(s); {residual}",
@@ -130,6 +132,10 @@ def package_check_text(check: PackageCheck, name: str = "package") -> str:
     elif not p.has_residual_forces:
         lines.append("No residual forces (/loads/<case>/residual_force): auto's residual "
                      "vectors go unforced; `recla cla --residual-flexibility` writes them.")
+    if p.residual is not None and p.residual.second is None:
+        lines.append("No second block of residual vectors (/residual/second): auto runs "
+                     "enriched-residual, not enriched-residual-2; `recla cla "
+                     "--residual-flexibility` writes it since 2026-12-25.")
     if worst_rate_above(check) > LOAD_ABOVE_POOR:
         lines.append(f"More than {100 * LOAD_ABOVE_POOR:.0f} % of a load case's rate spectrum "
                      "lies above the highest retained mode: every trust verdict on this "

@@ -75,7 +75,8 @@ class ModelCases(Value):
     n_modes : tuple of int
         Retained system modes of each truncation, rigid ones included (whole clusters).
     methods : tuple of Method
-        By default every method but ``auto`` (``enriched-residual`` is what it runs here).
+        By default every method but ``auto`` (``enriched-residual-2`` is what it runs here:
+        the packages carry both blocks of residual vectors).
     packages : {"summed", "vendor"}
         How each truncation's package is built (:data:`PackageSource`).
     digits : int or "float32", optional
@@ -278,7 +279,7 @@ class Checks(Value):
     optimistic_verdicts: list[tuple[CaseRow, str, str]]
 
 
-def check(rows: Sequence[CaseRow], method: str = "enriched-residual") -> Checks:
+def check(rows: Sequence[CaseRow], method: str = "enriched-residual-2") -> Checks:
     """Count the rows where ``method`` or the trust estimates miss the criteria."""
     above = [r for r in rows if r.error[method] > r.floor]
     half = [r for r in rows if r.error[method] > r.floor / 2]

@@ -51,8 +51,11 @@ def rounded_package(package: ClaPackage, digits: Precision = 8,
     if frequencies:
         package = package.with_(frequency_hz=rounded(package.frequency_hz, digits))
     r = package.residual
-    loads = {name: load.with_(residual_force=None if load.residual_force is None
-                              else rounded(load.residual_force, digits))
+    def maybe(a: NDArray[np.float64] | None) -> NDArray[np.float64] | None:
+        return None if a is None else rounded(a, digits)
+
+    loads = {name: load.with_(residual_force=maybe(load.residual_force),
+                              residual_force_2=maybe(load.residual_force_2))
              for name, load in package.loads.items()}
     return package.with_(
         loads=loads,
@@ -60,4 +63,8 @@ def rounded_package(package: ClaPackage, digits: Precision = 8,
         phi_outputs=rounded(package.phi_outputs, digits),
         residual=None if r is None else r.with_(
             flexibility=rounded(r.flexibility, digits), mass=rounded(r.mass, digits),
-            outputs=rounded(r.outputs, digits)))
+            outputs=rounded(r.outputs, digits),
+            second=None if r.second is None else r.second.with_(
+                coupling=rounded(r.second.coupling, digits),
+                mass=rounded(r.second.mass, digits),
+                outputs=rounded(r.second.outputs, digits))))
