@@ -271,9 +271,10 @@ def reduce_changed_system(
         g = for_changed(basis, package, changed, method)
     kept, offered = g.residual_vectors
     if offered and not kept:
+        ran = chosen_method(package) if method == "auto" else method
         warnings.warn(ResidualVectorsDroppedWarning(
             f"none of the package's {offered} residual vector{'s' if offered > 1 else ''} "
-            "stayed in the enriched-residual basis: "
+            f"stayed in the {ran} basis: "
             "their part outside the modes and the enrichment is not resolved at the data's "
             "precision (docs/accuracy.md, 'A fragile block'), so this answer is the enriched "
             "method's"), stacklevel=2)
