@@ -59,7 +59,8 @@ def _figures(study: Study, out: Path) -> list[Path]:
                             "Beam, point 1 response", methods=("projection", "conversion"))
     beyond = history_figures(study, s, out, ("beyond_two_elastic", "beyond_eight_elastic"),
                              ylabels, "Beam, point 1 response, beyond the paper",
-                             methods=("conversion", "residual-vectors", "enriched"))
+                             methods=("conversion", "residual-vectors", "enriched",
+                                      "enriched-residual-2"))
     sweep = sweep_figures(study, s, out, "tip_displacement", "tip displacement",
                           "Beam: truncation error of the reanalysis")
     return [*paper, *beyond, *sweep]
