@@ -48,8 +48,9 @@ from recla.studies import changes
 from recla.studies.accuracy import CaseRow, check, run_cases
 from recla.tolerances import ENRICH_NOISE_FACTOR, ENRICH_RTOL
 
-AUTO = "enriched-residual"
-"""What ``auto`` runs on every package of the case set (each has residual flexibility)."""
+FIRST_ORDER = "enriched-residual"
+"""The first-order basis whose residual vectors this counts: what ``auto`` ran on the case
+set until the second block of residual vectors (2026-12-25), and the trust's companion."""
 
 MODELS: dict[str, Callable[[], Any]] = {
     "beam": beam_cases,
@@ -217,7 +218,7 @@ def summary(name: str, calls: Sequence[Call]) -> str:
 def criteria(rows: Sequence[CaseRow]) -> str:
     c = check(rows)
     low = [r.estimate[m] / r.error[m] for r, m in c.optimistic]
-    worse = [r for r in rows if r.error[AUTO] > max(r.floor, r.same_truncation)]
+    worse = [r for r in rows if r.error[FIRST_ORDER] > max(r.floor, r.same_truncation)]
     return (f"auto above the floor {len(c.above_floor)} of {c.rows}, above half "
             f"{len(c.above_half_floor)}, above the worse of the floor and the same-truncation "
             f"CLA {len(worse)}; estimates below the true error {len(c.optimistic)} of {c.judged}"

@@ -58,8 +58,9 @@ from recla.studies.accuracy import (
 
 MODELS: dict[str, Callable[[], ModelCases]] = {"beam": beam_cases, "sclv": sclv_cases,
                                         "real": real_cases}
-AUTO = "enriched-residual"
-"""What ``auto`` runs on every package of the case set (each has residual flexibility)."""
+COMPANION = "enriched-residual"
+"""The trust indicator's companion on every package of the case set (each has residual
+flexibility): ``auto``'s basis too until the second block of residual vectors (2026-12-25)."""
 
 
 def coefficient_bounds(spread: float, T: float, tail: float, true: float
@@ -139,13 +140,13 @@ def model_coefficients(model: ModelCases, band_forced: bool, own: bool, counts: 
                 true = judged_deviations(result.responses, rerun.responses)
                 trust = assess(package, changed, result, companions=companions,
                                tail=tail, extrapolated=rho, band=band)
-                alone = {} if coarse is None or method == AUTO else {
+                alone = {} if coarse is None or method == COMPANION else {
                     (r.case, r.group): r.estimate for r in own_estimate(
                         package, changed, result, coarse, tail, rho, band).verdict_rows}
                 for row in trust.verdict_rows:
                     where = (row.case, row.group)
                     e, factor = true[where], 1 + rho.get(where, 0.0)
-                    bounds[(n, *where, method == AUTO)].append(coefficient_bounds(
+                    bounds[(n, *where, method == COMPANION)].append(coefficient_bounds(
                         row.spread, row.truncation, row.tail, e))
                     indicator[(n, *where)].add(round(factor, 2))
                     if band_forced:

@@ -59,8 +59,9 @@ from recla.studies.accuracy import (
 )
 from recla.studies.unseen import unseen_loads, unseen_share
 
-AUTO = "enriched-residual"
-"""What ``auto`` runs on these packages (they carry residual flexibility)."""
+FIRST_ORDER = "enriched-residual"
+"""The first-order basis, what ``auto`` ran on these packages until the second block of
+residual vectors (2026-12-25); the documented figures are its."""
 
 MODELS = {"sclv": sclv_cases, "beam": beam_cases, "real": real_cases}
 Key = tuple[str, str]
@@ -200,7 +201,7 @@ def floor_table(rows: Sequence[dict], scales: Sequence[float], method: str) -> s
     return "\n".join(out)
 
 
-def figure(rows: Sequence[dict], scales: Sequence[float], method: str = AUTO) -> Any:
+def figure(rows: Sequence[dict], scales: Sequence[float], method: str = FIRST_ORDER) -> Any:
     """One panel per truncation: each row's true error over its (fixed) estimate against the
     scale of the unseen part, for ``method``'s rows with a true error above 1 % at ``s = 1``.
     Above 1 the estimate is below the true error; below 1/3 it is beyond 3 times it."""
@@ -263,7 +264,7 @@ def main() -> None:
               f"above 1 %, at each scale of the unseen part\n\n{tables(rows, args.scales)}\n",
               flush=True)
         if {0.0, 1.0, 2.0} <= set(args.scales):
-            print(f"{floor_table(rows, args.scales, AUTO)}\n", flush=True)
+            print(f"{floor_table(rows, args.scales, FIRST_ORDER)}\n", flush=True)
     if args.json:
         args.json.write_text(json.dumps(everything, indent=1), encoding="utf-8")
     if args.plot:
