@@ -193,6 +193,9 @@ def test_residual_flexibility_flows_file_to_file(flow):
         assert f["residual/mass"].shape == (17, 17)
         assert f["residual/outputs"].shape == (2, 17)
         assert f["loads/lateral/residual_force"].shape == (17, f["loads/lateral/time"].size)
+        for name, shape in (("coupling", (17, 17)), ("mass", (17, 17)), ("outputs", (2, 17))):
+            assert f[f"residual/second/{name}"].shape == shape
+        assert f["loads/lateral/residual_force_2"].shape == f["loads/lateral/residual_force"].shape
     tip = {m: {r["group"]: r["max_dev"] for r in compare_json(d / f"cla13r_{m}.h5",
                                                                d / "reference.h5")}["recovery/dtm"]
            for m in METHODS}
@@ -215,6 +218,28 @@ def test_auto_records_the_method_it_ran(flow):
     assert read_method(d / "cla13r_enriched.h5") == ("enriched", "enriched")
     same = compare_json(d / "cla13r_auto.h5", d / "cla13r_enriched-residual-2.h5")
     assert max(r["max_dev"] for r in same) == 0.0
+
+
+@pytest.mark.parametrize(("dataset", "change", "property_"), [
+    ("residual/second/mass", lambda a: -a, "indefinite"),
+    ("residual/second/coupling", lambda a: a[:, :-1], "shape"),
+    ("residual/second/outputs", lambda a: np.full_like(a, np.nan), "NaN"),
+    ("loads/lateral/residual_force_2", lambda a: a[:-1], "shape"),
+])
+def test_a_bad_second_block_is_one_line_naming_file_and_dataset(flow, tmp_path, dataset,
+                                                                 change, property_):
+    """A package whose second block of residual vectors is broken is refused in one line
+    that names the file, the dataset and the property, with no output written and the
+    input untouched."""
+    d: Path = flow["dir"]
+    bad = edited(d / "cla13r.h5", tmp_path / "bad.h5", set_to(dataset, change))
+    before = sha256(bad)
+    status, out, err = run(["reanalyze", bad, d / "sc_stiff.h5", "-o", tmp_path / "out.h5",
+                            "--method", "auto"])
+    assert status == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1, err
+    assert f"{bad}:/{dataset}" in err and property_ in err, err
+    assert not (tmp_path / "out.h5").exists() and sha256(bad) == before
 
 
 def test_a_package_without_residual_forces_says_its_residual_vectors_are_unforced(
