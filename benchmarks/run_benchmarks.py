@@ -121,8 +121,9 @@ def reanalysis_vs_rerun(n_main: int = 400) -> dict[str, Any]:
 
 
 def residual_vs_modal_sum() -> dict[str, Any]:
-    """The vendor's residual flexibility (support + one sparse LU) against summing every
-    dropped mode of an all-mode eigen-solution, on the SC-LV system (order 1363)."""
+    """The vendor's residual vectors, both blocks (support + one sparse LU, two solves)
+    against summing every dropped mode of an all-mode eigen-solution, on the SC-LV system
+    (order 1363): the agreement is the worse of ``G`` and the second block's ``m_3``."""
     from recla.cla.coupling import couple
     from recla.cla.residual import residual_flexibility
     from recla.demos import sclv_model
@@ -135,14 +136,17 @@ def residual_vs_modal_sum() -> dict[str, Any]:
     t_ours, ours = best_of(lambda: residual_flexibility(system.M, system.K, modes, rows_c,
                                                         rows_o))
 
-    def modal_sum() -> np.ndarray:
+    def modal_sum() -> tuple[np.ndarray, np.ndarray]:
         every = normal_modes(system.M, system.K)
         phi, w = every.Phi[rows_c, n_j:], every.omega[n_j:]
-        return (phi / w**2) @ phi.T
+        return (phi / w**2) @ phi.T, (phi / w**6) @ phi.T
 
-    t_peer, G = best_of(modal_sum, 1)
-    err = np.abs(ours.flexibility - G).max() / np.abs(G).max()
-    return {"case": f"residual flexibility, SC-LV of order {system.K.shape[0]}, 13 modes",
+    t_peer, (G, m_3) = best_of(modal_sum, 1)
+    assert ours.second is not None
+    err = max(np.abs(ours.flexibility - G).max() / np.abs(G).max(),
+              np.abs(ours.second.coupling - m_3).max() / np.abs(m_3).max())
+    return {"case": f"residual vectors (both blocks), SC-LV of order {system.K.shape[0]}, "
+                    "13 modes",
             "recla_s": t_ours, "peer": "sum over all dropped modes (dense eigh)",
             "peer_s": t_peer, "agreement": err}
 
@@ -156,7 +160,8 @@ def methods_vs_rerun() -> list[dict[str, Any]]:
     package = run_cla(s.main, s.original, n_modes=n_j, residual=True)
     t_re, _ = best_of(lambda: run_cla(s.main, s.changed, n_modes=n_j), 1)
     rows = []
-    for method in ("projection", "conversion", "residual-vectors", "enriched"):
+    for method in ("projection", "conversion", "residual-vectors", "enriched",
+                   "enriched-residual", "enriched-residual-2"):
         t, _ = best_of(lambda m=method: reanalyze(package, s.changed, method=m))  # type: ignore[misc]
         rows.append({"case": f"{method}, SC-LV (order 1363, 13 modes, 2 cases x 2001 steps)",
                      "recla_s": t, "peer": "re-run CLA (recla cla, 13 modes)", "peer_s": t_re,

@@ -58,21 +58,27 @@ def test_float32_frequencies_come_back_from_exact_shapes(sclv_45):
     assert not found.refined[~elastic].any()
 
 
-def test_the_reanalysis_follows_the_shapes_not_the_rounded_frequencies(sclv_45, monkeypatch):
-    """auto on the stiffer spacecraft from a package whose frequencies alone are float32:
-    3e-4 of the peak from the exact package's answer as given, 1.9e-6 refined (the case
-    set's displacement floors at 5 + 40 are 5e-6 to 7e-6 of the peak)."""
+@pytest.mark.parametrize(("method", "resolved"), [("enriched-residual", 1e-5),
+                                                  ("enriched-residual-2", 5e-5)])
+def test_the_reanalysis_follows_the_shapes_not_the_rounded_frequencies(sclv_45, monkeypatch,
+                                                                        method, resolved):
+    """The enriched bases with residual vectors on the stiffer spacecraft from a package
+    whose frequencies alone are float32: 3e-4 of the peak from the exact package's answer as
+    given; refined, enriched-residual 7e-7 (one BLAS thread) to 3.8e-6 (two), and
+    enriched-residual-2 (auto) 4.7e-6 to 1.6e-5, whose answer on the exact package itself
+    moves by 1.3e-4 of the accelerations' peak between one BLAS thread and two (the case
+    set's displacement floors at 5 + 40 are 5e-6 to 7e-6 of the peak; docs/accuracy.md)."""
     exact, changed = sclv_45
     given = exact.with_(frequency_hz=rounded(exact.frequency_hz, "float32"))
-    reference = reanalyze(exact, changed, method="auto").responses
+    reference = reanalyze(exact, changed, method=method).responses
 
     def moved() -> float:
-        return max(r.max_dev for r in compare(reanalyze(given, changed, method="auto").responses,
+        return max(r.max_dev for r in compare(reanalyze(given, changed, method=method).responses,
                                               reference))
 
     refined = moved()
     monkeypatch.setattr(methods, "with_refined_frequencies", lambda package: package)
-    assert refined < 1e-5 < 1e-4 < moved()
+    assert refined < resolved < 1e-4 < moved()
 
 
 def test_the_modes_satisfy_their_own_components_rows_and_not_anothers(sclv_45):

@@ -96,14 +96,16 @@ def test_beam_second_order_basis_is_exact_too(beam_rows):
 def test_sclv_second_order_basis_is_no_worse_than_either_cla(sclv_rows):
     """At 5 + 40 enriched-residual-2 is at or below the worse of the floor and the changed
     system's own 45-mode CLA in every row (the first-order basis is not, at ignition after
-    the paper's change), and above the floor only in the engine-cutoff displacements after
-    the paper's change, a floor of 1.1e-6 of the peak: 1.7e-6 there, where the 45-mode re-run
-    errs 1.2e-5."""
+    the paper's change), and above the floor only where the floor is the engine-cutoff
+    displacements', 1.1e-6 of the peak: after the paper's change 1.6 times it, where the
+    45-mode re-run errs 11 times it (measured; the stiffness change's row sits at 0.95 of the
+    same floor, and which of the two rows lies above it is the machine's rounding)."""
     assert [r for r in sclv_rows if r.error[SECOND] > max(r.floor, r.same_truncation)] == []
     above = check(sclv_rows, SECOND).above_floor
-    assert [(r.change, r.load_case, r.group) for r in above] == [
-        ("paper", "meco", "recovery/dtm")]
-    assert above[0].floor < 2e-6 and above[0].error[SECOND] < 2 * above[0].floor
+    assert 1 <= len(above) <= 2
+    for r in above:
+        assert (r.load_case, r.group) == ("meco", "recovery/dtm")
+        assert r.floor < 2e-6 and r.error[SECOND] < 2 * r.floor
 
 
 def test_sclv_trust_is_never_optimistic_at_forty_elastic_modes(sclv_rows):
