@@ -24,7 +24,9 @@ loads' amplitude spectrum, as it did until 2026-12-25 ("The load spectrum of the
 F`` cuts the trust's coarser companion to that share of the elastic modes ("Over-estimates that
 were tried and not fixed"). ``--unforced`` drops the loads' residual forces from every package,
 as from a vendor who writes the residual flexibility but not its forces ("Packages without the
-residual forces").
+residual forces"). ``--quasi-static-cut nyquist`` solves the reduced modes above the loads'
+Nyquist frequency quasi-statically too, not only those above ten times the data's highest
+frequency ("The second block of residual vectors").
 
 Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
 178 x 178 ``eigh`` 30 times slower here.
@@ -39,10 +41,11 @@ import time
 import warnings
 from pathlib import Path
 
+from recla.cla.coupling import time_step
 from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
 from recla.demos.accuracy_report import report
 from recla.io.atomic import write_json
-from recla.reanalysis import convergence, orthogonal
+from recla.reanalysis import convergence, orthogonal, solve
 from recla.reanalysis.convergence import LOAD_SPECTRA
 from recla.reanalysis.solve import IndefiniteMassWarning
 from recla.studies.accuracy import PACKAGE_SOURCES, CaseRow, run_cases
@@ -91,11 +94,16 @@ def main() -> None:
     parser.add_argument("--unforced", action="store_true",
                         help="drop the loads' residual forces from every package, as a vendor "
                              "who writes the residual flexibility but not its forces")
+    parser.add_argument("--quasi-static-cut", choices=("data", "nyquist"), default="data",
+                        help="the reduced modes solved quasi-statically: above ten times the "
+                             "data's highest frequency (the library's), or above the lower of "
+                             "that and the loads' Nyquist frequency")
     args = parser.parse_args()
     if args.carried_noise_factor is not None:
         orthogonal.CARRIED_NOISE_FACTOR = args.carried_noise_factor
     if args.coarser_fraction is not None:
         convergence.COARSER_FRACTION = args.coarser_fraction
+    library_cut = solve.quasi_static_above
     start = time.perf_counter()
     everything: list[CaseRow] = []
     for name in args.models:
@@ -104,6 +112,10 @@ def main() -> None:
                                      extrapolation_spectrum=args.extrapolation_spectrum,
                                      extrapolation_weighted=not args.flat_extrapolation,
                                      residual_forces=not args.unforced)
+        if args.quasi_static_cut == "nyquist":
+            nyquist = 0.5 / min(time_step(case.time) for case in model.main.loads.values())
+            solve.quasi_static_above = lambda modes, cut, f=nyquist: library_cut(
+                modes, min(cut, f))
         if args.refine > 1:
             model = model.with_(main=with_loads_resampled(model.main, args.refine,
                                                           args.interpolation))
