@@ -36,7 +36,7 @@ import numpy as np
 from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
 from recla.reanalysis import methods, trust
 from recla.reanalysis.orthogonal import orthogonal_blocks
-from recla.studies.accuracy import CaseRow, run_cases
+from recla.studies.accuracy import CaseRow, check, run_cases
 from recla.studies.precision import Precision
 
 MODELS: dict[str, Callable[[], Any]] = {"beam": beam_cases, "sclv": sclv_cases,
@@ -59,23 +59,13 @@ def one_block(N: Any, blocks: Sequence[Any], floor: float = 0.0,
 
 
 def counts(rows: Sequence[CaseRow]) -> str:
-    """One table row's cells for a model's rows."""
-    def above(method: str, share: float) -> int:
-        return sum(r.error[method] > share * r.floor for r in rows)
-
-    below = beyond = beyond_second = estimated = 0
-    for r in rows:
-        for method, error in r.error.items():
-            estimate = r.estimate.get(method, np.nan)
-            if not np.isfinite(estimate):
-                continue
-            estimated += 1
-            below += estimate < error
-            far = error > 0.01 and estimate > 3 * error
-            beyond += far
-            beyond_second += far and method == SECOND
-    return (f"{above(FIRST, 1)} / {above(FIRST, 0.5)} | {above(SECOND, 1)} / "
-            f"{above(SECOND, 0.5)} | {below} of {estimated} | {beyond} ({beyond_second})")
+    """One table row's cells for a model's rows (:func:`recla.studies.accuracy.check`)."""
+    first, second = check(rows, FIRST), check(rows, SECOND)
+    beyond_second = sum(method == SECOND for _, method in second.beyond_three)
+    return (f"{len(first.above_floor)} / {len(first.above_half_floor)} | "
+            f"{len(second.above_floor)} / {len(second.above_half_floor)} | "
+            f"{len(second.optimistic)} of {second.judged} | "
+            f"{len(second.beyond_three)} ({beyond_second})")
 
 
 def main() -> None:

@@ -5,9 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from recla.cla.coupling import MainStructure, couple
+from recla.cla.package import ClaPackage, run_cla, truncated
+from recla.cla.residual import ResidualFlexibility, residual_flexibility
 from recla.cms.component import CraigBampton
 from recla.cms.craig_bampton import craig_bampton
 from recla.demos import beam
+from recla.dynamics.modal import normal_modes
 from recla.fe.assembly import assemble, dofs_of, line_mesh, remove_dofs
 from recla.fe.elements import BeamSection
 
@@ -66,3 +70,34 @@ def beam_components() -> tuple[CraigBampton, CraigBampton]:
         out.append(craig_bampton(fe.M, fe.K, fe.boundary, outputs=fe.outputs,
                                  output_labels=fe.output_labels))
     return out[0], out[1]
+
+
+def beam_component(stiffness: float = 1.0, mass: float = 1.0) -> CraigBampton:
+    """Beam A of the paper's demonstration, its stiffness and mass scaled, as a CB model
+    with its outputs."""
+    fe = beam.component_fe(stiffness)
+    return craig_bampton(mass * fe.M, fe.K, fe.boundary, outputs=fe.outputs)
+
+
+@pytest.fixture(scope="session")
+def residual_study() -> tuple[MainStructure, CraigBampton, ClaPackage]:
+    """The paper's beams at the demonstration's time step: the main structure, beam A, and
+    their complete CLA with residual flexibility (zero) and its residual forces."""
+    main = beam.main_structure(beam.DT)
+    original = beam_component(1.0)
+    return main, original, run_cla(main, original, residual=True)
+
+
+def vendor_and_summed_residual(
+    study: tuple[MainStructure, CraigBampton, ClaPackage], n_modes: int
+) -> tuple[ResidualFlexibility, ResidualFlexibility]:
+    """The residual vectors of ``study``'s CLA truncated to ``n_modes``, as the vendor forms
+    them from the system's matrices and as the complete package's dropped modes sum them."""
+    main, original, complete = study
+    system = couple(original, main)
+    modes = normal_modes(system.M, system.K, n_modes=n_modes)
+    rows_o = system.main_to_system[main.outputs]
+    vendor = residual_flexibility(system.M, system.K, modes, np.arange(system.n_c), rows_o)
+    summed = truncated(complete, n_modes, residual=True).residual
+    assert summed is not None
+    return vendor, summed

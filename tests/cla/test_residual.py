@@ -17,12 +17,11 @@ import warnings
 import numpy as np
 import pytest
 import scipy.linalg as la
-from conftest import free_beam
+from conftest import beam_component, free_beam, vendor_and_summed_residual
 
 from recla.cla.coupling import couple, loaded_rows
 from recla.cla.package import run_cla, truncated, without_residual_forces
-from recla.cla.residual import elastic_flexibility, residual_flexibility
-from recla.cms.craig_bampton import craig_bampton
+from recla.cla.residual import elastic_flexibility
 from recla.demos import beam
 from recla.demos.accuracy_cases import beam_cases, sclv_cases
 from recla.dynamics.modal import normal_modes
@@ -36,19 +35,6 @@ from recla.reanalysis.solve import (
 from recla.results.compare import compare
 
 N_MODES = 13  # 5 rigid + 8 elastic: the paper's Fig. 3 truncation
-
-
-def _component(stiffness: float, mass: float = 1.0):
-    fe = beam.component_fe(stiffness)
-    return craig_bampton(mass * fe.M, fe.K, fe.boundary, outputs=fe.outputs)
-
-
-@pytest.fixture(scope="module")
-def study():
-    main = beam.main_structure(beam.DT)
-    original = _component(1.0)
-    complete = run_cla(main, original, residual=True)
-    return main, original, complete
 
 
 def test_elastic_flexibility_is_the_modal_sum():
@@ -67,14 +53,8 @@ def test_elastic_flexibility_is_the_modal_sum():
 
 
 @pytest.mark.parametrize("n_modes", [7, N_MODES, 19])
-def test_vendor_residual_equals_the_dropped_modes(study, n_modes):
-    main, original, complete = study
-    system = couple(original, main)
-    modes = normal_modes(system.M, system.K, n_modes=n_modes)
-    rows_o = system.main_to_system[main.outputs]
-    vendor = residual_flexibility(system.M, system.K, modes, np.arange(system.n_c), rows_o)
-    summed = truncated(complete, n_modes, residual=True).residual
-    assert summed is not None
+def test_vendor_residual_equals_the_dropped_modes(residual_study, n_modes):
+    vendor, summed = vendor_and_summed_residual(residual_study, n_modes)
     for name in ("flexibility", "mass", "outputs"):
         a, b = getattr(vendor, name), getattr(summed, name)
         scale = np.abs(b if name == "mass" else summed.flexibility).max()
@@ -82,21 +62,21 @@ def test_vendor_residual_equals_the_dropped_modes(study, n_modes):
     assert la.eigvalsh(vendor.flexibility).min() > -1e-12 * la.norm(vendor.flexibility)
 
 
-def test_complete_package_has_zero_residual(study):
-    _, _, complete = study
+def test_complete_package_has_zero_residual(residual_study):
+    _, _, complete = residual_study
     assert complete.residual is not None
     assert np.abs(complete.residual.flexibility).max() == 0.0
 
 
-def _system_basis(study, changed, n_modes, kind):
+def _system_basis(residual_study, changed, n_modes, kind):
     """The method's Ritz frequencies from the whole changed system (:func:`_system_ritz`)."""
-    return _system_ritz(study, changed, n_modes, kind)[0]
+    return _system_ritz(residual_study, changed, n_modes, kind)[0]
 
 
-def _system_ritz(study, changed, n_modes, kind):
+def _system_ritz(residual_study, changed, n_modes, kind):
     """The method's basis in the whole system's coordinates, from the vendor's matrices: the
     changed system's Ritz frequencies on it and its Ritz modes (system DOFs)."""
-    main, original, _ = study
+    main, original, _ = residual_study
     system = couple(original, main)
     modes = normal_modes(system.M, system.K, n_modes=n_modes)
     n, n_i, n_c = system.K.shape[0], original.n_modes, original.n_c
@@ -127,53 +107,57 @@ def _system_ritz(study, changed, n_modes, kind):
 
 @pytest.mark.parametrize("method", ["residual-vectors", "enriched", "enriched-residual"])
 @pytest.mark.parametrize("n_modes", [7, 11])
-def test_method_is_the_galerkin_projection_of_the_whole_changed_system(study, method, n_modes):
+def test_method_is_the_galerkin_projection_of_the_whole_changed_system(residual_study, method,
+                                                                       n_modes):
     """The reduced frequencies are those of the whole changed system projected on the
     method's span, up to the modes solved quasi-statically (10 times above the component's
     highest mode: Ritz values of nearly massless residual directions)."""
-    _, _, complete = study
-    changed = _component(0.6, mass=1.4)
+    _, _, complete = residual_study
+    changed = beam_component(0.6, mass=1.4)
     package = truncated(complete, n_modes, residual=True)
     ours = reduce_changed_system(package, changed, method).frequency_hz
-    reference = _system_basis(study, changed, n_modes, method)
+    reference = _system_basis(residual_study, changed, n_modes, method)
     np.testing.assert_allclose(ours, reference[: ours.size], rtol=1e-7, atol=1e-6)
     assert np.all(reference[ours.size:] > 10 * changed.frequency_hz.max())
 
 
 @pytest.mark.parametrize("n_modes", [7, 11, N_MODES])
-def test_vendor_residual_force_equals_the_dropped_modes(study, n_modes):
+def test_vendor_residual_force_equals_the_dropped_modes(residual_study, n_modes):
     """``X^T F`` from the vendor's inertia-relief flexibility equals the sum of the dropped
-    modes' static displacements (:func:`recla.cla.residual.with_dropped_load`). (At 9 modes
-    an eigenvalue of ``G`` sits at the vendor's noise cut, 1e-9 of ``G_e``, which removes it
-    from the vendor's vectors alone: the forces then differ by 6e-5 of their peak.)"""
-    main, original, complete = study
+    modes' static displacements (:func:`recla.cla.residual.with_dropped_load`), and so does
+    ``X_2^T F`` the sum of their ``phi_c (phi^T F) / omega^4`` (:func:`with_dropped_load_2`).
+    (At 9 modes an eigenvalue of ``G`` sits at the vendor's noise cut, 1e-9 of ``G_e``, which
+    removes it from the vendor's vectors alone: the forces then differ by 6e-5 of their
+    peak.)"""
+    main, original, complete = residual_study
     vendor = run_cla(main, original, n_modes=n_modes, residual=True)
     summed = truncated(complete, n_modes, residual=True)
-    assert vendor.has_residual_forces and summed.has_residual_forces
+    assert vendor.has_second_residual_forces and summed.has_second_residual_forces
     for name, load in vendor.loads.items():
-        a, b = load.residual_force, summed.loads[name].residual_force
-        assert a is not None and b is not None
-        assert np.abs(b).max() > 0.0
-        assert np.abs(a - b).max() < 1e-8 * np.abs(b).max()
+        for field in ("residual_force", "residual_force_2"):  # X^T F and X_2^T F
+            a, b = getattr(load, field), getattr(summed.loads[name], field)
+            assert a is not None and b is not None
+            assert np.abs(b).max() > 0.0
+            assert np.abs(a - b).max() < 1e-8 * np.abs(b).max(), field
 
 
-def test_complete_package_has_zero_residual_force(study):
-    _, _, complete = study
+def test_complete_package_has_zero_residual_force(residual_study):
+    _, _, complete = residual_study
     for load in complete.loads.values():
         assert load.residual_force is not None and np.abs(load.residual_force).max() == 0.0
 
 
 @pytest.mark.parametrize("n_modes", [7, 9])
-def test_enriched_residual_forces_every_basis_vector_exactly(study, n_modes):
+def test_enriched_residual_forces_every_basis_vector_exactly(residual_study, n_modes):
     """Each Ritz mode of the changed system on the enriched-residual span gets the load's
     exact generalised force ``phi^T F``, the whole system's, from the package's modal and
     residual forces. Without the residual forces the residual vectors get none, and the
     Ritz modes' forces differ."""
-    main, _, complete = study
-    changed = _component(0.6, mass=1.4)
+    main, _, complete = residual_study
+    changed = beam_component(0.6, mass=1.4)
     package = truncated(complete, n_modes, residual=True)
     reduced = reduce_changed_system(package, changed, "enriched-residual")
-    frequency, Phi = _system_ritz(study, changed, n_modes, "enriched-residual")
+    frequency, Phi = _system_ritz(residual_study, changed, n_modes, "enriched-residual")
     system = couple(changed, main)
     (name, case), = main.loads.items()
     F = np.zeros((system.K.shape[0], case.time.size))
@@ -197,19 +181,19 @@ def test_enriched_residual_forces_every_basis_vector_exactly(study, n_modes):
     assert np.abs(norms(without) - norms(exact)).max() > 1e-3 * scale
 
 
-def test_residual_forces_go_with_the_residual_on_every_case(study):
-    _, _, complete = study
+def test_residual_forces_go_with_the_residual_on_every_case(residual_study):
+    _, _, complete = residual_study
     package = truncated(complete, 9, residual=True)
     with pytest.raises(InputError, match="needs /residual too") as caught:
         package.with_(residual=None)
     assert caught.value.dataset == "/loads/lateral/residual_force"
 
 
-def test_residual_guyan_is_eq34(study):
+def test_residual_guyan_is_eq34(residual_study):
     """Eq. 34 in flexibility form: with ``T = (I + G dK)^-1``, ``u_a = T phi_c Q`` and
     ``M = I + (T phi)^T dM (T phi)``, ``K = k_j + phi^T dK T phi``."""
-    _, original, complete = study
-    changed = _component(1.8, mass=1.2)
+    _, original, complete = residual_study
+    changed = beam_component(1.8, mass=1.2)
     package = truncated(complete, N_MODES, residual=True)
     assert package.residual is not None
     G, phi = package.residual.flexibility, package.phi_component
@@ -222,19 +206,19 @@ def test_residual_guyan_is_eq34(study):
     np.testing.assert_allclose(ours, reference, rtol=1e-8, atol=1e-8)
 
 
-def test_eq8_and_eq34_coincide_for_a_stiffness_change(study):
+def test_eq8_and_eq34_coincide_for_a_stiffness_change(residual_study):
     """With dM = 0 the residual coordinates of Eq. 8 are massless: Guyan is exact."""
-    _, _, complete = study
-    changed = _component(beam.STIFFNESS_CHANGE)
+    _, _, complete = residual_study
+    changed = beam_component(beam.STIFFNESS_CHANGE)
     package = truncated(complete, N_MODES, residual=True)
     eq8 = reanalyze(package, changed, method="residual")
     eq34 = reanalyze(package, changed, method="residual-guyan")
     assert max(r.max_dev for r in compare(eq8.responses, eq34.responses)) < 1e-9
 
 
-def test_residual_methods_improve_on_projection(study):
-    main, _, complete = study
-    changed = _component(beam.STIFFNESS_CHANGE)
+def test_residual_methods_improve_on_projection(residual_study):
+    main, _, complete = residual_study
+    changed = beam_component(beam.STIFFNESS_CHANGE)
     rerun = run_cla(main, changed)
     package = truncated(complete, N_MODES, residual=True)
 
@@ -248,26 +232,26 @@ def test_residual_methods_improve_on_projection(study):
     assert enr < rv
 
 
-def test_residual_methods_need_the_residual(study):
-    _, _, complete = study
+def test_residual_methods_need_the_residual(residual_study):
+    _, _, complete = residual_study
     package = truncated(complete, N_MODES)
     with pytest.raises(InputError, match="residual flexibility") as caught:
-        reanalyze(package, _component(2.0), method="residual")
+        reanalyze(package, beam_component(2.0), method="residual")
     assert (caught.value.model, caught.value.dataset) == ("package", "/residual")
 
 
 def test_truncating_a_package_without_residual_cannot_invent_one():
     main = beam.main_structure(beam.DT)
-    package = run_cla(main, _component(1.0), n_modes=N_MODES)
+    package = run_cla(main, beam_component(1.0), n_modes=N_MODES)
     with pytest.raises(InputError, match="residual"):
         truncated(package, 7, residual=True)
 
 
-def test_eq8_warns_when_a_mass_reduction_makes_its_mass_indefinite(study):
+def test_eq8_warns_when_a_mass_reduction_makes_its_mass_indefinite(residual_study):
     """Eq. 8 gives the residual coordinates only dM; halving the mass makes it negative there.
     The residual vectors keep their own inertia, so their reduced mass stays definite."""
-    _, _, complete = study
-    lighter = _component(1.0, mass=0.5)
+    _, _, complete = residual_study
+    lighter = beam_component(1.0, mass=0.5)
     package = truncated(complete, 7, residual=True)
     with pytest.warns(IndefiniteMassWarning, match="residual: the reduced mass has"):
         reduce_changed_system(package, lighter, "residual")

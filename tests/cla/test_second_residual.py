@@ -1,7 +1,7 @@
 """The second block of residual vectors, ``X_2 = G_e M X``, against independent computations.
 
-* the vendor's block (one more inertia-relief solve) equals the sums over the dropped modes,
-  and its loads' forces ``X_2^T F`` too;
+* the vendor's block (one more inertia-relief solve) equals the sums over the dropped modes
+  (its loads' forces ``X_2^T F`` are checked with the first block's in test_residual.py);
 * its moment identities hold (``X_2[c]`` is the residual mass);
 * ``enriched-residual-2`` is the Galerkin projection of the *whole* changed system on the
   modes, the enrichment and both blocks, and gives every Ritz mode its exact force;
@@ -16,17 +16,15 @@ import h5py
 import numpy as np
 import pytest
 import scipy.linalg as la
+from conftest import beam_component, vendor_and_summed_residual
 
 from recla.cla.coupling import couple, loaded_rows
 from recla.cla.package import run_cla, truncated, without_residual_forces
 from recla.cla.residual import (
     elastic_flexibility,
-    residual_flexibility,
     residual_vectors,
     second_residual_vectors,
 )
-from recla.cms.craig_bampton import craig_bampton
-from recla.demos import beam
 from recla.dynamics.modal import normal_modes
 from recla.errors import InputError
 from recla.io.results import read_package, write_package
@@ -35,27 +33,10 @@ from recla.reanalysis.solve import independent_directions, reanalyze, reduce_cha
 from recla.reanalysis.trust import assess
 
 
-def _component(stiffness: float, mass: float = 1.0):
-    fe = beam.component_fe(stiffness)
-    return craig_bampton(mass * fe.M, fe.K, fe.boundary, outputs=fe.outputs)
-
-
-@pytest.fixture(scope="module")
-def study():
-    main = beam.main_structure(beam.DT)
-    original = _component(1.0)
-    return main, original, run_cla(main, original, residual=True)
-
-
 @pytest.mark.parametrize("n_modes", [7, 11, 15])
-def test_vendor_second_block_equals_the_dropped_modes(study, n_modes):
-    main, original, complete = study
-    system = couple(original, main)
-    modes = normal_modes(system.M, system.K, n_modes=n_modes)
-    rows_o = system.main_to_system[main.outputs]
-    vendor = residual_flexibility(system.M, system.K, modes, np.arange(system.n_c), rows_o)
-    summed = truncated(complete, n_modes, residual=True).residual
-    assert vendor.second is not None and summed is not None and summed.second is not None
+def test_vendor_second_block_equals_the_dropped_modes(residual_study, n_modes):
+    vendor, summed = vendor_and_summed_residual(residual_study, n_modes)
+    assert vendor.second is not None and summed.second is not None
     for name in ("coupling", "mass", "outputs"):
         a, b = getattr(vendor.second, name), getattr(summed.second, name)
         assert np.abs(b).max() > 0.0, name
@@ -65,9 +46,9 @@ def test_vendor_second_block_equals_the_dropped_modes(study, n_modes):
             getattr(vendor.second, name)).max()
 
 
-def test_the_second_block_at_the_component_is_the_residual_mass(study):
+def test_the_second_block_at_the_component_is_the_residual_mass(residual_study):
     """``X_2[c] = phi_d,c Omega_d^-4 phi_d,c^T = X^T M X``, and ``X^T K X_2`` is it too."""
-    main, original, _ = study
+    main, original, _ = residual_study
     system = couple(original, main)
     modes = normal_modes(system.M, system.K, n_modes=9)
     X, _ = residual_vectors(system.M, system.K, modes, np.arange(system.n_c))
@@ -80,22 +61,10 @@ def test_the_second_block_at_the_component_is_the_residual_mass(study):
     assert np.abs(modes.Phi.T @ system.M @ X_2).max() < 1e-8 * np.abs(X_2).max()
 
 
-@pytest.mark.parametrize("n_modes", [7, 9, 13])
-def test_vendor_second_residual_force_equals_the_dropped_modes(study, n_modes):
-    main, original, complete = study
-    vendor = run_cla(main, original, n_modes=n_modes, residual=True)
-    summed = truncated(complete, n_modes, residual=True)
-    assert vendor.has_second_residual_forces and summed.has_second_residual_forces
-    for name, load in vendor.loads.items():
-        a, b = load.residual_force_2, summed.loads[name].residual_force_2
-        assert a is not None and b is not None and np.abs(b).max() > 0.0
-        assert np.abs(a - b).max() < 1e-8 * np.abs(b).max()
-
-
-def _system_ritz(study, changed, n_modes):
+def _system_ritz(residual_study, changed, n_modes):
     """The changed system's Ritz frequencies and modes (system DOFs) on the whole-system
     basis ``[Phi, X, X_2, E]``, from the vendor's matrices."""
-    main, original, _ = study
+    main, original, _ = residual_study
     system = couple(original, main)
     modes = normal_modes(system.M, system.K, n_modes=n_modes)
     n, n_i, n_c = system.K.shape[0], original.n_modes, original.n_c
@@ -115,7 +84,8 @@ def _system_ritz(study, changed, n_modes):
 
 
 @pytest.mark.parametrize("n_modes", [7, 9])
-def test_second_order_basis_is_the_whole_systems_projection_with_exact_forces(study, n_modes):
+def test_second_order_basis_is_the_whole_systems_projection_with_exact_forces(residual_study,
+                                                                             n_modes):
     """Frequencies to 1e-5 of the whole changed system projected on ``[Phi, X, X_2, E]``,
     and each Ritz cluster's generalised force to 1e-5 of the peak (the beam bends alike in
     two planes, so clusters are compared by the norm of their forces).
@@ -125,11 +95,11 @@ def test_second_order_basis_is_the_whole_systems_projection_with_exact_forces(st
     formed from the moments. At 5 + 2 modes a pair at 133.5 Hz splits by 1.3e-6 of itself
     (the whole-system projection gives the changed system's own pair), at 5 + 4 by 1e-8;
     the forces differ by 1.2e-6 of their peak at 5 + 2 (the first block's alone by 1e-7)."""
-    main, _, complete = study
-    changed = _component(0.6, mass=1.4)
+    main, _, complete = residual_study
+    changed = beam_component(0.6, mass=1.4)
     package = truncated(complete, n_modes, residual=True)
     reduced = reduce_changed_system(package, changed, "enriched-residual-2")
-    frequency, Phi = _system_ritz(study, changed, n_modes)
+    frequency, Phi = _system_ritz(residual_study, changed, n_modes)
     n_r = reduced.modes.frequency_hz.size
     np.testing.assert_allclose(reduced.modes.frequency_hz, frequency[:n_r], rtol=1e-5)
     system = couple(changed, main)
@@ -147,11 +117,11 @@ def test_second_order_basis_is_the_whole_systems_projection_with_exact_forces(st
                                atol=1e-5 * np.abs(exact).max())
 
 
-def test_the_second_block_sharpens_the_answer_on_the_beam(study):
+def test_the_second_block_sharpens_the_answer_on_the_beam(residual_study):
     """At 5 + 2 modes the first block leaves the beam's tip response visibly off the re-run;
     with the second it comes within 1e-4 of its peak (docs/accuracy.md)."""
-    main, _, complete = study
-    changed = _component(0.6, mass=1.4)
+    main, _, complete = residual_study
+    changed = beam_component(0.6, mass=1.4)
     package = truncated(complete, 7, residual=True)
     reference = run_cla(main, changed)
     errors = {}
@@ -164,9 +134,9 @@ def test_the_second_block_sharpens_the_answer_on_the_beam(study):
     assert errors["enriched-residual-2"] < 1e-4 < errors["enriched-residual"]
 
 
-def test_auto_runs_the_second_block_and_the_companion_stays_first_order(study):
-    _, _, complete = study
-    changed = _component(0.6, mass=1.4)
+def test_auto_runs_the_second_block_and_the_companion_stays_first_order(residual_study):
+    _, _, complete = residual_study
+    changed = beam_component(0.6, mass=1.4)
     package = truncated(complete, 9, residual=True)
     assert chosen_method(package) == "enriched-residual-2"
     assert first_order_method(package) == "enriched-residual"
@@ -193,8 +163,9 @@ def test_auto_runs_the_second_block_and_the_companion_stays_first_order(study):
     assert not reanalyze(unforced, changed, method="enriched-residual-2").residual_forced
 
 
-def test_the_file_keeps_the_second_block_and_refuses_its_forces_without_it(tmp_path, study):
-    _, _, complete = study
+def test_the_file_keeps_the_second_block_and_refuses_its_forces_without_it(tmp_path,
+                                                                           residual_study):
+    _, _, complete = residual_study
     package = truncated(complete, 9, residual=True)
     path = tmp_path / "cla.h5"
     write_package(path, package)
@@ -218,8 +189,8 @@ def test_the_file_keeps_the_second_block_and_refuses_its_forces_without_it(tmp_p
     assert chosen_method(older) == "enriched-residual"
 
 
-def test_an_asymmetric_second_block_is_refused_naming_it(tmp_path, study):
-    _, _, complete = study
+def test_an_asymmetric_second_block_is_refused_naming_it(tmp_path, residual_study):
+    _, _, complete = residual_study
     path = tmp_path / "cla.h5"
     write_package(path, truncated(complete, 9, residual=True))
     with h5py.File(path, "a") as f:
