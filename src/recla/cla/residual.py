@@ -115,7 +115,7 @@ class ResidualFlexibility(Value):
 
 @dataclass(frozen=True, eq=False, kw_only=True)
 class SecondResidual(Value):
-    """The second block of residual vectors, ``X_2 = G M X`` (n, n_c): the dropped modes'
+    """The second block of residual vectors, ``X_2 = G_e M X`` (n, n_c): the dropped modes'
     inertia, as ``X`` is their flexibility.
 
     Attributes
@@ -389,8 +389,8 @@ def with_dropped_modes(
     adds ``phi_c phi_c^T / omega^6``, ``phi_c phi_c^T / omega^8`` and
     ``phi_o phi_c^T / omega^4`` to it, and a static mode nothing. Starting from a complete
     package (zero residual) this is the vendor's result computed the long way: the tests use
-    it to check :func:`residual_flexibility`, and the
-    demonstrations use it to truncate one complete package many times.
+    it to check :func:`residual_flexibility`, and the demonstrations use it to truncate one
+    complete package many times.
     """
     if np.any(omega == 0.0):
         raise InputError("the truncation drops a rigid-body mode", parameter="n_modes")

@@ -33,6 +33,15 @@ the true error on the accuracy case set is in docs/accuracy.md.
 
 Notes
 -----
+**The companion** is first-order even where ``auto`` runs ``enriched-residual-2``, the basis
+with the residual vectors' second block. Its estimate is then its spread from
+``enriched-residual`` plus ``enriched-residual``'s own terms, which by the triangle inequality
+bounds its error wherever the companion's estimate bounds the companion's. As its own
+companion the second-order basis hides what it lacks: cut to ``n_j'`` it carries the dropped
+modes' inertia as well, the two answers agree better than either agrees with the re-run, and
+on the SC-LV case set 38 of 480 estimates fell below their true error, against none
+(docs/accuracy.md, "The second block of residual vectors").
+
 The octave tail assumes that the dropped modes add to the companion's answer what modes like
 the top octave would add to a truncated CLA. With residual flexibility the companion already
 holds their static share, and the truncation term shows how much of a band that leaves: cut
