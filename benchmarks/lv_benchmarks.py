@@ -9,7 +9,11 @@ builds the shell LV of ``recla demo lv`` with the SC-LV spacecraft, then, in thi
 2. the re-run CLA of the changed spacecraft with as many modes, against the conversion
    reanalysis from the original package (best of 3): the ratio, target >= 1000x. The last
    column is the reanalysis' max_dev against the re-run on the spacecraft's accelerations: the
-   truncation error of the method, not an agreement check.
+   truncation error of the method, not an agreement check;
+3. with ``--residual``, the vendor's two blocks of residual vectors from one factorisation of
+   the supported stiffness (``residual_flexibility``) against one factorisation per block,
+   as before 2026-12-25 (best of 3; the agreement is the second block's largest difference
+   over its largest entry).
 
 It prints the machine's load before each row: the machine is shared, and timings move with it.
 """
@@ -25,8 +29,10 @@ import numpy as np
 
 from recla.cla.coupling import couple
 from recla.cla.package import run_cla
+from recla.cla.residual import residual_flexibility, residual_vectors, second_residual_vectors
 from recla.demos import lv_model, sclv
 from recla.dynamics.eigencost import estimate
+from recla.dynamics.modal import normal_modes
 from recla.reanalysis.solve import reanalyze
 from recla.results.compare import max_dev
 
@@ -44,6 +50,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dof", type=int, default=100_000)
     parser.add_argument("--modes", type=int, default=100)
+    parser.add_argument("--residual", action="store_true",
+                        help="also time the vendor's residual vectors, one factorisation "
+                             "against one per block")
     args = parser.parse_args()
     print(f"# {load()}: building the LV and the spacecraft", flush=True)
     start = time.perf_counter()
@@ -78,6 +87,38 @@ def main() -> None:
           f"| {t_re:.3g} | re-run CLA (run_cla, {args.modes} modes) | {t_rerun:.3g} "
           f"| {t_rerun / t_re:.0f}x | {np.max(errors):.1e} |", flush=True)
     print(f"# {load()}", flush=True)
+    if args.residual:
+        residual_row(system, normal_modes(system.M, system.K, n_modes=args.modes),
+                     main_.n_dofs, args.modes)
+        print(f"# {load()}", flush=True)
+
+
+def residual_row(system, modes, n_lv: int, n_modes: int) -> None:  # type: ignore[no-untyped-def]
+    """The vendor's two blocks, one factorisation against one per block (best of 3)."""
+    rows_c, rows_o = np.arange(system.n_c), np.arange(0)
+
+    def best(run):  # type: ignore[no-untyped-def]
+        times, out = [], None
+        for _ in range(3):
+            start = time.perf_counter()
+            out = run()
+            times.append(time.perf_counter() - start)
+        return min(times), out
+
+    def per_block():  # type: ignore[no-untyped-def]
+        X, _ = residual_vectors(system.M, system.K, modes, rows_c)
+        return second_residual_vectors(system.M, system.K, modes, X)
+
+    t_shared, shared = best(lambda: residual_flexibility(system.M, system.K, modes, rows_c,
+                                                         rows_o))
+    t_each, X_2 = best(per_block)
+    m_3 = shared.second.coupling
+    X, _ = residual_vectors(system.M, system.K, modes, rows_c)
+    again = X.T @ (system.M @ X_2)
+    err = np.abs((again + again.T) / 2 - m_3).max() / np.abs(m_3).max()
+    print(f"| residual vectors, both blocks, shell LV of {n_lv} DOFs, {n_modes} modes "
+          f"| {t_shared:.3g} | one factorisation per block | {t_each:.3g} "
+          f"| {t_each / t_shared:.2f}x | {err:.1e} |", flush=True)
 
 
 if __name__ == "__main__":

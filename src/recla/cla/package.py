@@ -29,6 +29,7 @@ from recla.cla.coupling import MainStructure, couple, loaded_rows, time_step
 from recla.cla.residual import (
     ResidualFlexibility,
     flexibility_of,
+    residual_solver,
     residual_vectors,
     second_residual_vectors,
     with_dropped_load,
@@ -284,9 +285,10 @@ def run_cla(
     zeta = np.full(modes.omega.size, main.zeta)
     n_c = system.n_c
     out_rows = system.main_to_system[main.outputs]
-    X, G = (residual_vectors(system.M, system.K, modes, np.arange(n_c)) if residual
+    solve = residual_solver(system.M, system.K, modes) if residual else None
+    X, G = (residual_vectors(system.M, system.K, modes, np.arange(n_c), solve) if residual
             else (None, None))
-    X_2 = None if X is None else second_residual_vectors(system.M, system.K, modes, X)
+    X_2 = None if X is None else second_residual_vectors(system.M, system.K, modes, X, solve)
     phi_c, phi_o = modes.Phi[:n_c], modes.Phi[out_rows]
     psi_c, psi_o = modes.Psi[:n_c], modes.Psi[out_rows]
     loads: dict[str, ModalLoad] = {}

@@ -187,10 +187,21 @@ def _unit_columns(n: int, rows: NDArray[np.int64]) -> NDArray[np.float64]:
     return E
 
 
+Solve = Callable[[NDArray[np.float64]], NDArray[np.float64]]
+"""``F -> G_e F`` (n, m) for load columns ``F`` (n, m): :func:`elastic_solver`."""
+
+
 def elastic_response(
     M: Matrix, K: Matrix, Phi_r: NDArray[np.float64], F: NDArray[np.float64]
 ) -> NDArray[np.float64]:
-    """The inertia-relief elastic response ``G_e F`` to the loads ``F`` (n, m).
+    """The inertia-relief elastic response ``G_e F`` to the loads ``F`` (n, m):
+    :func:`elastic_solver` applied once."""
+    return elastic_solver(M, K, Phi_r)(F)
+
+
+def elastic_solver(M: Matrix, K: Matrix, Phi_r: NDArray[np.float64]) -> Solve:
+    """The inertia-relief elastic flexibility ``G_e`` as a function of the loads, factored
+    once: one sparse LU of the supported stiffness serves every later solve.
 
     Parameters
     ----------
@@ -198,13 +209,12 @@ def elastic_response(
         The system's mass and stiffness.
     Phi_r : ndarray, shape (n, n_r)
         Its mass-normalised rigid-body modes (``n_r`` may be 0).
-    F : ndarray, shape (n, m)
-        Load columns.
 
     Returns
     -------
-    ndarray, shape (n, m)
-        ``A G_s A^T F`` (module notes), mass-orthogonal to the rigid-body modes.
+    callable
+        ``F -> A G_s A^T F`` (n, m) for load columns ``F`` (n, m) (module notes), each
+        answer mass-orthogonal to the rigid-body modes.
 
     Notes
     -----
@@ -218,7 +228,6 @@ def elastic_response(
     supported solve takes by the Woodbury identity (one sparse LU of ``K_ff`` as before).
     """
     n = K.shape[0]
-    Y = F - M @ (Phi_r @ (Phi_r.T @ F))
     fixed = support_dofs(Phi_r) if Phi_r.shape[1] else np.zeros(0, dtype=np.int64)
     free = np.setdiff1d(np.arange(n), fixed)
     K_ff = sp.csc_array(sp.csr_array(K)[free][:, free])
@@ -229,35 +238,47 @@ def elastic_response(
             "is singular beyond its rigid-body modes (a mechanism?)", model="system",
             dataset="/K",
         ) from None
-    X = np.zeros((n, F.shape[1]))
-    X[free] = _deflated_solve(solve, K, M, Phi_r, free, Y[free])
-    return X - Phi_r @ (Phi_r.T @ (M @ X))
+    deflated = _deflated_solver(solve, K, M, Phi_r, free)
+
+    def apply(F: NDArray[np.float64]) -> NDArray[np.float64]:
+        Y = F - M @ (Phi_r @ (Phi_r.T @ F))
+        X = np.zeros((n, F.shape[1]))
+        X[free] = deflated(Y[free])
+        return np.asarray(X - Phi_r @ (Phi_r.T @ (M @ X)))
+
+    return apply
 
 
-def _deflated_solve(
-    solve: Callable[[NDArray[np.float64]], NDArray[np.float64]],
-    K: Matrix,
-    M: Matrix,
-    Phi_r: NDArray[np.float64],
-    free: NDArray[np.int64],
-    B: NDArray[np.float64],
-) -> NDArray[np.float64]:
-    """``(K~_ff)^-1 B`` by Woodbury from ``K_ff``'s factor (see :func:`elastic_flexibility`)."""
-    X = np.asarray(solve(B))
+def _deflated_solver(solve: Solve, K: Matrix, M: Matrix, Phi_r: NDArray[np.float64],
+                     free: NDArray[np.int64]) -> Solve:
+    """``B -> (K~_ff)^-1 B`` by Woodbury from ``K_ff``'s factor ``solve`` (see
+    :func:`elastic_solver`), its rank-``2 n_r`` correction formed once."""
     n_r = Phi_r.shape[1]
     if n_r == 0:
-        return X
+        return lambda B: np.asarray(solve(B))
     K_r, M_r = np.asarray(K @ Phi_r), np.asarray(M @ Phi_r)
     W = np.hstack([K_r, M_r])[free]
     lam_r = Phi_r.T @ K_r
     C_inv = np.block([[-(lam_r + lam_r.T) / 2, -np.eye(n_r)], [-np.eye(n_r), np.zeros((n_r, n_r))]])
     Z = np.asarray(solve(W))
-    S = C_inv + W.T @ Z
-    return X - Z @ la.solve(S, W.T @ X)
+    S = la.lu_factor(C_inv + W.T @ Z)
+
+    def apply(B: NDArray[np.float64]) -> NDArray[np.float64]:
+        X = np.asarray(solve(B))
+        return X - Z @ la.lu_solve(S, W.T @ X)
+
+    return apply
+
+
+def residual_solver(M: Matrix, K: Matrix, modes: Modes) -> Solve:
+    """:func:`elastic_solver` for the system whose retained ``modes`` include its rigid-body
+    modes: what :func:`residual_vectors` and :func:`second_residual_vectors` share."""
+    return elastic_solver(M, K, modes.Phi[:, modes.omega == 0.0])
 
 
 def residual_vectors(
-    M: Matrix, K: Matrix, modes: Modes, component_rows: NDArray[np.int64]
+    M: Matrix, K: Matrix, modes: Modes, component_rows: NDArray[np.int64],
+    solve: Solve | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The residual vectors ``X`` (n, n_c) of the retained ``modes`` of the system ``(M, K)``,
     and ``G = X[c]``.
@@ -270,6 +291,8 @@ def residual_vectors(
         The retained modes, every rigid-body mode included (and static modes, if retained).
     component_rows : ndarray of int, shape (n_c,)
         Rows of the component's coordinates c in ``x``.
+    solve : callable, optional
+        The system's :func:`residual_solver`, if already factored.
 
     Returns
     -------
@@ -284,7 +307,8 @@ def residual_vectors(
     Phi_r, Phi_j = modes.Phi[:, rigid], modes.Phi[:, ~rigid]
     E = _unit_columns(K.shape[0], component_rows)
     # P G_e P^T E with P = I - Phi_j Phi_j^T M (module notes, "Without the cancellation")
-    X = elastic_response(M, K, Phi_r, E - M @ (Phi_j @ Phi_j[component_rows].T))
+    solve = solve or elastic_solver(M, K, Phi_r)
+    X = solve(E - M @ (Phi_j @ Phi_j[component_rows].T))
     X = X - Phi_j @ (Phi_j.T @ (M @ X)) - modes.Psi @ modes.Psi[component_rows].T
     if not np.all(np.isfinite(X)):
         raise NumericalError("gives a non-finite flexibility", model="system", dataset="/K")
@@ -302,10 +326,11 @@ def residual_vectors(
 
 
 def second_residual_vectors(
-    M: Matrix, K: Matrix, modes: Modes, X: NDArray[np.float64]
+    M: Matrix, K: Matrix, modes: Modes, X: NDArray[np.float64], solve: Solve | None = None
 ) -> NDArray[np.float64]:
     """The second block of residual vectors, ``X_2 = G_e M X`` (n, n_c), of the
-    :func:`residual_vectors` ``X`` of the retained ``modes`` (:class:`SecondResidual`).
+    :func:`residual_vectors` ``X`` of the retained ``modes`` (:class:`SecondResidual`);
+    ``solve`` is the system's :func:`residual_solver`, if already factored.
 
     Notes
     -----
@@ -317,7 +342,8 @@ def second_residual_vectors(
     rigid = modes.omega == 0.0
     Phi_r, Phi_j = modes.Phi[:, rigid], modes.Phi[:, ~rigid]
     F = M @ X
-    X_2 = elastic_response(M, K, Phi_r, F - M @ (Phi_j @ (Phi_j.T @ F)))
+    solve = solve or elastic_solver(M, K, Phi_r)
+    X_2 = solve(F - M @ (Phi_j @ (Phi_j.T @ F)))
     X_2 = X_2 - Phi_j @ (Phi_j.T @ (M @ X_2)) - modes.Psi @ (modes.Psi.T @ F)
     if not np.all(np.isfinite(X_2)):
         raise NumericalError("gives non-finite residual vectors", model="system", dataset="/K")
@@ -334,8 +360,9 @@ def residual_flexibility(
     """The residual vectors of the retained ``modes`` of the system ``(M, K)`` at the
     component and the outputs, both blocks: :func:`flexibility_of` the
     :func:`residual_vectors` and :func:`second_residual_vectors`."""
-    X, G = residual_vectors(M, K, modes, component_rows)
-    return flexibility_of(X, G, M, output_rows, second_residual_vectors(M, K, modes, X))
+    solve = residual_solver(M, K, modes)
+    X, G = residual_vectors(M, K, modes, component_rows, solve)
+    return flexibility_of(X, G, M, output_rows, second_residual_vectors(M, K, modes, X, solve))
 
 
 def flexibility_of(
