@@ -47,13 +47,15 @@ VARIANTS = ("library", "one-block", "companion")
 FIRST, SECOND = "enriched-residual", "enriched-residual-2"
 
 
-def one_block(N: Any, blocks: Sequence[Any], floor: float = 0.0,
+def one_block(N: Any, blocks: Sequence[Any], floor: float | Sequence[float] = 0.0,
               rtol: Sequence[float] | None = None) -> tuple[Any, list[int]]:
     """:func:`orthogonal_blocks` with the two residual blocks of the second-order basis (its
-    last two of four) merged into one."""
+    last two of four) merged into one, which takes the larger of their least noises."""
     if len(blocks) < 4:
         return orthogonal_blocks(N, blocks, floor, rtol)
     merged = [*blocks[:2], np.concatenate(blocks[2:])]
+    if not isinstance(floor, (int, float)):
+        floor = [floor[0], max(floor[1:])]
     T, kept = orthogonal_blocks(N, merged, floor, None if rtol is None else list(rtol)[:2])
     return T, [*kept, 0]
 

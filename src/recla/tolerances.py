@@ -266,6 +266,22 @@ changes nothing from 10 to 1e5 on packages at eight digits and in float32 (at 1e
 real-model rows come above half the floor), and nothing at all on exact packages, whose
 enrichment blocks show no rounding (docs/accuracy.md, "Rounding a block hands on")."""
 
+ROUNDOFF_NOISE_FACTOR = 100.0
+"""The residual vectors' second block takes this multiple of the unit roundoff ``u`` of the
+moments it is built from as its least noise
+(:func:`recla.reanalysis.orthogonal.orthogonal_blocks`' ``floor``), so it keeps a direction
+only above ``ENRICH_NOISE_FACTOR * ROUNDOFF_NOISE_FACTOR * u``: a kept direction of
+Jacobi-scaled norm ``mu``, scaled by ``1 / sqrt(mu)``, carries the data's rounding into the
+reduced matrices as ``u / mu``, here at most ``1e-4``, the bound the carried-noise rule puts on
+what a block hands on (:data:`CARRIED_NOISE_FACTOR`). Its rounding need not show as a negative
+eigenvalue: on the paper's beam at eight digits and 5 + 4 modes, where the first block keeps
+none of its 17 vectors, the second's Gram matrix reads no lower than ``-2.2e-8``, and it kept
+two directions at ``5.7e-5`` and ``5.8e-5``, about 1100 times ``u`` (``5e-8``), besides its
+six at ``2.3e-3`` to ``0.99``. Cut at ``1e4 u`` (``5e-4``), the case set at eight digits has the
+beam's ``auto`` above the floor in 8 of 24 rows, against 14 (``enriched-residual`` 11), and
+nothing else moves at eight digits, in float32 or on exact packages, whose ``u`` is
+float64's (docs/accuracy.md, "The second block's own rounding")."""
+
 QUASI_STATIC_FACTOR = 10.0
 """Modes of a reduced changed system above this multiple of the highest frequency the data
 describe (the changed component's highest fixed-interface mode, the package's highest mode)

@@ -48,6 +48,19 @@ def test_a_direction_below_the_data_noise_is_dropped():
     assert orthogonal_blocks(noisy, blocks)[1] == [4, 3, 0]
 
 
+def test_a_least_noise_given_for_one_block_cuts_that_block_alone():
+    """Rounding need not show as a negative eigenvalue: a block's least noise (``floor``)
+    drops its direction of squared norm 1e-8 where the floor says the data resolve only
+    directions above 100 times 1e-9, and a floor given to the other block drops nothing."""
+    V, unused = _raw(np.random.default_rng(2))
+    V[:, 9] = V[:, 7] + 1e-4 * unused
+    N = V.T @ V
+    blocks = [np.arange(4), np.arange(4, 8), np.arange(8, 10)]
+    assert orthogonal_blocks(N, blocks, floor=[0.0, 1e-9])[1] == [4, 3, 0]
+    assert orthogonal_blocks(N, blocks, floor=[1e-9, 0.0])[1] == [4, 3, 1]
+    assert orthogonal_blocks(N, blocks, floor=[0.0, 1e-12])[1] == [4, 3, 1]
+
+
 def test_quasi_static_modes_respond_to_their_force():
     """A 1 kHz mode moved to the static modes follows F / omega^2; a 1 Hz one stays."""
     omega = 2 * np.pi * np.array([1.0, 1000.0])

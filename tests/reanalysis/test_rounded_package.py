@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from recla.cla.package import run_cla, truncated
-from recla.demos.accuracy_cases import sclv_cases
+from recla.demos.accuracy_cases import beam_cases, sclv_cases
 from recla.dynamics.rigid import unit_roundoff
 from recla.errors import NumericalError
 from recla.reanalysis.methods import package_basis
@@ -71,3 +71,28 @@ def test_a_basis_with_no_positive_mass_is_refused_naming_the_method(sclv_45):
         reduce_changed_system(exact, changed, "residual-vectors", basis=broken)
     assert str(caught.value).startswith("method: 'residual-vectors' gives a reduced changed "
                                         "system with no positive mass")
+
+
+def test_the_second_block_keeps_only_what_stands_above_its_datas_rounding():
+    """The paper's beam at 5 + 4 modes, its package at eight digits: the first block of
+    residual vectors keeps none of its 17 vectors, and the second's Gram matrix holds two
+    directions at 1100 times the data's unit roundoff, with no negative eigenvalue below
+    -2.2e-8 to show it. Cut at its
+    data's unit roundoff (``ROUNDOFF_NOISE_FACTOR``), the second-order basis errs less than the
+    first-order one in the recovered displacements and accelerations; keeping them, it erred
+    0.87 and 1.01 of their peaks against 0.034 and 0.74 (docs/accuracy.md, "The second
+    block's own rounding")."""
+    cases = beam_cases(n_modes=(9,))
+    full = run_cla(cases.main, cases.original, residual=True)
+    changed = cases.changes["paper"]
+    rerun = run_cla(cases.main, changed)
+    package = rounded_package(truncated(full, 9, residual=True), 8)
+    error = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for method in ("enriched-residual", "enriched-residual-2"):
+            result = reanalyze(package, changed, method=method)
+            error[method] = {r.group: r.max_dev
+                             for r in compare(result.responses, rerun.responses)}
+    for group in ("recovery/dtm", "recovery/atm"):
+        assert error["enriched-residual-2"][group] < error["enriched-residual"][group], group

@@ -54,6 +54,7 @@ from recla.reanalysis.residual_block import residual_block, uses_second_block
 from recla.tolerances import (
     ENRICH_BEFORE_RESIDUAL_RTOL,
     ENRICH_RTOL,
+    ROUNDOFF_NOISE_FACTOR,
     SEMIDEFINITE_RTOL,
 )
 from recla.values import Value
@@ -255,7 +256,9 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool,
     Lanczos process takes each Krylov block: orthogonalised with ``X`` in one block instead, its
     directions nearly parallel to ``X`` were resolved worse, and on the real model at 6 + 51
     modes 14 more rows of the case set came above the floor, 28 more above half of it
-    (docs/accuracy.md, "The second block of residual vectors").
+    (docs/accuracy.md, "The second block of residual vectors"). Its rounding need not show in
+    its own Gram matrix, so it also takes its moments' unit roundoff as a least noise
+    (:data:`~recla.tolerances.ROUNDOFF_NOISE_FACTOR`).
 
     Forces: a load on the main structure does nothing to ``E`` (``E^T F = 0``), so the
     orthogonalised ``E`` get the exact generalised force ``-a^T f_j``. The orthogonalised
@@ -307,7 +310,10 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool,
     forced = residual and package.has_residual_forces
     rtol = ((ENRICH_BEFORE_RESIDUAL_RTOL,) + (ENRICH_RTOL,) * len(sizes[2:]) if forced
             else (ENRICH_RTOL,) * len(sizes[1:]))
-    T, kept = orthogonal_blocks((N + N.T) / 2, blocks, rtol=rtol)
+    floor = [0.0] * (len(sizes) - 1)
+    if residual and block.orders == 2:  # the second block's rounding need not show in it
+        floor[-1] = ROUNDOFF_NOISE_FACTOR * block.roundoff
+    T, kept = orthogonal_blocks((N + N.T) / 2, blocks, floor=floor, rtol=rtol)
     force = T[:n_p].T.copy()
     residual_force = residual_force_2 = None
     if forced and sum(kept[2:]) > 0:

@@ -28,8 +28,8 @@ from recla.tolerances import CARRIED_NOISE_FACTOR, ENRICH_NOISE_FACTOR, ENRICH_R
 
 
 def orthogonal_blocks(
-    N: NDArray[np.float64], blocks: Sequence[NDArray[np.int64]], floor: float = 0.0,
-    rtol: Sequence[float] | None = None,
+    N: NDArray[np.float64], blocks: Sequence[NDArray[np.int64]],
+    floor: float | Sequence[float] = 0.0, rtol: Sequence[float] | None = None,
 ) -> tuple[NDArray[np.float64], list[int]]:
     """An ``N``-orthogonal basis of the raw columns, block by block.
 
@@ -41,10 +41,12 @@ def orthogonal_blocks(
     blocks : sequence of int arrays
         Raw column indices of each block, in order. The first block must be ``N``-orthogonal
         already (diagonal ``N``); it is kept whole.
-    floor : float
-        A least noise for every block (see Notes); 0, the methods' choice, lets each block
-        judge by its own Gram matrix (docs/accuracy.md, "A fragile block", has what a floor
-        from the whole ``N`` did).
+    floor : float or sequence of float
+        A least noise for every block, or one per block after the first (see Notes); 0 lets
+        each block judge by its own Gram matrix (docs/accuracy.md, "A fragile block", has
+        what a floor from the whole ``N`` did). The methods give one only to the residual
+        vectors' second block, from the unit roundoff of its data
+        (:data:`~recla.tolerances.ROUNDOFF_NOISE_FACTOR`).
     rtol : sequence of float, optional
         The least energy norm of a direction, per block after the first; by default
         :data:`~recla.tolerances.ENRICH_RTOL` for every one.
@@ -74,9 +76,12 @@ def orthogonal_blocks(
     gram = N[np.ix_(first, first)]
     sizes = [first.size]
     rtols = [ENRICH_RTOL] * (len(blocks) - 1) if rtol is None else list(rtol)
+    floors = ([float(floor)] * (len(blocks) - 1) if isinstance(floor, (int, float))
+              else [float(f) for f in floor])
     last = len(blocks) - 1
-    for b, (block, least) in enumerate(zip(blocks[1:], rtols, strict=True), start=1):
-        columns, _ = orthogonal_block(N, T, gram, np.asarray(block, dtype=np.int64), floor,
+    for b, (block, least, noise) in enumerate(zip(blocks[1:], rtols, floors, strict=True),
+                                              start=1):
+        columns, _ = orthogonal_block(N, T, gram, np.asarray(block, dtype=np.int64), noise,
                                       least, carried=b < last)
         T = np.hstack([T, columns])
         gram = la.block_diag(gram, np.eye(columns.shape[1]))
@@ -103,7 +108,8 @@ def orthogonal_block(
         Its Gram matrix's Jacobi-scaled eigenvalues, ascending; the ``k`` kept are those
         above ``rtol`` (by default :data:`~recla.tolerances.ENRICH_RTOL`) and above
         :data:`~recla.tolerances.ENRICH_NOISE_FACTOR` times the larger of ``-mu[0]`` and
-        ``floor`` (a least noise; 0 in the library's methods), times
+        ``floor`` (a least noise: in the library's methods the residual vectors' second
+        block's, from its data's unit roundoff, and 0 for every other block), times
         :data:`~recla.tolerances.CARRIED_NOISE_FACTOR` where ``carried``.
 
     Notes

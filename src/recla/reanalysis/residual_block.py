@@ -25,6 +25,7 @@ import scipy.linalg as la
 from numpy.typing import NDArray
 
 from recla.cla.package import ClaPackage
+from recla.dynamics.rigid import unit_roundoff
 from recla.errors import InputError
 from recla.tolerances import ENRICH_NOISE_FACTOR, RESIDUAL_RTOL
 from recla.values import Value
@@ -47,6 +48,10 @@ class ResidualBlock(Value):
         load's ``k``-th residual force.
     orders : int
         1 for ``X V``, 2 for ``[X V, X_2 V]``.
+    roundoff : float
+        The unit roundoff of the moments the second order is built from (``m_1`` to ``m_4``,
+        :func:`recla.dynamics.rigid.unit_roundoff`), its least noise in the orthogonalisation
+        (:data:`~recla.tolerances.ROUNDOFF_NOISE_FACTOR`); 0 for the first order alone.
     """
 
     at_component: NDArray[np.float64]
@@ -55,6 +60,7 @@ class ResidualBlock(Value):
     K: NDArray[np.float64]
     V: NDArray[np.float64]
     orders: int = 1
+    roundoff: float = 0.0
 
     @property
     def n_w(self) -> int:
@@ -132,10 +138,11 @@ def residual_block(package: ClaPackage, second: bool = False) -> ResidualBlock:
     require_second_block(package)
     assert r.second is not None
     H_3, H_4 = V.T @ r.second.coupling @ V, V.T @ r.second.mass @ V
+    moments = (r.flexibility, r.mass, r.second.coupling, r.second.mass)
     return ResidualBlock(
         at_component=np.hstack([at_component, r.mass @ V]),
         at_outputs=np.hstack([at_outputs, r.second.outputs @ V]),
         M=np.block([[H, H_3], [H_3.T, H_4]]),
         K=np.block([[np.eye(V.shape[1]), H], [H.T, H_3]]),
-        V=V, orders=2,
+        V=V, orders=2, roundoff=max(unit_roundoff(m) for m in moments),
     )
