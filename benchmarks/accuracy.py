@@ -26,7 +26,9 @@ were tried and not fixed"). ``--unforced`` drops the loads' residual forces from
 as from a vendor who writes the residual flexibility but not its forces ("Packages without the
 residual forces"). ``--quasi-static-cut nyquist`` solves the reduced modes above the loads'
 Nyquist frequency quasi-statically too, not only those above ten times the data's highest
-frequency ("The second block of residual vectors").
+frequency ("The second block of residual vectors"); ``--quasi-static-cut nyquist-residual
+--residual-share S`` only those of them whose share in the residual vectors' columns exceeds
+``S`` ("The loads' kinks": the residual vectors' own Ritz modes).
 
 Set ``OMP_NUM_THREADS=1`` on a shared machine: BLAS threads fighting over 2 cores made a
 178 x 178 ``eigh`` 30 times slower here.
@@ -39,11 +41,16 @@ import dataclasses
 import sys
 import time
 import warnings
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from recla.cla.coupling import time_step
 from recla.demos.accuracy_cases import beam_cases, real_cases, sclv_cases
 from recla.demos.accuracy_report import report
+from recla.dynamics.modal import Modes
 from recla.io.atomic import write_json
 from recla.reanalysis import convergence, orthogonal, solve
 from recla.reanalysis.convergence import LOAD_SPECTRA
@@ -58,6 +65,26 @@ MODELS = {"beam": beam_cases, "sclv": sclv_cases, "real": real_cases}
 def precision(text: str) -> Precision:
     """``--digits``: a number of significant digits, or ``float32``."""
     return "float32" if text == "float32" else int(text)
+
+
+def residual_modes_cut(library: Callable[[Modes, float], Modes], nyquist_hz: float,
+                       share: float) -> Callable[[Modes, float], Modes]:
+    """The library's quasi-static cut, and also every reduced mode above ``nyquist_hz`` whose
+    share in the basis' residual-vector columns exceeds ``share`` (a probe: it reads the
+    Galerkin basis and the reduction ``T`` from the calling
+    :func:`recla.reanalysis.solve.reduce_changed_system`'s frame)."""
+    def cut(modes: Modes, cutoff_hz: float) -> Modes:
+        modes = library(modes, cutoff_hz)
+        caller: dict[str, Any] = sys._getframe(1).f_locals
+        kept = caller["g"].residual_vectors[0]
+        if not kept:
+            return modes
+        Z = caller["T"] @ modes.Phi
+        ratio = np.sum(Z[-kept:] ** 2, axis=0) / np.sum(Z**2, axis=0)
+        high = (modes.omega > 2 * np.pi * nyquist_hz) & (ratio > share)
+        Psi = np.hstack([modes.Psi, modes.Phi[:, high] / modes.omega[high]])
+        return Modes(modes.omega[~high], modes.Phi[:, ~high], Psi)
+    return cut
 
 
 def main() -> None:
@@ -94,10 +121,15 @@ def main() -> None:
     parser.add_argument("--unforced", action="store_true",
                         help="drop the loads' residual forces from every package, as a vendor "
                              "who writes the residual flexibility but not its forces")
-    parser.add_argument("--quasi-static-cut", choices=("data", "nyquist"), default="data",
+    parser.add_argument("--quasi-static-cut", choices=("data", "nyquist", "nyquist-residual"),
+                        default="data",
                         help="the reduced modes solved quasi-statically: above ten times the "
                              "data's highest frequency (the library's), or above the lower of "
-                             "that and the loads' Nyquist frequency")
+                             "that and the loads' Nyquist frequency (of those, with "
+                             "nyquist-residual, only the residual vectors' own)")
+    parser.add_argument("--residual-share", type=float, default=0.95,
+                        help="nyquist-residual: the share in the residual vectors' columns "
+                             "above which a mode counts as theirs")
     args = parser.parse_args()
     if args.carried_noise_factor is not None:
         orthogonal.CARRIED_NOISE_FACTOR = args.carried_noise_factor
@@ -112,10 +144,13 @@ def main() -> None:
                                      extrapolation_spectrum=args.extrapolation_spectrum,
                                      extrapolation_weighted=not args.flat_extrapolation,
                                      residual_forces=not args.unforced)
+        nyquist = 0.5 / min(time_step(case.time) for case in model.main.loads.values())
         if args.quasi_static_cut == "nyquist":
-            nyquist = 0.5 / min(time_step(case.time) for case in model.main.loads.values())
             solve.quasi_static_above = lambda modes, cut, f=nyquist: library_cut(
                 modes, min(cut, f))
+        elif args.quasi_static_cut == "nyquist-residual":
+            solve.quasi_static_above = residual_modes_cut(library_cut, nyquist,
+                                                          args.residual_share)
         if args.refine > 1:
             model = model.with_(main=with_loads_resampled(model.main, args.refine,
                                                           args.interpolation))
