@@ -69,6 +69,22 @@ def test_demo_writes_its_outputs(demo):
     assert header == ",".join(CSV_HEADER)
 
 
+def test_the_accuracy_table_puts_each_estimate_beside_the_error_it_estimates(demo):
+    """accuracy.md: the trust estimate sits beside the true error it estimates (the judged
+    groups' largest ``max_dev``), which it is at least, and that is what the legend says to
+    compare it with; an output's own ``max_dev`` may exceed it."""
+    text = (demo / "accuracy.md").read_text()
+    assert "compare the estimate with the true error beside it" in text
+    first_table = text.split("\n\n")[2]  # title, legend, then the table
+    lines = first_table.splitlines()
+    header = [cell.strip() for cell in lines[0].strip("|").split("|")]
+    estimate, true = header.index("trust estimate"), header.index("true error (groups)")
+    rows = [[cell.strip() for cell in line.strip("|").split("|")] for line in lines[2:]]
+    assert len(rows) == 2 * 8 * 4  # truncations x methods x outputs
+    for row in rows:
+        assert float(row[estimate]) >= float(row[true]), row
+
+
 def test_the_stiffer_outboard_carries_its_forces_with_it(demo):
     """The change scales the element forces and the interface forces' stiffness term too."""
     original = read_component(demo / "outboard.h5")

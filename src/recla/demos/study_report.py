@@ -32,9 +32,22 @@ def pct_diff(value: float, paper: float, digits: int = 3) -> str:
     return "-" if paper == 0 else f"{100 * (value - paper) / paper:+.{digits}f}"
 
 
+ACCURACY_LEGEND = (
+    "Per output: `max_dev` and `peak_err` as fractions of the output's own peak, against the "
+    "all-mode re-run (all) and the same-truncation re-run (same), and the floor, the original "
+    "CLA truncated against its all-mode run. Per method and truncation: the trust estimate "
+    "and the error it estimates, `max_dev` over the whole groups the verdict reads, each as "
+    "a fraction of its group's peak (docs/trust.md). One output's own `max_dev` can exceed "
+    "the estimate where its peak is small beside its group's: compare the estimate with the "
+    "true error beside it.\n\n"
+)
+"""What the columns of :func:`accuracy_table` measure, printed above it."""
+
+
 def accuracy_table(study: Study, scenario: Scenario) -> str:
     """max_dev and peak_err per truncation, method and output, against both references, with
-    the truncation floor and the trust estimate and verdict."""
+    the truncation floor, the trust estimate and verdict, and the true error the estimate
+    estimates (:data:`ACCURACY_LEGEND`)."""
     rows = []
     for n in scenario.elastic_cases:
         truncation = study.truncations[n]
@@ -45,10 +58,11 @@ def accuracy_table(study: Study, scenario: Scenario) -> str:
                 same = truncation.metric(method, output, "same_truncation")
                 rows.append([f"{scenario.n_rigid}+{n}", method, output,
                              everything.max_dev, everything.peak_err, same.max_dev,
-                             truncation.floor[output], trust.estimate, trust.verdict])
+                             truncation.floor[output], trust.estimate,
+                             truncation.true_error[method], trust.verdict])
     headers = ["modes", "method", "output", "max_dev (all)", "peak_err (all)",
-               "max_dev (same)", "floor", "trust estimate", "verdict"]
-    return table(headers, rows, ".4f")
+               "max_dev (same)", "floor", "trust estimate", "true error (groups)", "verdict"]
+    return ACCURACY_LEGEND + table(headers, rows, ".4f")
 
 
 def frequency_table(study: Study, scenario: Scenario) -> str:
