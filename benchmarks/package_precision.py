@@ -43,8 +43,10 @@ from recla.studies.accuracy import PACKAGE_SOURCES, CaseRow, ModelCases, case_pa
 MODELS: dict[str, Callable[[], Any]] = {"beam": beam_cases, "sclv": sclv_cases,
                                         "real": real_cases}
 
-COMPARED = ("conversion", "residual-vectors", "enriched", "enriched-residual")
-"""The methods whose errors are compared (``enriched-residual`` is ``auto`` here)."""
+COMPARED = ("conversion", "residual-vectors", "enriched", "enriched-residual",
+            "enriched-residual-2")
+"""The methods whose errors are compared (``enriched-residual-2`` is ``auto`` here, on packages
+with both blocks of residual vectors and their forces)."""
 
 
 def failures(model: ModelCases) -> list[str]:
@@ -85,7 +87,7 @@ def figure(runs: Sequence[tuple[str, Sequence[CaseRow], Sequence[CaseRow]]],
     fig = Figure(figsize=(3.8 * len(runs) + 1.6, 3.8), layout="constrained")
     axes = fig.subplots(1, len(runs), squeeze=False)[0]
     marks = {"conversion": "o", "residual-vectors": "s", "enriched": "^",
-             "enriched-residual": "x"}
+             "enriched-residual": "x", "enriched-residual-2": "+"}
     for ax, (name, exact, rounded_rows) in zip(axes, runs, strict=True):
         for k, method in enumerate(COMPARED):
             pairs = np.array([(a.error[method] / a.floor, b.error[method] / a.floor)
