@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import argparse
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -110,10 +110,11 @@ class Watch:
             return columns, mu
 
         def blocks(N: np.ndarray, raw: Sequence[np.ndarray],
-                   rtol: Sequence[float] | None = None) -> Any:
+                   floor: float | Sequence[float] = 0.0, rtol: Sequence[float] | None = None,
+                   deferred: Collection[int] = ()) -> Any:
             self.blocks = []
             whole = scaled_noise(N)
-            result = library_blocks(N, raw, whole if self.floor else 0.0, rtol)
+            result = library_blocks(N, raw, whole if self.floor else floor, rtol, deferred)
             if len(raw) == 3:
                 self.calls.append(Call(whole, tuple(self.blocks)))
             return result
@@ -141,9 +142,10 @@ class Noise:
         self.library = methods._enriched_basis, orthogonal.orthogonal_block
         library_basis, library_block = self.library
 
-        def basis(package: Any, changed: Any, residual: bool) -> Any:
+        def basis(package: Any, changed: Any, residual: bool, enrich: Any = None,
+                  second: bool = False) -> Any:
             self.u = package.unit_roundoff
-            return library_basis(package, changed, residual)
+            return library_basis(package, changed, residual, enrich, second)
 
         def block(N: np.ndarray, T: np.ndarray, gram: np.ndarray, cols: np.ndarray,
                   floor: float = 0.0, rtol: float | None = None, carried: bool = False

@@ -17,6 +17,11 @@ per variant for the three models on 2 cores, 2026-12-25).
 * **companion**: the library's basis, with the trust indicator's companion the second-order
   basis itself (``auto``'s choice, :func:`recla.reanalysis.methods.chosen_method`).
 
+``--roundoff-factor F`` replaces :data:`recla.tolerances.ROUNDOFF_NOISE_FACTOR` (the second
+block's least noise, docs/accuracy.md, "The second block's own rounding"), and
+``--no-defer`` drops the first block's directions that only its carried cut drops instead of
+deferring them ("The first block deferred").
+
 Per model it gives the rows above the floor / above half of it for both enriched-residual
 bases, the trust estimates below their true error (every method's), and those beyond 3 times
 a true error above 1 % (every method's; in brackets the second-order basis's own).
@@ -28,7 +33,7 @@ import argparse
 import sys
 import time
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from typing import Any
 
 import numpy as np
@@ -48,16 +53,28 @@ FIRST, SECOND = "enriched-residual", "enriched-residual-2"
 
 
 def one_block(N: Any, blocks: Sequence[Any], floor: float | Sequence[float] = 0.0,
-              rtol: Sequence[float] | None = None) -> tuple[Any, list[int]]:
+              rtol: Sequence[float] | None = None,
+              deferred: Collection[int] = ()) -> tuple[Any, list[int]]:
     """:func:`orthogonal_blocks` with the two residual blocks of the second-order basis (its
-    last two of four) merged into one, which takes the larger of their least noises."""
+    last two of four) merged into one, which takes the larger of their least noises and,
+    being last, defers nothing."""
     if len(blocks) < 4:
-        return orthogonal_blocks(N, blocks, floor, rtol)
+        return orthogonal_blocks(N, blocks, floor, rtol, deferred)
     merged = [*blocks[:2], np.concatenate(blocks[2:])]
     if not isinstance(floor, (int, float)):
         floor = [floor[0], max(floor[1:])]
     T, kept = orthogonal_blocks(N, merged, floor, None if rtol is None else list(rtol)[:2])
     return T, [*kept, 0]
+
+
+def without_deferral(library: Callable[..., Any]) -> Callable[..., Any]:
+    """:func:`orthogonal_blocks` with no block deferred (``--no-defer``)."""
+    def blocks(N: Any, raw: Sequence[Any], floor: float | Sequence[float] = 0.0,
+               rtol: Sequence[float] | None = None,
+               deferred: Collection[int] = ()) -> tuple[Any, list[int]]:
+        result: tuple[Any, list[int]] = library(N, raw, floor, rtol)
+        return result
+    return blocks
 
 
 def counts(rows: Sequence[CaseRow]) -> str:
@@ -78,7 +95,14 @@ def main() -> None:
                         help="round each package to this many digits, or to float32")
     parser.add_argument("--unforced", action="store_true",
                         help="drop the loads' residual forces from every package")
+    parser.add_argument("--roundoff-factor", type=float, default=None,
+                        help="replace ROUNDOFF_NOISE_FACTOR, the second block's least noise "
+                             "over its moments' unit roundoff (0: none)")
+    parser.add_argument("--no-defer", action="store_true",
+                        help="drop the first block's carried cut instead of deferring it")
     args = parser.parse_args()
+    if args.roundoff_factor is not None:
+        methods.ROUNDOFF_NOISE_FACTOR = args.roundoff_factor
     digits: Precision | None = (None if args.digits is None else
                                 "float32" if args.digits == "float32" else int(args.digits))
     start = time.perf_counter()
@@ -86,8 +110,9 @@ def main() -> None:
     print("| model | variant | enriched-residual above the floor / half | "
           "enriched-residual-2 above the floor / half | estimates below the true error | "
           "beyond 3 x (enriched-residual-2's) |\n| --- | --- | --- | --- | --- | --- |")
+    blocks = without_deferral(library_blocks) if args.no_defer else library_blocks
     for variant in args.variants:
-        methods.orthogonal_blocks = one_block if variant == "one-block" else library_blocks
+        methods.orthogonal_blocks = one_block if variant == "one-block" else blocks
         trust.first_order_method = (methods.chosen_method if variant == "companion"
                                     else library_companion)
         for name in args.models:

@@ -280,7 +280,8 @@ two directions at ``5.7e-5`` and ``5.8e-5``, about 1100 times ``u`` (``5e-8``), 
 six at ``2.3e-3`` to ``0.99``. Cut at ``1e4 u`` (``5e-4``), the case set at eight digits has the
 beam's ``auto`` above the floor in 8 of 24 rows, against 14 (``enriched-residual`` 11), and
 nothing else moves at eight digits, in float32 or on exact packages, whose ``u`` is
-float64's (docs/accuracy.md, "The second block's own rounding")."""
+float64's (docs/accuracy.md, "The second block's own rounding"; 2 of 24 since the first
+block is deferred, "The first block deferred")."""
 
 QUASI_STATIC_FACTOR = 10.0
 """Modes of a reduced changed system above this multiple of the highest frequency the data

@@ -102,3 +102,25 @@ def test_a_block_that_others_follow_hands_them_little_of_its_rounding():
     assert sizes == [1, 1, 1]
     _, sizes = orthogonal_blocks(N, [np.array([0]), np.array([4]), np.array([1, 2, 3])])
     assert sizes == [1, 1, 2]
+
+
+def test_a_deferred_block_keeps_what_only_the_carried_cut_would_drop():
+    """The middle block of ``test_a_block_that_others_follow_hands_them_little_of_its_
+    rounding``: its direction of norm 1e-5 stands between its last-block cut (100 times its
+    rounding, 1e-8) and its carried cut (1e4 times). Deferred, it is orthogonalised after
+    the last block, against the whole basis, and kept; the basis stays orthonormal."""
+    N = np.eye(5)
+    N[1, 2] = N[2, 1] = 1.0 + 1e-8
+    N[0, 3] = N[3, 0] = 1.0
+    N[3, 3] = 1.0 + 1e-5
+    blocks = [np.array([0]), np.array([1, 2, 3]), np.array([4])]
+    assert orthogonal_blocks(N, blocks)[1] == [1, 1, 1]
+    T, sizes = orthogonal_blocks(N, blocks, deferred={1})
+    assert sizes == [1, 2, 1]
+    np.testing.assert_allclose(T[:, 1:].T @ N @ T[:, 1:], np.eye(3), atol=1e-9)
+    assert abs(T[3, -1]) > 0.5  # the deferred direction, last: column 3's own part
+    V, _ = _raw(np.random.default_rng(1))  # exact data: nothing is deferred
+    exact = V.T @ V
+    raw = [np.arange(4), np.arange(4, 8), np.arange(8, 10)]
+    np.testing.assert_array_equal(orthogonal_blocks(exact, raw, deferred={1})[0],
+                                  orthogonal_blocks(exact, raw)[0])

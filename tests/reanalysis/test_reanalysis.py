@@ -248,8 +248,8 @@ def test_a_basis_that_keeps_no_residual_vector_says_so(monkeypatch):
 
     real = methods.orthogonal_blocks
 
-    def none_kept(N, blocks, floor=0.0, rtol=None):
-        T, sizes = real(N, blocks, floor=floor, rtol=rtol)
+    def none_kept(N, blocks, floor=0.0, rtol=None, deferred=()):
+        T, sizes = real(N, blocks, floor=floor, rtol=rtol, deferred=deferred)
         return T[:, :sizes[0] + sizes[1]], [sizes[0], sizes[1], 0]
 
     monkeypatch.setattr(methods, "orthogonal_blocks", none_kept)

@@ -96,3 +96,26 @@ def test_the_second_block_keeps_only_what_stands_above_its_datas_rounding():
                              for r in compare(result.responses, rerun.responses)}
     for group in ("recovery/dtm", "recovery/atm"):
         assert error["enriched-residual-2"][group] < error["enriched-residual"][group], group
+
+
+def test_the_first_block_deferred_keeps_what_the_second_would_inherit_as_noise():
+    """The SC-LV model at 5 + 8 modes, its package at eight digits: the first block of
+    residual vectors, cut as a block that the second follows, kept none of its directions, and
+    the second stood in for it alone (the ignition accelerations after the interface-mass
+    change erred 0.31 of their peak, against 0.079 on the exact package). Deferred to the end
+    of the basis, the directions only that cut dropped stay, and the answer is within 1.5
+    times the exact package's (docs/accuracy.md, "The first block deferred")."""
+    cases = sclv_cases(n_modes=(13,))
+    full = run_cla(cases.main, cases.original, residual=True)
+    changed = cases.changes["interface mass"]
+    rerun = run_cla(cases.main, changed)
+    exact = truncated(full, 13, residual=True)
+    error = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for label, package in (("exact", exact), ("8 digits", rounded_package(exact, 8))):
+            result = reanalyze(package, changed, method="enriched-residual-2")
+            error[label] = {(r.case, r.group): r.max_dev
+                            for r in compare(result.responses, rerun.responses)}
+    key = ("ignition", "recovery/atm")
+    assert error["8 digits"][key] < 1.5 * error["exact"][key]

@@ -258,7 +258,10 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool,
     modes 14 more rows of the case set came above the floor, 28 more above half of it
     (docs/accuracy.md, "The second block of residual vectors"). Its rounding need not show in
     its own Gram matrix, so it also takes its moments' unit roundoff as a least noise
-    (:data:`~recla.tolerances.ROUNDOFF_NOISE_FACTOR`).
+    (:data:`~recla.tolerances.ROUNDOFF_NOISE_FACTOR`). The first block's directions that are
+    dropped only because ``X_2`` follows (the carried-noise rule) are deferred to the end of
+    the basis instead (:func:`~recla.reanalysis.orthogonal.orthogonal_blocks`' ``deferred``;
+    docs/accuracy.md, "The first block deferred").
 
     Forces: a load on the main structure does nothing to ``E`` (``E^T F = 0``), so the
     orthogonalised ``E`` get the exact generalised force ``-a^T f_j``. The orthogonalised
@@ -310,10 +313,12 @@ def _enriched_basis(package: ClaPackage, changed: CraigBampton, residual: bool,
     forced = residual and package.has_residual_forces
     rtol = ((ENRICH_BEFORE_RESIDUAL_RTOL,) + (ENRICH_RTOL,) * len(sizes[2:]) if forced
             else (ENRICH_RTOL,) * len(sizes[1:]))
-    floor = [0.0] * (len(sizes) - 1)
+    floor, deferred = [0.0] * (len(sizes) - 1), set[int]()
     if residual and block.orders == 2:  # the second block's rounding need not show in it
         floor[-1] = ROUNDOFF_NOISE_FACTOR * block.roundoff
-    T, kept = orthogonal_blocks((N + N.T) / 2, blocks, floor=floor, rtol=rtol)
+        deferred = {2}  # the first block's carried cut defers, not drops
+    T, kept = orthogonal_blocks((N + N.T) / 2, blocks, floor=floor, rtol=rtol,
+                                deferred=deferred)
     force = T[:n_p].T.copy()
     residual_force = residual_force_2 = None
     if forced and sum(kept[2:]) > 0:

@@ -18,7 +18,7 @@ first block whole gives 0.2 %.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 
 import numpy as np
 import scipy.linalg as la
@@ -30,6 +30,7 @@ from recla.tolerances import CARRIED_NOISE_FACTOR, ENRICH_NOISE_FACTOR, ENRICH_R
 def orthogonal_blocks(
     N: NDArray[np.float64], blocks: Sequence[NDArray[np.int64]],
     floor: float | Sequence[float] = 0.0, rtol: Sequence[float] | None = None,
+    deferred: Collection[int] = (),
 ) -> tuple[NDArray[np.float64], list[int]]:
     """An ``N``-orthogonal basis of the raw columns, block by block.
 
@@ -50,6 +51,10 @@ def orthogonal_blocks(
     rtol : sequence of float, optional
         The least energy norm of a direction, per block after the first; by default
         :data:`~recla.tolerances.ENRICH_RTOL` for every one.
+    deferred : collection of int
+        Blocks (their index in ``blocks``) whose directions that only the carried-noise rule
+        drops are kept for the end instead (Notes). The methods defer the residual vectors'
+        first block where their second follows it.
 
     Returns
     -------
@@ -69,6 +74,14 @@ def orthogonal_blocks(
     :data:`~recla.tolerances.ENRICH_NOISE_FACTOR` times the most negative ``mu`` (a Gram
     matrix cannot be indefinite, so that is the rounding level of the data), are already in
     the span and are dropped; the others are scaled to unit norm.
+
+    A block that later blocks follow is cut harder, so as not to hand them its rounding
+    (:func:`orthogonal_block`, Notes). In a ``deferred`` block the directions that only
+    that harder cut drops are not lost: they are orthogonalised after every block, against
+    the whole basis, where no block inherits their rounding, and kept as a last block keeps
+    its own, above :data:`~recla.tolerances.ENRICH_NOISE_FACTOR` times the larger of their
+    block's rounding level and theirs (:func:`orthogonal_combinations`). The span is the
+    same wherever the harder cut drops nothing.
     """
     first = np.asarray(blocks[0], dtype=np.int64)
     T = np.zeros((N.shape[0], first.size))
@@ -79,13 +92,28 @@ def orthogonal_blocks(
     floors = ([float(floor)] * (len(blocks) - 1) if isinstance(floor, (int, float))
               else [float(f) for f in floor])
     last = len(blocks) - 1
+    later: list[tuple[int, NDArray[np.float64], float, float]] = []
     for b, (block, least, noise) in enumerate(zip(blocks[1:], rtols, floors, strict=True),
                                               start=1):
-        columns, _ = orthogonal_block(N, T, gram, np.asarray(block, dtype=np.int64), noise,
-                                      least, carried=b < last)
+        cols = np.asarray(block, dtype=np.int64)
+        if b in deferred and b < last:
+            E = np.zeros((N.shape[0], cols.size))
+            E[cols, np.arange(cols.size)] = 1.0
+            every, mu, kept_mu = orthogonal_combinations(N, T, gram, E, noise, least)
+            nu = max(-float(mu.min(initial=0.0)), 0.0, noise)
+            carried = kept_mu > ENRICH_NOISE_FACTOR * CARRIED_NOISE_FACTOR * nu
+            columns = every[:, carried]
+            later.append((b, every[:, ~carried], nu, least))
+        else:
+            columns, _ = orthogonal_block(N, T, gram, cols, noise, least, carried=b < last)
         T = np.hstack([T, columns])
         gram = la.block_diag(gram, np.eye(columns.shape[1]))
         sizes.append(int(columns.shape[1]))
+    for b, Y, nu, least in later:
+        columns, _, _ = orthogonal_combinations(N, T, gram, Y, nu, least)
+        T = np.hstack([T, columns])
+        gram = la.block_diag(gram, np.eye(columns.shape[1]))
+        sizes[b] += int(columns.shape[1])
     return T, sizes
 
 
@@ -121,9 +149,34 @@ def orthogonal_block(
     ``ENRICH_NOISE_FACTOR * CARRIED_NOISE_FACTOR * nu``, a direction hands the later blocks at
     most ``1e-4`` of noise. An exact package has ``nu = 0`` here, and loses nothing.
     """
-    cross = T.T @ N[:, cols]
+    E = np.zeros((N.shape[0], cols.size))
+    E[cols, np.arange(cols.size)] = 1.0
+    factor = CARRIED_NOISE_FACTOR if carried else 1.0
+    columns, mu, _ = orthogonal_combinations(N, T, gram, E, floor, rtol, factor)
+    return columns, mu
+
+
+def orthogonal_combinations(
+    N: NDArray[np.float64], T: NDArray[np.float64], gram: NDArray[np.float64],
+    Y: NDArray[np.float64], floor: float = 0.0, rtol: float | None = None,
+    factor: float = 1.0,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Combinations ``Y`` (n, m) of the raw columns made ``N``-orthonormal and orthogonal to
+    ``T``: :func:`orthogonal_block` for any combinations, ``factor`` its carried factor.
+
+    Returns
+    -------
+    columns : ndarray, shape (n, k)
+        The new basis vectors, in ascending order of their Jacobi-scaled norm.
+    mu : ndarray, shape (m,)
+        The Jacobi-scaled eigenvalues of ``Y``'s Gram matrix after ``T``, ascending.
+    kept_mu : ndarray, shape (k,)
+        Those of the directions kept, the columns' own.
+    """
+    NY = N @ Y
+    cross = T.T @ NY
     coef = la.solve(gram, cross, assume_a="sym") if T.shape[1] else cross
-    own = N[np.ix_(cols, cols)]
+    own = Y.T @ NY
     G = own - cross.T @ coef
     # A column of no positive norm in a semidefinite metric is rounding (a residual vector
     # of a rounded package whose mass came out negative): it spans nothing, and scaling it
@@ -135,9 +188,6 @@ def orthogonal_block(
     S[:, ~positive] = 0.0
     mu, W = la.eigh(S)
     noise = max(-float(mu.min(initial=0.0)), 0.0, floor)
-    factor = ENRICH_NOISE_FACTOR * (CARRIED_NOISE_FACTOR if carried else 1.0)
-    keep = mu > max(ENRICH_RTOL if rtol is None else rtol, factor * noise)
+    keep = mu > max(ENRICH_RTOL if rtol is None else rtol, ENRICH_NOISE_FACTOR * factor * noise)
     W = (W[:, keep] / np.sqrt(mu[keep])) / d[:, None]
-    E = np.zeros((N.shape[0], cols.size))
-    E[cols, np.arange(cols.size)] = 1.0
-    return (E - T @ coef) @ W, mu
+    return (Y - T @ coef) @ W, mu, mu[keep]
