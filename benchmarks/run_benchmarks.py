@@ -7,6 +7,7 @@ answer cannot pass as a speed-up. Timings are the best of a few repeats.
 
 from __future__ import annotations
 
+import argparse
 import time
 from collections.abc import Callable
 from typing import Any
@@ -170,6 +171,7 @@ def methods_vs_rerun() -> list[dict[str, Any]]:
 
 
 def main() -> None:
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()
     rows = [modal_vs_lsim(), coupled_vs_lsim(), sparse_vs_dense_modes(), reanalysis_vs_rerun(),
             residual_vs_modal_sum(), *methods_vs_rerun()]
     print("| case | recla (s) | peer | peer (s) | speed-up | agreement |")
