@@ -97,9 +97,8 @@ def orthogonal_blocks(
                                               start=1):
         cols = np.asarray(block, dtype=np.int64)
         if b in deferred and b < last:
-            E = np.zeros((N.shape[0], cols.size))
-            E[cols, np.arange(cols.size)] = 1.0
-            every, mu, kept_mu = orthogonal_combinations(N, T, gram, E, noise, least)
+            every, mu, kept_mu = orthogonal_combinations(N, T, gram, _selection(N, cols),
+                                                         noise, least)
             nu = max(-float(mu.min(initial=0.0)), 0.0, noise)
             carried = kept_mu > ENRICH_NOISE_FACTOR * CARRIED_NOISE_FACTOR * nu
             columns = every[:, carried]
@@ -149,11 +148,17 @@ def orthogonal_block(
     ``ENRICH_NOISE_FACTOR * CARRIED_NOISE_FACTOR * nu``, a direction hands the later blocks at
     most ``1e-4`` of noise. An exact package has ``nu = 0`` here, and loses nothing.
     """
+    factor = CARRIED_NOISE_FACTOR if carried else 1.0
+    columns, mu, _ = orthogonal_combinations(N, T, gram, _selection(N, cols), floor, rtol,
+                                             factor)
+    return columns, mu
+
+
+def _selection(N: NDArray[np.float64], cols: NDArray[np.int64]) -> NDArray[np.float64]:
+    """The raw columns ``cols`` as combinations of all of them: unit vectors (n, cols.size)."""
     E = np.zeros((N.shape[0], cols.size))
     E[cols, np.arange(cols.size)] = 1.0
-    factor = CARRIED_NOISE_FACTOR if carried else 1.0
-    columns, mu, _ = orthogonal_combinations(N, T, gram, E, floor, rtol, factor)
-    return columns, mu
+    return E
 
 
 def orthogonal_combinations(
